@@ -1,0 +1,77 @@
+cmake_minimum_required(VERSION 3.20)
+project(axxb VERSION 0.1.0 LANGUAGES CXX)
+
+# axxb: AX = XB hand-eye calibration, with and without correspondence.
+# Module graph (the only allowed direction):
+#   lie <- stats <- {solvers, batch, invariants} <- calibrate <- {cli, python}
+#   io <- lie only;  sim <- lie (+ SUNDIALS)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+string(COMPARE EQUAL "${CMAKE_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}" AXXB_TOP_LEVEL)
+option(AXXB_BUILD_TESTS "Build the tests" ${AXXB_TOP_LEVEL})
+option(AXXB_BUILD_BENCH "Build the benchmarks (needs Google Benchmark; OpenCV optional)" OFF)
+option(AXXB_BUILD_EXAMPLES "Build the examples" ${AXXB_TOP_LEVEL})
+option(AXXB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(AXXB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# Warnings apply to our own targets only (never to third-party headers, which we include as SYSTEM).
+add_library(axxb_warnings INTERFACE)
+target_compile_options(axxb_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+# Each module folder adds its own target axxb::<module>; the list is in dependency order.
+set(AXXB_MODULES lie stats io solvers batch invariants sim calibrate)
+foreach(m IN LISTS AXXB_MODULES)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${m}/CMakeLists.txt)
+    add_subdirectory(${m})
+    list(APPEND AXXB_PRESENT_MODULES ${m})
+  endif()
+endforeach()
+
+# Umbrella target axxb::axxb and <axxb/axxb.h>.
+add_library(axxb_axxb INTERFACE)
+add_library(axxb::axxb ALIAS axxb_axxb)
+set_target_properties(axxb_axxb PROPERTIES EXPORT_NAME axxb)
+foreach(m IN LISTS AXXB_PRESENT_MODULES)
+  target_link_libraries(axxb_axxb INTERFACE axxb::${m})
+endforeach()
+target_include_directories(axxb_axxb INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS axxb_axxb axxb_warnings EXPORT axxbTargets)
+
+if(EXISTS ${PROJECT_SOURCE_DIR}/cli/CMakeLists.txt)
+  add_subdirectory(cli)
+endif()
+
+if(AXXB_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(AXXB_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt)
+  add_subdirectory(examples)
+endif()
+if(AXXB_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
+set(cfg_dir ${CMAKE_INSTALL_LIBDIR}/cmake/axxb)
+install(EXPORT axxbTargets NAMESPACE axxb:: DESTINATION ${cfg_dir})
+configure_package_config_file(cmake/axxbConfig.cmake.in axxbConfig.cmake INSTALL_DESTINATION ${cfg_dir})
+write_basic_package_version_file(axxbConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/axxbConfig.cmake ${PROJECT_BINARY_DIR}/axxbConfigVersion.cmake
+        DESTINATION ${cfg_dir})

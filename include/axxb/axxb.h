@@ -1,0 +1,3 @@
+// axxb/axxb.h: the public API of axxb (every module that is built).
+#pragma once
+#include "axxb/lie/lie.h"

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages axxb builds and tests with, skipping those already present.
+# Usage: scripts/install-deps.sh [--bench]   (--bench adds OpenCV and Google Benchmark for bench/)
+set -euo pipefail
+pkgs=(build-essential cmake libeigen3-dev libceres-dev libsundials-dev libsdp-dev liblapack-dev libblas-dev
+      libcli11-dev nlohmann-json3-dev libfftw3-dev libgtest-dev libgmock-dev librapidcheck-dev)
+if [[ ${1:-} == --bench ]]; then pkgs+=(libbenchmark-dev libopencv-dev); fi
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  sudo_cmd=(); [[ $(id -u) -eq 0 ]] || sudo_cmd=(sudo)
+  echo "axxb: installing ${missing[*]}" >&2
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi

@@ -1,0 +1,1 @@
+axxb_add_test(lie_test SOURCES smoke_test.cc LIBS axxb::lie)
