@@ -8,13 +8,12 @@
 //  * AXXB_DASSERT: internal invariants, compiled out under NDEBUG.
 #pragma once
 
+#include <Eigen/Core>
 #include <cassert>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <variant>
-
-#include <Eigen/Core>
 
 namespace axxb {
 
@@ -57,14 +56,22 @@ enum class ErrorCode {
 /// A short, stable name for an ErrorCode (used in JSON diagnostics).
 inline const char* to_string(ErrorCode code) {
   switch (code) {
-    case ErrorCode::kTooFewSamples: return "too_few_samples";
-    case ErrorCode::kTooSpread: return "too_spread";
-    case ErrorCode::kNotConverged: return "not_converged";
-    case ErrorCode::kDegenerateMotion: return "degenerate_motion";
-    case ErrorCode::kAmbiguous: return "ambiguous";
-    case ErrorCode::kInconsistent: return "inconsistent";
-    case ErrorCode::kSolverFailure: return "solver_failure";
-    case ErrorCode::kNotImplemented: return "not_implemented";
+    case ErrorCode::kTooFewSamples:
+      return "too_few_samples";
+    case ErrorCode::kTooSpread:
+      return "too_spread";
+    case ErrorCode::kNotConverged:
+      return "not_converged";
+    case ErrorCode::kDegenerateMotion:
+      return "degenerate_motion";
+    case ErrorCode::kAmbiguous:
+      return "ambiguous";
+    case ErrorCode::kInconsistent:
+      return "inconsistent";
+    case ErrorCode::kSolverFailure:
+      return "solver_failure";
+    case ErrorCode::kNotImplemented:
+      return "not_implemented";
   }
   return "unknown";
 }
@@ -90,7 +97,7 @@ class BadResultAccess : public std::runtime_error {
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : data_(std::move(value)) {}   // NOLINT: implicit by design
+  Result(T value) : data_(std::move(value)) {}      // NOLINT: implicit by design
   Result(Error error) : data_(std::move(error)) {}  // NOLINT: implicit by design
 
   bool ok() const { return std::holds_alternative<T>(data_); }

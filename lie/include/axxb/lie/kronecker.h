@@ -10,7 +10,8 @@ namespace axxb::lie {
 /// Column stacking: vec(M) = (M(:,0); M(:,1); ...). With it, vec(A X B) = (B^T (x) A) vec(X)
 /// (MATH.md 8, item 14: the review's index list is inconsistent; column stacking is required).
 template <typename Derived>
-Eigen::Matrix<typename Derived::Scalar, Eigen::Dynamic, 1> vec(const Eigen::MatrixBase<Derived>& M) {
+Eigen::Matrix<typename Derived::Scalar, Eigen::Dynamic, 1> vec(
+    const Eigen::MatrixBase<Derived>& M) {
   using S = typename Derived::Scalar;
   Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> copy = M;
   return Eigen::Map<const Eigen::Matrix<S, Eigen::Dynamic, 1>>(copy.data(), copy.size());

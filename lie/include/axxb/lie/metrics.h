@@ -34,7 +34,8 @@ inline double rotation_error(const So3d& R_true, const So3d& R_est) {
 /// Eq. 71: |t_true - t_est| / |t_true|. Precondition: t_true != 0 (throws InvalidArgument).
 inline double translation_error(const Eigen::Vector3d& t_true, const Eigen::Vector3d& t_est) {
   const double n = t_true.norm();
-  if (!(n > 0)) throw InvalidArgument("translation_error: |t_true| is zero; the relative error is undefined");
+  if (!(n > 0))
+    throw InvalidArgument("translation_error: |t_true| is zero; the relative error is undefined");
   return (t_true - t_est).norm() / n;
 }
 

@@ -6,11 +6,10 @@
 // and ../shared/design/MATH.md section 1 (switch points, measured accuracy).
 #pragma once
 
-#include <cmath>
-#include <sstream>
-
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <cmath>
+#include <sstream>
 
 #include "axxb/lie/core.h"
 
@@ -144,7 +143,8 @@ class So3 {
     Eigen::JacobiSVD<Matrix3<T>> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const Vector3<T> s = svd.singularValues();
     if (!(s(1) > T(1e-12) * s(0))) {
-      throw InvalidArgument("matrix to project onto SO(3) has rank < 2: nearest rotation not unique");
+      throw InvalidArgument(
+          "matrix to project onto SO(3) has rank < 2: nearest rotation not unique");
     }
     Matrix3<T> D = Matrix3<T>::Identity();
     D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < T(0) ? T(-1) : T(1);

@@ -1,0 +1,149 @@
+#include "axxb/stats/mean.h"
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <sstream>
+
+namespace axxb::stats {
+
+using lie::Se3d;
+using lie::So3d;
+
+double smooth_angle_weight(double theta, double start, double end) {
+  if (theta <= start) return 1.0;
+  if (theta >= end) return 0.0;
+  return 0.5 * (1.0 + std::cos(kPi * (theta - start) / (end - start)));
+}
+
+namespace {
+
+Error too_spread(const std::string& why) {
+  return Error{ErrorCode::kTooSpread,
+               why +
+                   "; the group mean is not unique for data this spread (use more concentrated "
+                   "motions, e.g. a shorter window, or enable smooth weights)"};
+}
+
+}  // namespace
+
+Result<MeanResult> mean_and_covariance(const std::vector<Se3d>& poses, const MeanOptions& options,
+                                       const std::vector<double>& weights) {
+  const std::size_t n = poses.size();
+  if (n == 0) throw InvalidArgument("mean_and_covariance: the set of poses is empty");
+  if (!weights.empty() && weights.size() != n) {
+    throw InvalidArgument("mean_and_covariance: " + std::to_string(weights.size()) +
+                          " weights for " + std::to_string(n) + " poses");
+  }
+  double weight_sum = 0;
+  for (double w : weights) {
+    if (!(w >= 0) || !std::isfinite(w))
+      throw InvalidArgument("mean_and_covariance: weight is negative or not finite");
+    weight_sum += w;
+  }
+  if (!weights.empty() && !(weight_sum > 0))
+    throw InvalidArgument("mean_and_covariance: all weights are zero");
+  const auto base_weight = [&](std::size_t i) { return weights.empty() ? 1.0 : weights[i]; };
+
+  // 1. Polar start. Equivariant: polar(sum G^T R_i G) = G^T polar(sum R_i) G (MATH.md 3).
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) S += base_weight(i) * poses[i].rotation();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  if (!(svd.singularValues()(1) > 1e-9 * svd.singularValues()(0))) {
+    return too_spread("the rotations sum to a matrix of rank < 2");
+  }
+  So3d R = So3d::project(S);
+
+  // 2. Fixed point on the rotation; weights (if smooth) re-evaluated at every step.
+  MeanResult out;
+  std::vector<Eigen::Vector3d> w(n);
+  std::vector<double> wt(n);
+  const auto evaluate = [&]() {
+    const So3d Rt = R.inverse();
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    double total = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      w[i] = (Rt * poses[i].so3()).log();
+      wt[i] = base_weight(i);
+      if (options.smooth_weights) {
+        wt[i] *= smooth_angle_weight(w[i].norm(), options.weight_start, options.weight_end);
+      }
+      sum += wt[i] * w[i];
+      total += wt[i];
+    }
+    return std::make_pair(sum, total);
+  };
+  for (;;) {
+    const auto [sum, total] = evaluate();
+    if (!(total > 0)) return too_spread("every sample lies beyond the smooth-weight cut-off angle");
+    const Eigen::Vector3d delta = sum / total;
+    out.last_step = delta.norm();
+    if (out.converged || out.iterations >= options.max_iterations) break;
+    // The converged step is applied too, then the residuals are evaluated once more at the
+    // final R: stopping one step early left the two means of a conjugate pair 1e-12 apart.
+    out.converged = out.last_step < options.tolerance;
+    R = R * So3d::exp(delta);
+    ++out.iterations;
+  }
+  if (!out.converged && out.last_step >= options.accept_tolerance) {
+    std::ostringstream msg;
+    msg << "rotation mean did not converge in " << options.max_iterations
+        << " iterations (last step " << out.last_step << " rad)";
+    return Error{ErrorCode::kNotConverged, msg.str()};
+  }
+  // After the loop, w[] and wt[] hold the residuals at the returned R.
+
+  // 3. Spread diagnostics and the uniqueness gate.
+  double total = 0, total_sq = 0;
+  Eigen::Matrix3d Sw = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    total += wt[i];
+    total_sq += wt[i] * wt[i];
+    Sw += wt[i] * poses[i].rotation();
+    if (wt[i] > 0) out.max_residual_angle = std::max(out.max_residual_angle, w[i].norm());
+  }
+  out.effective_count = total * total / total_sq;
+  out.concentration = Eigen::JacobiSVD<Eigen::Matrix3d>(Sw / total).singularValues()(2);
+  out.unique = out.max_residual_angle < 0.5 * kPi;
+  const double gate = std::max(options.min_concentration, 2.0 / std::sqrt(out.effective_count));
+  if (!out.unique && out.concentration < gate) {
+    std::ostringstream msg;
+    msg << "rotations too spread: concentration " << out.concentration << " < " << gate
+        << " and residual angles up to " << out.max_residual_angle << " rad";
+    return too_spread(msg.str());
+  }
+  if (out.max_residual_angle > 0.9 * kPi) {
+    std::ostringstream msg;
+    msg << "residual angles reach " << out.max_residual_angle
+        << " rad, near pi: log is discontinuous there and noise can move samples across the cut "
+           "locus (consider smooth weights)";
+    out.warnings.push_back(msg.str());
+  }
+
+  // 4. Closed-form translation given R (MATH.md 2): the symmetric part of J^-1 is positive
+  //    definite for angles < pi, so the weighted sum is invertible.
+  const Eigen::Matrix3d Rt = R.matrix().transpose();
+  Eigen::Matrix3d Jsum = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Matrix3d> Jinv(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Jinv[i] = lie::left_jacobian_inverse<double>(w[i]);
+    if (wt[i] == 0) continue;
+    Jsum += wt[i] * Jinv[i];
+    rhs += wt[i] * (Jinv[i] * (Rt * poses[i].translation()));
+  }
+  const Eigen::Vector3d t = R.matrix() * Jsum.partialPivLu().solve(rhs);
+  out.mean = Se3d(R, t);
+
+  // 5. Covariance in (omega, v).
+  Matrix6d C = Matrix6d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (wt[i] == 0) continue;
+    Vector6d x;
+    x << w[i], Jinv[i] * (Rt * (poses[i].translation() - t));
+    C.noalias() += wt[i] * (x * x.transpose());
+  }
+  out.covariance = C / total;
+  return out;
+}
+
+}  // namespace axxb::stats
