@@ -1,0 +1,242 @@
+// Shared CLI helpers (see common.h) and the subcommand registry (see commands.h).
+#include "common.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <new>
+
+#include "commands.h"
+
+namespace axxb::cli {
+
+namespace {
+
+// Function-local statics: registrars in other translation units run during static
+// initialization, in an unspecified order, so the containers must exist on first use.
+std::vector<CommandEntry>& registry() {
+  static std::vector<CommandEntry> entries;
+  return entries;
+}
+
+std::map<const CLI::App*, std::function<int()>>& runners() {
+  static std::map<const CLI::App*, std::function<int()>> map;
+  return map;
+}
+
+bool g_quiet = false;
+
+}  // namespace
+
+CommandRegistrar::CommandRegistrar(const char* name, int rank, SetupFn setup) {
+  registry().push_back(CommandEntry{name, rank, setup});
+}
+
+std::vector<CommandEntry> registered_commands() {
+  std::vector<CommandEntry> out = registry();
+  std::sort(out.begin(), out.end(), [](const CommandEntry& a, const CommandEntry& b) {
+    return a.rank != b.rank ? a.rank < b.rank : a.name < b.name;
+  });
+  return out;
+}
+
+DataError::DataError(Error error, const std::string& context)
+    : std::runtime_error((context.empty() ? std::string() : context + ": ") +
+                         to_string(error.code) + ": " + error.message),
+      error_(std::move(error)) {}
+
+void print_error(const std::string& reason) {
+  std::fflush(stdout);
+  std::cerr << "axxb: error: " << reason << std::endl;
+}
+
+void warn(const std::string& text) {
+  if (!g_quiet) std::cerr << "axxb: warning: " << text << std::endl;
+}
+
+void set_quiet(bool q) { g_quiet = q; }
+bool quiet() { return g_quiet; }
+
+int run_guarded(const std::function<int()>& body) {
+  // Order matters: ParseError and IoError are InvalidArgument, which is std::invalid_argument.
+  try {
+    return body();
+  } catch (const DataError& e) {
+    print_error(e.what());
+    return kExitData;
+  } catch (const BadResultAccess& e) {
+    print_error(e.what());
+    return kExitData;
+  } catch (const InvalidArgument& e) {
+    print_error(e.what());
+    return kExitBadInput;
+  } catch (const CLI::Error& e) {
+    print_error(e.what());
+    return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    print_error("out of memory");
+    return kExitInternal;
+  } catch (const std::exception& e) {
+    print_error(std::string("internal error: ") + e.what());
+    return kExitInternal;
+  } catch (...) {
+    print_error("internal error: unknown exception");
+    return kExitInternal;
+  }
+}
+
+void on_run(CLI::App* sub, std::function<int()> runner) { runners()[sub] = std::move(runner); }
+
+std::function<int()> runner_for(const CLI::App* sub) {
+  const auto it = runners().find(sub);
+  return it == runners().end() ? std::function<int()>() : it->second;
+}
+
+void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string& prefix,
+                             const std::string& what) {
+  const std::string fmt_flag = prefix.empty() ? "--format" : "--" + prefix + "-format";
+  const std::string inv_flag = prefix.empty() ? "--invert" : "--invert-" + prefix;
+  sub->add_option(fmt_flag, input->format,
+                  "Layout of " + what +
+                      ": auto (by column count), tum (t tx ty tz qx qy qz qw; also csv), "
+                      "xyzquat (tx ty tz qx qy qz qw), kitti (3x4 rows), matrix (4x4 rows)")
+      ->default_val("auto");
+  sub->add_flag(inv_flag, input->invert,
+                "Invert every pose of " + what +
+                    " after reading (for logs stored as the "
+                    "inverse transform)");
+}
+
+io::PoseLog read_poses(const PoseInput& input, int min_poses) {
+  io::ReadOptions opt;
+  opt.format = io::parse_format_name(input.format);
+  opt.invert = input.invert;
+  opt.min_poses = min_poses;
+  io::PoseLog log = io::read_pose_file(input.path, opt);
+  for (const std::string& w : log.warnings) warn(w);
+  return log;
+}
+
+CLI::Option* add_out_option(CLI::App* sub, std::string* out) {
+  return sub->add_option("-o,--out", *out,
+                         "Write the JSON result to this file (atomically: a temporary file, "
+                         "then rename) instead of stdout");
+}
+
+void check_output(const std::string& out) {
+  if (out.empty() || out == "-") return;
+  io::check_writable(out);
+}
+
+namespace {
+
+bool is_scalar_array(const nlohmann::json& j) {
+  if (!j.is_array()) return false;
+  for (const nlohmann::json& e : j) {
+    if (e.is_structured()) return false;
+  }
+  return true;
+}
+
+// Like dump(2), but an array of scalars stays on one line, so a 6x6 matrix reads as 6 rows.
+void dump_compact(const nlohmann::json& j, int indent, std::string* out) {
+  const std::string pad(static_cast<size_t>(indent), ' ');
+  const std::string inner(static_cast<size_t>(indent + 2), ' ');
+  if (j.is_object() && !j.empty()) {
+    *out += "{\n";
+    size_t k = 0;
+    for (auto it = j.begin(); it != j.end(); ++it, ++k) {
+      *out += inner + nlohmann::json(it.key()).dump() + ": ";
+      dump_compact(it.value(), indent + 2, out);
+      *out += k + 1 < j.size() ? ",\n" : "\n";
+    }
+    *out += pad + "}";
+  } else if (j.is_array() && !j.empty() && !is_scalar_array(j)) {
+    *out += "[\n";
+    for (size_t k = 0; k < j.size(); ++k) {
+      *out += inner;
+      dump_compact(j[k], indent + 2, out);
+      *out += k + 1 < j.size() ? ",\n" : "\n";
+    }
+    *out += pad + "]";
+  } else if (j.is_array()) {
+    *out += "[";
+    for (size_t k = 0; k < j.size(); ++k) {
+      if (k > 0) *out += ", ";
+      *out += j[k].dump();
+    }
+    *out += "]";
+  } else {
+    *out += j.dump();
+  }
+}
+
+}  // namespace
+
+std::string json_text(const nlohmann::json& j) {
+  // nlohmann::json prints doubles in the shortest form that reads back exactly (<= 17 digits).
+  std::string text;
+  dump_compact(j, 0, &text);
+  text += "\n";
+  return text;
+}
+
+void write_json_output(const nlohmann::json& j, const std::string& out) {
+  const std::string text = json_text(j);
+  if (out.empty() || out == "-") {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    std::fflush(stdout);
+    return;
+  }
+  io::write_file_atomic(out, text);
+}
+
+nlohmann::json matrix_json(const Eigen::Ref<const Eigen::MatrixXd>& M) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index k = 0; k < M.cols(); ++k) row.push_back(M(i, k));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+nlohmann::json vector_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+nlohmann::json pose_json(const lie::Se3d& H) {
+  const Eigen::Quaterniond q = H.so3().quaternion();
+  nlohmann::json j;
+  j["matrix"] = matrix_json(H.matrix());
+  j["translation"] = vector_json(H.translation());
+  j["quaternion_xyzw"] = nlohmann::json::array({q.x(), q.y(), q.z(), q.w()});
+  return j;
+}
+
+lie::Se3d pose_from_json(const nlohmann::json& j) {
+  const nlohmann::json& m = j.is_object() && j.contains("matrix") ? j["matrix"] : j;
+  if (!m.is_array() || m.size() != 4) {
+    throw InvalidArgument("pose JSON: \"matrix\" must be a 4x4 nested array");
+  }
+  Eigen::Matrix4d M;
+  for (int r = 0; r < 4; ++r) {
+    if (!m[r].is_array() || m[r].size() != 4) {
+      throw InvalidArgument("pose JSON: \"matrix\" row " + std::to_string(r) +
+                            " must hold 4 numbers");
+    }
+    for (int c = 0; c < 4; ++c) {
+      if (!m[r][c].is_number()) {
+        throw InvalidArgument("pose JSON: \"matrix\" entry (" + std::to_string(r) + ", " +
+                              std::to_string(c) + ") is not a number");
+      }
+      M(r, c) = m[r][c].get<double>();
+    }
+  }
+  return lie::Se3d::from_matrix(M);
+}
+
+}  // namespace axxb::cli

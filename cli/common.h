@@ -1,0 +1,115 @@
+// cli/common.h: what every `axxb` subcommand shares: exit codes, error and warning printing,
+// reading pose files with the common options, JSON for poses and matrices, and atomic output.
+// See cli/commands.h for how a subcommand is added.
+//
+// Output conventions (docs/robustness.md):
+//   stdout  the JSON result (unless --out FILE is given; then nothing)
+//   stderr  `axxb: error: FILE:LINE: reason` (or `axxb: error: reason`) and
+//           `axxb: warning: ...` lines (silenced by the global --quiet)
+//   exit    0 ok, 1 data that cannot be answered (an axxb::Error from a Result),
+//           2 bad input (InvalidArgument, ParseError, IoError, command-line errors),
+//           3 internal error (an unexpected exception: a bug in axxb)
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "axxb/io/io.h"
+#include "axxb/lie/core.h"
+#include "axxb/lie/se3.h"
+
+namespace axxb::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitData = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInternal = 3;
+
+/// Data that cannot be answered: carries the axxb::Error and a context ("FILE" or a stage
+/// name). run_guarded prints `axxb: error: CONTEXT: code: message` and exits 1.
+class DataError : public std::runtime_error {
+ public:
+  DataError(Error error, const std::string& context);
+  const Error& error() const { return error_; }
+
+ private:
+  Error error_;
+};
+
+/// The value of a Result, or throws DataError(result.error(), context).
+template <typename T>
+T unwrap(Result<T>&& result, const std::string& context) {
+  if (!result.ok()) throw DataError(result.error(), context);
+  return std::move(result).value();
+}
+
+/// Runs a subcommand body, printing any exception as `axxb: error: ...` and mapping it to the
+/// exit code above. main.cc calls this around the chosen subcommand's runner.
+int run_guarded(const std::function<int()>& body);
+
+/// Sets the work to do when `sub` is the subcommand chosen on the command line (run after
+/// parsing, inside run_guarded).
+void on_run(CLI::App* sub, std::function<int()> runner);
+
+/// The runner set for `sub` (empty when none).
+std::function<int()> runner_for(const CLI::App* sub);
+
+/// Prints `axxb: error: <reason>` on stderr (reason already holds "FILE:LINE: " if any).
+void print_error(const std::string& reason);
+
+/// Prints `axxb: warning: <text>` on stderr unless --quiet was given.
+void warn(const std::string& text);
+void set_quiet(bool quiet);
+bool quiet();
+
+/// Pose-file options shared by the subcommands. add_pose_format_options adds
+/// `--<prefix>format NAME` and `--invert<-prefix>` (prefix "" gives --format / --invert;
+/// prefix "hand" gives --hand-format / --invert-hand).
+struct PoseInput {
+  std::string path;
+  std::string format = "auto";
+  bool invert = false;
+};
+void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string& prefix,
+                             const std::string& what);
+
+/// Reads a pose file with the options of `input` (io::read_pose_file); prints each reader
+/// warning with warn() and also returns them in PoseLog::warnings. Throws io::ParseError or
+/// InvalidArgument (unknown format name): exit 2.
+io::PoseLog read_poses(const PoseInput& input, int min_poses = 1);
+
+/// Adds `--out FILE` ("write the JSON result to FILE atomically instead of stdout").
+CLI::Option* add_out_option(CLI::App* sub, std::string* out);
+
+/// Throws io::IoError (exit 2) unless `out` is empty, "-", or can be written. Call before work.
+void check_output(const std::string& out);
+
+/// Writes `j` (indented, numbers in shortest round-trip form, i.e. up to 17 significant digits)
+/// to stdout when `out` is empty or "-", else atomically to `out` (io::write_file_atomic).
+void write_json_output(const nlohmann::json& j, const std::string& out);
+
+/// The text write_json_output writes: indented objects, each array of numbers on one line
+/// (so a matrix prints one row per line), a final newline.
+std::string json_text(const nlohmann::json& j);
+
+/// Nested row-major array of arrays, one inner array per row.
+nlohmann::json matrix_json(const Eigen::Ref<const Eigen::MatrixXd>& M);
+
+/// Flat array of the entries of a vector.
+nlohmann::json vector_json(const Eigen::Ref<const Eigen::VectorXd>& v);
+
+/// The pose object used for "X" and every pose in results: {"matrix": 4x4 nested row-major,
+/// "translation": [tx, ty, tz], "quaternion_xyzw": [qx, qy, qz, qw]} (Hamilton, w >= 0).
+nlohmann::json pose_json(const lie::Se3d& H);
+
+/// The inverse of pose_json's "matrix" (for tests and subcommands reading a result back).
+/// Throws InvalidArgument when `j` is not a 4x4 nested array of numbers forming a rigid motion.
+lie::Se3d pose_from_json(const nlohmann::json& j);
+
+}  // namespace axxb::cli

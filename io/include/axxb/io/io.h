@@ -1,0 +1,5 @@
+// axxb/io/io.h: pose-log formats and file helpers (axxb::io; depends on axxb::lie only).
+#pragma once
+
+#include "axxb/io/file.h"
+#include "axxb/io/pose_io.h"

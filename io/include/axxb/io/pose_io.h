@@ -1,0 +1,129 @@
+// axxb/io/pose_io.h: reading and writing pose logs (one rigid motion per line).
+//
+// File formats (detected per file from the column count; every data row must agree):
+//   16 numbers  row-major 4x4 homogeneous matrix T_a_b (PoseFormat::kMatrix16) 12 numbers  the top
+//   3x4 rows of it, KITTI odometry style                 (PoseFormat::kKitti12)
+//    7 numbers  tx ty tz qx qy qz qw (PoseFormat::kXyzQuat7) 8 numbers  t tx ty tz qx qy qz qw: TUM
+//    / ETH-tool CSV, t in seconds     (PoseFormat::kTum8)
+// Quaternions are Hamilton, stored x y z w (docs/conventions.md). Separators are spaces, tabs or
+// commas (", " as the ETH tool writes counts as one separator); '#' starts a comment line; blank
+// lines are skipped; CRLF line ends are accepted; ONE non-numeric header line (a line whose first
+// field is not a number, e.g. "t,x,y,z,qx,qy,qz,qw") before the first data row is skipped.
+// A relative-motion file (the A_i or B_i of AX = XB) is read with the same reader: one motion
+// per line in any of the formats.
+//
+// Error channel: bad files throw axxb::io::ParseError (an axxb::InvalidArgument) whose what() is
+// "FILE:LINE: reason" (or "FILE: reason" when no line applies); messy but valid files are repaired
+// and each repair is reported once, with its count, in PoseLog::warnings.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "axxb/lie/core.h"
+#include "axxb/lie/se3.h"
+
+namespace axxb::io {
+
+/// A bad pose file: carries the file name, the 1-based line (0 when no line applies, e.g. a
+/// missing file or a file without poses) and the reason. what() = "FILE:LINE: reason".
+class ParseError : public InvalidArgument {
+ public:
+  ParseError(std::string file, int line, std::string reason);
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string file_;
+  int line_;
+  std::string reason_;
+};
+
+/// The layout of one data row. kAuto detects it from the column count.
+enum class PoseFormat { kAuto, kMatrix16, kKitti12, kXyzQuat7, kTum8 };
+
+/// The short name used on the command line and in JSON: "auto", "matrix", "kitti", "xyzquat",
+/// "tum".
+const char* format_name(PoseFormat format);
+
+/// Parses a format name: "auto", "matrix" (or "matrix16", "4x4"), "kitti" (or "kitti12", "3x4"),
+/// "xyzquat" (or "pose7"), "tum" (or "tum8", "csv": the ETH tool's t,x,y,z,qx,qy,qz,qw).
+/// Throws InvalidArgument naming the accepted names otherwise.
+PoseFormat parse_format_name(const std::string& name);
+
+/// Number of columns of a format (0 for kAuto).
+int format_columns(PoseFormat format);
+
+struct ReadOptions {
+  /// Force a format (the CLI's --hand-format / --eye-format); kAuto detects it.
+  PoseFormat format = PoseFormat::kAuto;
+  /// Replace every pose H by H^-1 after reading (for logs stored as the inverse transform,
+  /// the CLI's --invert-hand / --invert-eye).
+  bool invert = false;
+  /// Fewer poses than this is an error ("too few poses"). At least 1 is always required.
+  int min_poses = 1;
+  /// Quaternions with | |q| - 1 | >= this are rejected; smaller deviations above
+  /// quaternion_warn_tolerance are normalized with one warning counting them.
+  double quaternion_reject_tolerance = 0.1;
+  double quaternion_warn_tolerance = 1e-6;
+  /// Matrix rows (12/16 columns): |R^T R - I|_F > this, det(R) <= 0, or a bottom row (16 columns)
+  /// off (0 0 0 1) by more than this is rejected. Accepted rotations are projected onto SO(3);
+  /// deviations above matrix_warn_tolerance are counted in one warning. The default admits files
+  /// printed with 6 significant digits (KITTI's %e), which are off by up to ~1e-5.
+  double matrix_reject_tolerance = 1e-3;
+  double matrix_warn_tolerance = 1e-6;
+  /// Stamped logs (kTum8): sort rows by time when they are not (stable sort) and drop rows whose
+  /// stamp exactly equals the previous one (the first is kept), each with a counting warning.
+  /// When false, unsorted or duplicated stamps are an error naming the line.
+  bool repair_stamps = true;
+};
+
+/// The content of a pose file.
+struct PoseLog {
+  std::vector<double> stamps;  ///< seconds, strictly increasing (only when has_stamps)
+  std::vector<lie::Se3d> poses;
+  bool has_stamps = false;
+  std::vector<std::string> warnings;      ///< one line per kind of repair, "FILE: what (count)"
+  PoseFormat format = PoseFormat::kAuto;  ///< the detected (or forced) format
+  std::vector<int> lines;                 ///< the 1-based source line of each pose (after sorting)
+};
+
+/// Reads a pose file (formats above). Runs in time linear in the file size: the file is read
+/// into memory once and numbers are parsed in place with std::from_chars.
+/// Throws ParseError for: a missing or unreadable file, a file without poses, fewer than
+/// min_poses poses, a garbage token, NaN or inf, a column count that is not 7, 8, 12 or 16 (or
+/// not the forced format's), a row whose column count differs from the first row's, a second
+/// non-numeric line, a zero quaternion, a quaternion norm off 1 by >= 10%, a non-orthonormal,
+/// reflected or non-rigid matrix, and (with repair_stamps = false) unsorted or repeated stamps.
+PoseLog read_pose_file(const std::string& path, const ReadOptions& options = {});
+
+/// Parses pose-file text already in memory; `name` is used in messages as the file name.
+PoseLog parse_pose_text(const std::string& text, const std::string& name,
+                        const ReadOptions& options = {});
+
+/// One pose as text in `format` (no line end), numbers in shortest round-trip form (as many
+/// digits as needed, at most 17, so reading the text back gives the same doubles). kTum8 needs
+/// the stamp; the quaternion is the one So3::quaternion gives (w >= 0). kAuto is kTum8.
+std::string format_pose_line(const lie::Se3d& pose, PoseFormat format, double stamp = 0);
+
+/// The text of a whole pose file: optional '#' comment lines (each `comments` entry becomes
+/// "# entry"), then one line per pose. stamps must have poses.size() entries for kTum8 and may
+/// be empty otherwise. Throws InvalidArgument on a size mismatch.
+std::string format_pose_text(const std::vector<lie::Se3d>& poses, const std::vector<double>& stamps,
+                             PoseFormat format, const std::vector<std::string>& comments = {});
+
+/// Writes a pose file atomically (write_file_atomic). Throws as format_pose_text and
+/// write_file_atomic.
+void write_pose_file(const std::string& path, const std::vector<lie::Se3d>& poses,
+                     const std::vector<double>& stamps, PoseFormat format,
+                     const std::vector<std::string>& comments = {});
+
+/// Writes a TUM file "t tx ty tz qx qy qz qw" atomically.
+inline void write_tum_file(const std::string& path, const std::vector<double>& stamps,
+                           const std::vector<lie::Se3d>& poses,
+                           const std::vector<std::string>& comments = {}) {
+  write_pose_file(path, poses, stamps, PoseFormat::kTum8, comments);
+}
+
+}  // namespace axxb::io
