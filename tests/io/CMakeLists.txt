@@ -1,0 +1,4 @@
+# Tests of axxb::io: the pose-log reader/writer and the atomic file helpers.
+axxb_add_test(io_pose_io_test SOURCES pose_io_test.cc LIBS axxb::io)
+target_compile_definitions(io_pose_io_test PRIVATE AXXB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+axxb_add_test(io_file_test SOURCES file_test.cc LIBS axxb::io)
