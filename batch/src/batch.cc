@@ -1,0 +1,547 @@
+#include "axxb/batch/batch.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "refine.h"
+
+namespace axxb::batch {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+using lie::Se3d;
+using lie::So3d;
+
+const char* to_string(BatchMethod method) {
+  switch (method) {
+    case BatchMethod::kAuto:
+      return "auto";
+    case BatchMethod::kEigen:
+      return "eigen";
+    case BatchMethod::kMeanAxis:
+      return "mean_axis";
+  }
+  return "unknown";
+}
+
+const char* to_string(TranslationFrame frame) {
+  switch (frame) {
+    case TranslationFrame::kAuto:
+      return "auto";
+    case TranslationFrame::kA:
+      return "A";
+    case TranslationFrame::kB:
+      return "B";
+  }
+  return "unknown";
+}
+
+Vector3d solve_skew_equation(const Matrix3d& S, const Matrix3d& C) {
+  const Matrix3d S2 = S * S;
+  const Matrix3d N = S2.trace() * Matrix3d::Identity() - S2;
+  const Matrix3d SC = S * C;
+  const Vector3d rhs(SC(2, 1) - SC(1, 2), SC(0, 2) - SC(2, 0), SC(1, 0) - SC(0, 1));
+  // N is symmetric with eigenvalues lambda_j^2 + lambda_k^2 (MATH.md 4): LDLT is enough, and
+  // its pivots tell a rank < 2 S apart.
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es(N);
+  const double top = es.eigenvalues()(2);
+  if (!(top > 0) || !(es.eigenvalues()(0) > 1e-14 * top)) {
+    throw InvalidArgument("solve_skew_equation: S has rank < 2, t is not determined");
+  }
+  return es.eigenvectors() *
+         (es.eigenvalues().cwiseInverse().asDiagonal() * (es.eigenvectors().transpose() * rhs));
+}
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Matrix3d block1(const Matrix6d& S) { return S.topLeftCorner<3, 3>(); }
+Matrix3d block2(const Matrix6d& S) { return S.topRightCorner<3, 3>(); }
+
+/// Everything computed from one side's statistics.
+struct Side {
+  stats::MeanResult stats;
+  Matrix6d Sigma;    // noise-corrected covariance
+  Vector6d xi;       // log^v(M)
+  Matrix3d Q;        // eigenvectors of S1, det +1
+  Vector3d lam;      // eigenvalues of S1, ascending
+  double angle = 0;  // |w|
+  Vector3d axis;     // w/|w| (zero at angle 0)
+  double pitch = 0;  // (w . v)/|w|
+};
+
+Side make_side(stats::MeanResult&& m, const std::optional<Matrix6d>& noise) {
+  Side s;
+  s.stats = std::move(m);
+  s.Sigma = s.stats.covariance;
+  if (noise) s.Sigma -= *noise;
+  s.Sigma = (0.5 * (s.Sigma + s.Sigma.transpose())).eval();
+  s.xi = s.stats.mean.log();
+  Eigen::SelfAdjointEigenSolver<Matrix3d> es(block1(s.Sigma));
+  s.lam = es.eigenvalues();
+  s.Q = es.eigenvectors();
+  // Eq. 65 needs det Q_A = det Q_B = +1 (MATH.md 8.9): flip the last column if needed.
+  if (s.Q.determinant() < 0) s.Q.col(2) = -s.Q.col(2);
+  const Vector3d w = s.xi.head<3>();
+  s.angle = w.norm();
+  s.axis = s.angle > 0 ? Vector3d(w / s.angle) : Vector3d::Zero();
+  s.pitch = s.angle > 0 ? w.dot(s.xi.tail<3>()) / s.angle : 0.0;
+  return s;
+}
+
+Vector3d relative_gaps(const Vector3d& lam) {
+  const double top = std::max(std::abs(lam(2)), std::numeric_limits<double>::min());
+  return Vector3d(lam(1) - lam(0), lam(2) - lam(1), lam(2) - lam(0)) / top;
+}
+
+/// Residual of the mean equation in its group form, log^v(M_A^-1 X M_B X^-1). It equals
+/// log^v(M_A) - Ad(X) log^v(M_B) to first order and vanishes exactly when Eq. 56 holds, but it
+/// is continuous where the mean angle crosses pi (the algebra form jumps by 2 pi there).
+Vector6d mean_residual(const Se3d& X, const Side& a, const Side& b) {
+  return (a.stats.mean.inverse() * X * b.stats.mean * X.inverse()).log();
+}
+
+double covariance_residual(const Se3d& X, const Side& a, const Side& b) {
+  const Matrix6d Ad = lie::adjoint(X.inverse());
+  const double den = std::max(b.Sigma.norm(), std::numeric_limits<double>::min());
+  return (b.Sigma - Ad * a.Sigma * Ad.transpose()).norm() / den;
+}
+
+/// t_X from Eq. 63b in the chosen frame (A: Sigma_A^1 hat(t) = R S_B2 R^T - S_A2; B:
+/// Sigma_B^1 hat(y) = S_B2 - R^T S_A2 R, t = R y).
+Vector3d translation_ls(const Matrix3d& R, TranslationFrame frame, const Side& a, const Side& b) {
+  if (frame == TranslationFrame::kA) {
+    return solve_skew_equation(block1(a.Sigma),
+                               R * block2(b.Sigma) * R.transpose() - block2(a.Sigma));
+  }
+  return R * solve_skew_equation(block1(b.Sigma),
+                                 block2(b.Sigma) - R.transpose() * block2(a.Sigma) * R);
+}
+
+/// s in t = s u + p from Eq. 63b by least squares over the 9 equations:
+/// s = <S hat(u), C - S hat(p)> / |S hat(u)|^2 (MATH.md 4 (d) step 4), in the chosen frame.
+Vector3d translation_along(const Matrix3d& R, const Vector3d& u, const Vector3d& p,
+                           TranslationFrame frame, const Side& a, const Side& b) {
+  Matrix3d S, C;
+  Vector3d uu = u, pp = p;
+  if (frame == TranslationFrame::kA) {
+    S = block1(a.Sigma);
+    C = R * block2(b.Sigma) * R.transpose() - block2(a.Sigma);
+  } else {
+    S = block1(b.Sigma);
+    C = block2(b.Sigma) - R.transpose() * block2(a.Sigma) * R;
+    uu = R.transpose() * u;
+    pp = R.transpose() * p;
+  }
+  const Matrix3d G = S * lie::hat<double>(uu);
+  const double g2 = G.squaredNorm();
+  const double s = g2 > 0 ? (G.cwiseProduct(C - S * lie::hat<double>(pp))).sum() / g2 : 0.0;
+  return s * u + p;
+}
+
+BatchCandidate evaluate(const Se3d& X, const Vector3d& signs, double L, const Side& a,
+                        const Side& b) {
+  BatchCandidate c;
+  c.X = X;
+  c.signs = signs;
+  const Vector6d r = mean_residual(X, a, b);
+  c.mean_residual_rotation = r.head<3>().norm();
+  c.mean_residual_translation = r.tail<3>().norm();
+  c.cost = c.mean_residual_rotation + c.mean_residual_translation / L;
+  c.covariance_residual = covariance_residual(X, a, b);
+  return c;
+}
+
+/// Algorithm (c): the 4 candidates R = Q_A D Q_B^T (Eqs. 65-66 corrected), sorted by cost.
+std::vector<BatchCandidate> solve_eigen(TranslationFrame frame, double L, const Side& a,
+                                        const Side& b) {
+  static const std::array<Vector3d, 4> kSigns = {Vector3d(1, 1, 1), Vector3d(-1, -1, 1),
+                                                 Vector3d(-1, 1, -1), Vector3d(1, -1, -1)};
+  std::vector<BatchCandidate> out;
+  for (const Vector3d& d : kSigns) {
+    const Matrix3d R = a.Q * d.asDiagonal() * b.Q.transpose();
+    const Vector3d t = translation_ls(R, frame, a, b);
+    out.push_back(evaluate(Se3d(So3d::project(R), t), d, L, a, b));
+  }
+  std::sort(out.begin(), out.end(),
+            [](const BatchCandidate& x, const BatchCandidate& y) { return x.cost < y.cost; });
+  return out;
+}
+
+/// The trigonometric polynomial g(phi) = c0 + c1 cos + s1 sin + c2 cos 2phi + s2 sin 2phi.
+struct Trig2 {
+  double c0, c1, s1, c2, s2;
+  double value(double p) const {
+    return c0 + c1 * std::cos(p) + s1 * std::sin(p) + c2 * std::cos(2 * p) + s2 * std::sin(2 * p);
+  }
+  double d1(double p) const {
+    return -c1 * std::sin(p) + s1 * std::cos(p) - 2 * c2 * std::sin(2 * p) +
+           2 * s2 * std::cos(2 * p);
+  }
+  double d2(double p) const {
+    return -c1 * std::cos(p) - s1 * std::sin(p) - 4 * c2 * std::cos(2 * p) -
+           4 * s2 * std::sin(2 * p);
+  }
+};
+
+/// Algorithm (d) (MATH.md 4): the local optima of the one-parameter family, best first.
+std::vector<BatchCandidate> solve_mean_axis(TranslationFrame frame, double L, const Side& a,
+                                            const Side& b) {
+  // Eq. 59, robust at n_A = -n_B: Eigen's FromTwoVectors picks a pi rotation about an axis
+  // perpendicular to n_B there.
+  const Matrix3d R0 =
+      Eigen::Quaterniond::FromTwoVectors(b.axis, a.axis).normalized().toRotationMatrix();
+  const Matrix3d SA0 = R0.transpose() * block1(a.Sigma) * R0;
+  const Matrix3d SB = block1(b.Sigma);
+  const auto rot = [&](double phi) { return So3d::exp(phi * b.axis).matrix(); };
+  // Minimising |S_B - E^T S_A0 E|_F^2 = const - 2 g(phi), g = tr(S_B E^T S_A0 E), a degree-2
+  // trigonometric polynomial in phi (MATH.md 4 (d) step 3): 8 equispaced samples give its 5
+  // coefficients exactly (discrete Fourier transform).
+  constexpr int kSamples = 8;
+  std::array<double, kSamples> g{};
+  for (int k = 0; k < kSamples; ++k) {
+    const Matrix3d E = rot(2 * kPi * k / kSamples);
+    g[k] = (SB * E.transpose() * SA0 * E).trace();
+  }
+  Trig2 f{0, 0, 0, 0, 0};
+  for (int k = 0; k < kSamples; ++k) {
+    const double p = 2 * kPi * k / kSamples;
+    f.c0 += g[k] / kSamples;
+    f.c1 += 2 * g[k] * std::cos(p) / kSamples;
+    f.s1 += 2 * g[k] * std::sin(p) / kSamples;
+    f.c2 += 2 * g[k] * std::cos(2 * p) / kSamples;
+    f.s2 += 2 * g[k] * std::sin(2 * p) / kSamples;
+  }
+  // At most 2 maxima: scan, then Newton on g'.
+  constexpr int kScan = 720;
+  std::vector<double> maxima;
+  for (int k = 0; k < kScan; ++k) {
+    const double p = 2 * kPi * k / kScan, h = 2 * kPi / kScan;
+    const double v = f.value(p);
+    if (v >= f.value(p - h) && v > f.value(p + h)) {
+      double x = p;
+      for (int it = 0; it < 30; ++it) {
+        const double c = f.d2(x);
+        if (!(c < 0)) break;
+        const double step = f.d1(x) / c;
+        x -= std::clamp(step, -h, h);
+        if (std::abs(step) < 1e-15) break;
+      }
+      maxima.push_back(x);
+    }
+  }
+  if (maxima.empty()) maxima.push_back(0.0);  // g constant: every phi fits equally
+  std::vector<BatchCandidate> out;
+  for (double phi : maxima) {
+    const Matrix3d R = R0 * rot(phi);
+    // Eq. 60: hat(n_A) t = c, c = (R v_B - v_A) / th_A; t = s n_A + c x n_A.
+    const Vector3d c = (R * b.xi.tail<3>() - a.xi.tail<3>()) / a.angle;
+    const Vector3d t_perp = c.cross(a.axis);
+    const Vector3d t = translation_along(R, a.axis, t_perp, frame, a, b);
+    BatchCandidate cand = evaluate(Se3d(So3d::project(R), t), Vector3d::Ones(), L, a, b);
+    out.push_back(cand);
+  }
+  // The mean residual is the same for every phi (R n_B = n_A holds for all), so the
+  // covariance equation ranks them.
+  std::sort(out.begin(), out.end(), [](const BatchCandidate& x, const BatchCandidate& y) {
+    return x.covariance_residual < y.covariance_residual;
+  });
+  for (std::size_t k = 1; k < out.size(); ++k) out[k].signs = Vector3d(1, 1, -1);
+  return out;
+}
+
+/// First-order rotation error of (c) (BatchDiagnostics::predicted_error_c).
+double predict_eigen(const Vector3d& lam, double nu, double min_gap) {
+  if (relative_gaps(lam).minCoeff() < min_gap) return kInf;
+  double sum = 0;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i + 1; j < 3; ++j) {
+      const double gap = lam(j) - lam(i);
+      sum += nu * (std::abs(lam(i)) + std::abs(lam(j))) / (gap * gap);
+    }
+  }
+  return std::sqrt(sum);
+}
+
+/// First-order rotation error of (d): the phi error of the covariance fit,
+/// sqrt(sum dG_ij^2 v_ij) / sum dG_ij^2 with dG_ij = (lambda_i - lambda_j) N_ij, N = hat(n_B) in
+/// the eigenbasis of S1_B and v_ij = nu (lambda_i + lambda_j), combined with the direction
+/// noise of both mean axes, 2 nu / th^2.
+double predict_mean_axis(const Side& a, const Side& b, double nu, double min_angle,
+                         double min_gap) {
+  if (!(a.angle > min_angle && a.angle < kPi - min_angle && b.angle > min_angle &&
+        b.angle < kPi - min_angle)) {
+    return kInf;
+  }
+  const Vector3d n = b.Q.transpose() * b.axis;
+  const Vector3d& lam = b.lam;
+  double num = 0, den = 0;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = i + 1; j < 3; ++j) {
+      const int k = 3 - i - j;
+      const double dg = (lam(j) - lam(i)) * n(k);
+      num += dg * dg * nu * (std::abs(lam(i)) + std::abs(lam(j)));
+      den += dg * dg;
+    }
+  }
+  const double scale = std::max(std::abs(lam(2)), std::numeric_limits<double>::min());
+  if (!(den > min_gap * min_gap * scale * scale)) return kInf;
+  const double phi_var = num / (den * den);
+  return std::sqrt(phi_var + 2 * nu / (a.angle * a.angle));
+}
+
+double rotation_noise_variance(const std::optional<Matrix6d>& noise) {
+  return noise ? noise->topLeftCorner<3, 3>().trace() / 3 : 0.0;
+}
+
+void check_noise(const std::optional<Matrix6d>& noise, const char* name) {
+  if (!noise) return;
+  if (!noise->allFinite())
+    throw InvalidArgument(std::string("solve_batch: ") + name + " has a NaN or infinite entry");
+  if ((*noise - noise->transpose()).norm() > 1e-12 * (1 + noise->norm()))
+    throw InvalidArgument(std::string("solve_batch: ") + name + " is not symmetric");
+  Eigen::SelfAdjointEigenSolver<Matrix6d> es(*noise);
+  if (es.eigenvalues()(0) < -1e-12 * (1 + noise->norm()))
+    throw InvalidArgument(std::string("solve_batch: ") + name +
+                          " is not positive semidefinite (smallest eigenvalue " +
+                          std::to_string(es.eigenvalues()(0)) + ")");
+}
+
+std::string fmt(const Vector3d& v) {
+  std::ostringstream s;
+  s << "(" << v(0) << ", " << v(1) << ", " << v(2) << ")";
+  return s.str();
+}
+
+}  // namespace
+
+Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
+                                  const BatchOptions& options) {
+  if (A.empty() || B.empty()) throw InvalidArgument("solve_batch: a set of motions is empty");
+  check_noise(options.noise_A, "noise_A");
+  check_noise(options.noise_B, "noise_B");
+  if (!(options.min_margin >= 1) || !std::isfinite(options.max_predicted_error) ||
+      !(options.switch_ratio > 0) || !(options.min_mean_angle >= 0) ||
+      !(options.min_relative_gap >= 0) || !std::isfinite(options.length_scale)) {
+    throw InvalidArgument("solve_batch: invalid options (thresholds must be finite and >= 0)");
+  }
+  if (A.size() < options.min_motions || B.size() < options.min_motions) {
+    std::ostringstream msg;
+    msg << "too few motions: " << A.size() << " in A and " << B.size() << " in B, need at least "
+        << options.min_motions << " on each side (record more motions)";
+    return Error{ErrorCode::kTooFewSamples, msg.str()};
+  }
+
+  // 1. Means and covariances (MATH.md 2); the equivariant start keeps them corresponding.
+  Result<stats::MeanResult> ma = stats::mean_and_covariance(A, options.mean);
+  if (!ma) return Error{ma.error().code, "A: " + ma.error().message};
+  Result<stats::MeanResult> mb = stats::mean_and_covariance(B, options.mean);
+  if (!mb) return Error{mb.error().code, "B: " + mb.error().message};
+  const Side a = make_side(std::move(ma).value(), options.noise_A);
+  const Side b = make_side(std::move(mb).value(), options.noise_B);
+
+  BatchSolution sol;
+  BatchDiagnostics& dg = sol.diagnostics;
+  dg.n_A = A.size();
+  dg.n_B = B.size();
+  dg.mean_iterations_A = a.stats.iterations;
+  dg.mean_iterations_B = b.stats.iterations;
+  for (const std::string& w : a.stats.warnings) dg.warnings.push_back("A: " + w);
+  for (const std::string& w : b.stats.warnings) dg.warnings.push_back("B: " + w);
+  dg.eigenvalues_A = a.lam;
+  dg.eigenvalues_B = b.lam;
+  dg.relative_gaps_A = relative_gaps(a.lam);
+  dg.relative_gaps_B = relative_gaps(b.lam);
+  dg.mean_angle_A = a.angle;
+  dg.mean_angle_B = b.angle;
+  dg.pitch_A = a.pitch;
+  dg.pitch_B = b.pitch;
+
+  if (!(a.lam(2) > 0) || !(b.lam(2) > 0)) {
+    std::ostringstream msg;
+    msg << "the rotations do not vary: largest rotation-covariance eigenvalue " << a.lam(2)
+        << " (A), " << b.lam(2) << " (B) (after subtracting the noise covariances); excite "
+        << "rotation about more than one axis";
+    return Error{ErrorCode::kDegenerateMotion, msg.str()};
+  }
+
+  // 2. Length scale of the selection cost (length per radian).
+  const double rot2 = a.xi.head<3>().squaredNorm() + block1(a.Sigma).trace();
+  const double tra2 = a.xi.tail<3>().squaredNorm() + a.Sigma.bottomRightCorner<3, 3>().trace();
+  double L = options.length_scale;
+  if (!(L > 0)) L = (rot2 > 0 && tra2 > 0) ? std::sqrt(tra2 / rot2) : 1.0;
+  dg.length_scale = L;
+
+  // 3. Noise level: the known covariances, and (estimate_noise) the inconsistency of the two
+  //    sides' eigenvalues and mean angles, which first-order perturbation relates to
+  //    nu = s_A^2/n_A + s_B^2/n_B: E[(dlam_i - shift)^2] ~ (2/3) 4 lambda_i nu (3 values, their
+  //    mean removed) and E[(th_A - th_B)^2] ~ nu.
+  const double nu_known = rotation_noise_variance(options.noise_A) / static_cast<double>(A.size()) +
+                          rotation_noise_variance(options.noise_B) / static_cast<double>(B.size());
+  double nu = nu_known;
+  if (options.estimate_noise) {
+    const Vector3d d = b.lam - a.lam;
+    const double shift = d.mean();
+    dg.noise_variance_difference = shift;
+    double acc = 0;
+    int cnt = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double lam = 0.5 * (std::abs(a.lam(i)) + std::abs(b.lam(i)));
+      if (lam > 0) {
+        acc += (d(i) - shift) * (d(i) - shift) / (8.0 / 3.0 * lam);
+        ++cnt;
+      }
+    }
+    const double dth = a.angle - b.angle;
+    const double nu_hat = (acc + dth * dth) / (cnt + 1);
+    nu = std::max(nu, nu_hat);
+  }
+  dg.mean_noise_variance = nu;
+
+  // 4. Translation frame: S1 of the less noisy side (MATH.md 6, translation-equation bias).
+  TranslationFrame frame = options.translation_frame;
+  if (frame == TranslationFrame::kAuto) {
+    frame = block1(a.Sigma).trace() <= block1(b.Sigma).trace() ? TranslationFrame::kA
+                                                               : TranslationFrame::kB;
+  }
+  dg.translation_frame_used = frame;
+  const Side& clean = frame == TranslationFrame::kA ? a : b;
+
+  // 5. Conditioning of both routes and the choice.
+  dg.predicted_error_c = predict_eigen(clean.lam, nu, options.min_relative_gap);
+  dg.predicted_error_d =
+      predict_mean_axis(a, b, nu, options.min_mean_angle, options.min_relative_gap);
+  const bool c_ok = std::isfinite(dg.predicted_error_c);
+  const bool d_ok = std::isfinite(dg.predicted_error_d);
+  BatchMethod method = options.method;
+  if (method == BatchMethod::kAuto) {
+    // Below kNegligibleError (rad) both routes are exact to rounding: keep (c), the route
+    // that needs no mean axis.
+    constexpr double kNegligibleError = 1e-9;
+    const bool prefer_c = dg.predicted_error_c <= kNegligibleError ||
+                          dg.predicted_error_c <= options.switch_ratio * dg.predicted_error_d;
+    method = (!d_ok || (c_ok && prefer_c)) ? BatchMethod::kEigen : BatchMethod::kMeanAxis;
+  }
+
+  std::string refusal;
+  ErrorCode refusal_code = ErrorCode::kDegenerateMotion;
+  const auto refuse = [&](ErrorCode code, const std::string& why) {
+    if (refusal.empty()) {
+      refusal = why;
+      refusal_code = code;
+    }
+  };
+  if (method == BatchMethod::kMeanAxis && !d_ok) {
+    std::ostringstream msg;
+    msg << "the mean-axis method (d) cannot be used: mean rotation angle " << a.angle << " (A), "
+        << b.angle << " (B) rad must lie in (" << options.min_mean_angle << ", "
+        << kPi - options.min_mean_angle << ") and the rotation spread must not be symmetric "
+        << "about the mean axis; use motions with a clear non-zero mean rotation";
+    refuse(ErrorCode::kDegenerateMotion, msg.str());
+    method = BatchMethod::kEigen;  // only reached when forced
+  }
+
+  // 6. Solve by the chosen route; compute the other too as a cross-check when it can run.
+  std::vector<BatchCandidate> cands_c, cands_d;
+  if (method == BatchMethod::kEigen || d_ok) cands_c = solve_eigen(frame, L, a, b);
+  if (d_ok) cands_d = solve_mean_axis(frame, L, a, b);
+  if (!cands_c.empty() && !cands_d.empty()) {
+    dg.cross_check_angle = (cands_c[0].X.so3().inverse() * cands_d[0].X.so3()).angle();
+  }
+  if (method == BatchMethod::kMeanAxis && cands_d.empty()) method = BatchMethod::kEigen;
+  if (method == BatchMethod::kEigen && cands_c.empty()) cands_c = solve_eigen(frame, L, a, b);
+  dg.method_used = method;
+  const double predicted =
+      method == BatchMethod::kEigen ? dg.predicted_error_c : dg.predicted_error_d;
+
+  if (method == BatchMethod::kEigen) {
+    dg.candidates = cands_c;
+    // Floor: 1e-10 of the data scale of J, so that exact symmetric data (both costs at
+    // rounding level) give a margin ~1 instead of a ratio of rounding errors.
+    const double scale = a.xi.head<3>().norm() + std::sqrt(block1(a.Sigma).trace()) +
+                         (a.xi.tail<3>().norm() +
+                          std::sqrt(std::max(0.0, a.Sigma.bottomRightCorner<3, 3>().trace()))) /
+                             L;
+    const double floor = 1e-10 * scale;
+    dg.candidate_margin = (cands_c[1].cost + floor) / (cands_c[0].cost + floor);
+  } else {
+    dg.candidates = cands_d;
+    dg.candidate_margin = cands_d.size() > 1 ? (cands_d[1].covariance_residual + 1e-10) /
+                                                   (cands_d[0].covariance_residual + 1e-10)
+                                             : kInf;
+  }
+
+  // 7. Refusals (MATH.md 4 and 6), in order of how fundamental they are.
+  if (!std::isfinite(predicted) || predicted > options.max_predicted_error) {
+    std::ostringstream msg;
+    msg << "rotation-covariance eigenvalues too close for the noise: eigenvalues " << fmt(clean.lam)
+        << " rad^2, relative gaps " << fmt(relative_gaps(clean.lam))
+        << ", predicted rotation error " << dg.predicted_error_c << " rad for (c) and "
+        << dg.predicted_error_d << " rad for (d), limit " << options.max_predicted_error;
+    if (!d_ok) {
+      msg << "; the mean-axis method (d) cannot help because the mean rotation angle " << a.angle
+          << " rad is near 0 or pi (or the spread is symmetric about the mean axis)";
+    }
+    msg << "; excite rotation about more than one axis with clearly different amplitudes, use "
+           "more motions, or less sensor noise";
+    refuse(ErrorCode::kDegenerateMotion, msg.str());
+  }
+  if (dg.candidate_margin < options.min_margin) {
+    std::ostringstream msg;
+    msg << "ambiguous: the best two candidates fit the Batch equations almost equally well "
+        << "(margin " << dg.candidate_margin << " < " << options.min_margin
+        << "); the data are (nearly) symmetric, e.g. every motion's inverse is present or the "
+           "mean screw lies along a principal axis of the spread; add motions that break the "
+           "symmetry (a mean rotation about an axis that is not a principal axis of the spread)";
+    refuse(ErrorCode::kAmbiguous, msg.str());
+  }
+  if (!refusal.empty()) {
+    if (!options.force) return Error{refusal_code, refusal};
+    dg.forced = true;
+    dg.forced_reason = refusal;
+  }
+
+  sol.X = dg.candidates[0].X;
+
+  // 8. Optional refinement against both Batch equations.
+  if (options.refine) {
+    detail::RefineProblem p;
+    p.M_A = a.stats.mean;
+    p.M_B = b.stats.mean;
+    p.Sigma_A = a.Sigma;
+    p.Sigma_B = b.Sigma;
+    p.covariance_weight = options.refine_covariance_weight;
+    p.max_iterations = options.refine_max_iterations;
+    const double rot_noise =
+        rotation_noise_variance(options.noise_A) + rotation_noise_variance(options.noise_B);
+    const double tra_noise =
+        (options.noise_A ? options.noise_A->bottomRightCorner<3, 3>().trace() : 0.0) +
+        (options.noise_B ? options.noise_B->bottomRightCorner<3, 3>().trace() : 0.0);
+    p.noise_ratio = (rot_noise > 0 && tra_noise > 0) ? std::sqrt(tra_noise / 3 / rot_noise) : L;
+    Result<detail::RefineResult> r = detail::refine(sol.X, p);
+    if (!r) return r.error();
+    sol.X = r->X;
+    sol.covariance = r->covariance;
+    dg.refined = true;
+    dg.refine_iterations = r->iterations;
+  }
+
+  const Vector6d r = mean_residual(sol.X, a, b);
+  dg.mean_residual_rotation = r.head<3>().norm();
+  dg.mean_residual_translation = r.tail<3>().norm();
+  dg.covariance_residual = covariance_residual(sol.X, a, b);
+  if (std::abs(a.angle - b.angle) > 10 * std::sqrt(nu) + 1e-9 * (1 + a.angle)) {
+    std::ostringstream msg;
+    msg << "mean rotation angles disagree: " << a.angle << " (A) vs " << b.angle
+        << " (B) rad; the two sets may not describe the same motions";
+    dg.warnings.push_back(msg.str());
+  }
+  return sol;
+}
+
+}  // namespace axxb::batch

@@ -1,0 +1,32 @@
+// Internal: refinement of X on the group against both Batch equations (Ceres, refine.cc).
+#pragma once
+
+#include "axxb/lie/core.h"
+#include "axxb/lie/se3.h"
+
+namespace axxb::batch::detail {
+
+struct RefineProblem {
+  lie::Se3d M_A, M_B;
+  Matrix6d Sigma_A, Sigma_B;  ///< noise-corrected sample covariances
+  /// Ratio of translational to rotational noise (length per radian): shapes the weights.
+  double noise_ratio = 1;
+  double covariance_weight = 1;
+  int max_iterations = 50;
+};
+
+struct RefineResult {
+  lie::Se3d X;
+  Matrix6d covariance;  ///< (omega, v), right perturbation
+  int iterations = 0;
+};
+
+/// Minimises |W_m r_m|^2 + w |W_c r_c|^2 over X = X0 exp(delta), with
+/// r_m = log^v(M_A^-1 X M_B X^-1) (Eq. 56, group form) and r_c the upper triangle of
+/// Sigma_A - Ad(X) Sigma_B Ad(X)^T (Eq. 55). W_m, W_c whiten the first-order sensor-noise model
+/// (mean noise nu per rotation axis and nu noise_ratio^2 per translation axis; covariance entry
+/// (k, l) with variance nu (S_kk N_ll + S_ll N_kk)); the common factor nu is replaced by the
+/// a-posteriori variance factor, so the covariance is s0^2 (J^T J)^-1, s0^2 = |r|^2 / (27 - 6).
+[[nodiscard]] Result<RefineResult> refine(const lie::Se3d& X0, const RefineProblem& problem);
+
+}  // namespace axxb::batch::detail
