@@ -1,0 +1,76 @@
+// tests/cli/cli_run.h: run the built `axxb` binary (path from the AXXB_CLI compile definition)
+// and capture its exit code, stdout and stderr; a per-test scratch directory.
+#pragma once
+
+#include <dirent.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace axxb_test {
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline void spit(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+/// A fresh scratch directory, removed with its files at the end of the test.
+class Scratch {
+ public:
+  Scratch() {
+    std::string t = ::testing::TempDir() + "/axxb_cli_XXXXXX";
+    dir_ = ::mkdtemp(t.data());
+  }
+  ~Scratch() {
+    DIR* d = ::opendir(dir_.c_str());
+    if (d != nullptr) {
+      while (dirent* e = ::readdir(d)) {
+        const std::string n = e->d_name;
+        if (n != "." && n != "..") std::remove((dir_ + "/" + n).c_str());
+      }
+      ::closedir(d);
+    }
+    ::rmdir(dir_.c_str());
+  }
+  std::string path(const std::string& name) const { return dir_ + "/" + name; }
+  const std::string& dir() const { return dir_; }
+
+  /// Runs `axxb ARGS` (ARGS is passed through the shell unquoted: keep paths simple).
+  CliRun run(const std::string& args) const {
+    const std::string out = path(".stdout"), err = path(".stderr");
+    const std::string cmd =
+        std::string(AXXB_CLI) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+    const int status = std::system(cmd.c_str());
+    CliRun r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.out = slurp(out);
+    r.err = slurp(err);
+    std::remove(out.c_str());
+    std::remove(err.c_str());
+    return r;
+  }
+
+ private:
+  std::string dir_;
+};
+
+}  // namespace axxb_test

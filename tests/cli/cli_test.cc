@@ -1,0 +1,253 @@
+// End-to-end tests of the `axxb` executable: help, exit codes, the stderr format of errors and
+// warnings, --out (atomic, checked before the work, never clobbered), and `axxb stats` JSON.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "cli_run.h"
+
+namespace axxb_test {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+// Five poses near the identity, TUM layout: two pure translations by +-0.1 m along x, two pure
+// rotations by +-0.1 rad about z, and the identity. The mean is exactly the identity.
+const char* kSmallTum =
+    "# t tx ty tz qx qy qz qw\n"
+    "0.0 0.1 0 0 0 0 0 1\n"
+    "0.1 -0.1 0 0 0 0 0 1\n"
+    "0.2 0 0 0 0 0 0.0499791692706783 0.99875026039496628\n"
+    "0.3 0 0 0 0 0 -0.0499791692706783 0.99875026039496628\n"
+    "0.4 0 0 0 0 0 0 1\n";
+
+TEST(Cli, HelpListsSubcommands) {
+  Scratch s;
+  const CliRun r = s.run("--help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("stats"));
+  EXPECT_THAT(r.out, HasSubstr("Exit codes"));
+  const CliRun sub = s.run("stats --help");
+  EXPECT_EQ(sub.code, 0);
+  EXPECT_THAT(sub.out, HasSubstr("--smooth-weights"));
+  EXPECT_THAT(sub.out, HasSubstr("--out"));
+  const CliRun v = s.run("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_THAT(v.out, StartsWith("axxb "));
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  Scratch s;
+  const CliRun none = s.run("");
+  EXPECT_EQ(none.code, 2);
+  EXPECT_THAT(none.err, HasSubstr("Usage"));
+  const CliRun unknown = s.run("frobnicate");
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_THAT(unknown.err, StartsWith("axxb: error: unknown command 'frobnicate' (commands: "));
+  const CliRun missing_arg = s.run("stats");
+  EXPECT_EQ(missing_arg.code, 2);
+  EXPECT_THAT(missing_arg.err, StartsWith("axxb: error: FILE is required"));
+  const CliRun bad_opt = s.run("stats x.tum --no-such-option");
+  EXPECT_EQ(bad_opt.code, 2);
+  EXPECT_THAT(bad_opt.err, StartsWith("axxb: error: "));
+  spit(s.path("p.tum"), kSmallTum);
+  const CliRun bad_format = s.run("stats " + s.path("p.tum") + " --format yaml");
+  EXPECT_EQ(bad_format.code, 2);
+  EXPECT_EQ(bad_format.err,
+            "axxb: error: unknown pose format 'yaml': use auto, tum (or csv), xyzquat, kitti or "
+            "matrix\n");
+}
+
+TEST(Cli, StatsPrintsJson) {
+  Scratch s;
+  spit(s.path("p.tum"), kSmallTum);
+  const CliRun r = s.run("stats " + s.path("p.tum"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["n"], 5);
+  EXPECT_EQ(j["format"], "tum");
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_GE(j["iterations"].get<int>(), 1);
+  ASSERT_EQ(j["mean"].size(), 4u);
+  ASSERT_EQ(j["covariance"].size(), 6u);
+  for (const auto& row : j["covariance"]) ASSERT_EQ(row.size(), 6u);
+  // Symmetric design: the rotations and the translations cancel.
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_NEAR(j["mean"][i][k].get<double>(), i == k ? 1.0 : 0.0, 1e-12);
+    }
+  }
+  EXPECT_EQ(j["mean"][3], nlohmann::json::parse("[0.0, 0.0, 0.0, 1.0]"));
+  // Sigma_{omega_z omega_z} = (2 * 0.1^2) / 5 (two samples rotate by +-0.1 rad about z).
+  EXPECT_NEAR(j["covariance"][2][2].get<double>(), 0.004, 1e-12);
+  EXPECT_TRUE(j["warnings"].empty());
+  EXPECT_EQ(j["mean_pose"]["quaternion_xyzw"].size(), 4u);
+  EXPECT_EQ(j["mean_pose"]["translation"].size(), 3u);
+}
+
+TEST(Cli, ParseErrorsNameFileAndLine) {
+  Scratch s;
+  spit(s.path("bad.tum"), "# header comment\n0 0 0 0 0 0 0 1\n1 0 abc 0 0 0 0 1\n");
+  const CliRun r = s.run("stats " + s.path("bad.tum"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "axxb: error: " + s.path("bad.tum") + ":3: 'abc' in column 3 is not a number\n");
+
+  spit(s.path("mixed.txt"), "0 0 0 0 0 0 0 1\r\n1 0 0 0 0 0 1\r\n");
+  const CliRun m = s.run("stats " + s.path("mixed.txt"));
+  EXPECT_EQ(m.code, 2);
+  EXPECT_EQ(m.err,
+            "axxb: error: " + s.path("mixed.txt") +
+                ":2: 7 columns, but the first data row (line 1) has 8: mixed column counts\n");
+
+  spit(s.path("nan.tum"), "0 0 0 0 0 0 0 1\n1 0 0 NaN 0 0 0 1\n");
+  EXPECT_EQ(s.run("stats " + s.path("nan.tum")).err,
+            "axxb: error: " + s.path("nan.tum") +
+                ":2: column 4 is 'NaN': NaN and infinite values are not allowed\n");
+
+  spit(s.path("zero.tum"), "0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 0\n");
+  EXPECT_EQ(s.run("stats " + s.path("zero.tum")).err,
+            "axxb: error: " + s.path("zero.tum") + ":2: zero quaternion (qx qy qz qw all 0)\n");
+
+  spit(s.path("refl.txt"), "1 0 0 0 0 1 0 0 0 0 -1 0\n");
+  const CliRun refl = s.run("stats " + s.path("refl.txt"));
+  EXPECT_EQ(refl.code, 2);
+  EXPECT_THAT(refl.err, StartsWith("axxb: error: " + s.path("refl.txt") +
+                                   ":1: rotation matrix has det -1 <= 0"));
+
+  spit(s.path("empty.tum"), "");
+  const CliRun e = s.run("stats " + s.path("empty.tum"));
+  EXPECT_EQ(e.code, 2);
+  EXPECT_EQ(e.err, "axxb: error: " + s.path("empty.tum") + ": no poses (empty file)\n");
+
+  const CliRun missing = s.run("stats " + s.path("missing.tum"));
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_EQ(missing.err,
+            "axxb: error: " + s.path("missing.tum") + ": cannot open: No such file or directory\n");
+
+  const CliRun dir = s.run("stats " + s.dir());
+  EXPECT_EQ(dir.code, 2);
+  EXPECT_EQ(dir.err, "axxb: error: " + s.dir() + ": is a directory, not a pose file\n");
+}
+
+TEST(Cli, WarningsGoToStderrAndJson) {
+  Scratch s;
+  // Quaternions 3% long, rows out of order, one duplicated stamp: all repaired with warnings.
+  spit(s.path("messy.csv"),
+       "t,x,y,z,qx,qy,qz,qw\r\n"
+       "0.2, 0, 0, 0, 0, 0, 0, 1.03\r\n"
+       "0.1, 0, 0, 0, 0, 0, 0, 1\r\n"
+       "0.1, 0, 0, 5, 0, 0, 0, 1\r\n"
+       "0.3, 0, 0, 0, 0, 0, 0, 1\r\n");
+  const CliRun r = s.run("stats " + s.path("messy.csv"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string f = s.path("messy.csv");
+  EXPECT_EQ(r.err,
+            "axxb: warning: " + f +
+                ": 1 quaternion(s) off unit length by up to 0.03 (< 10%) were normalized\n"
+                "axxb: warning: " +
+                f +
+                ": 1 row(s) had a stamp earlier than the row before; rows were sorted by time\n"
+                "axxb: warning: " +
+                f +
+                ": 1 row(s) repeated an earlier row's stamp exactly and were dropped (the first "
+                "row of each stamp is kept)\n");
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["n"], 3);
+  EXPECT_EQ(j["warnings"].size(), 3u);
+  // The duplicate at t = 0.1 with z = 5 was dropped: the mean translation stays 0.
+  EXPECT_NEAR(j["mean"][2][3].get<double>(), 0.0, 1e-15);
+
+  const CliRun q = s.run("--quiet stats " + s.path("messy.csv"));
+  EXPECT_EQ(q.code, 0);
+  EXPECT_EQ(q.err, "");
+  const CliRun q2 = s.run("stats " + s.path("messy.csv") + " -q");
+  EXPECT_EQ(q2.err, "");
+}
+
+TEST(Cli, OutFileIsWrittenAtomicallyAndCheckedFirst) {
+  Scratch s;
+  spit(s.path("p.tum"), kSmallTum);
+  const CliRun r = s.run("stats " + s.path("p.tum") + " --out " + s.path("r.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(nlohmann::json::parse(slurp(s.path("r.json")))["n"], 5);
+
+  // Unwritable output: exit 2 before reading the input (the input is missing too, and the
+  // output error is the one reported).
+  const CliRun bad = s.run("stats " + s.path("missing.tum") + " --out " + s.path("no/dir/r.json"));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err,
+              StartsWith("axxb: error: " + s.path("no/dir/r.json") + ": output directory"));
+  const CliRun isdir = s.run("stats " + s.path("p.tum") + " --out " + s.dir());
+  EXPECT_EQ(isdir.code, 2);
+  EXPECT_EQ(isdir.err, "axxb: error: " + s.dir() + ": output path is a directory\n");
+
+  // Failures never clobber an existing output file.
+  spit(s.path("keep.json"), "precious");
+  spit(s.path("bad.tum"), "0 0 0 0 0 0 0 1\n1 2\n");
+  EXPECT_EQ(s.run("stats " + s.path("bad.tum") + " --out " + s.path("keep.json")).code, 2);
+  EXPECT_EQ(slurp(s.path("keep.json")), "precious");
+}
+
+// Uniformly spread rotations have no meaningful mean: exit 1 with the reason, and --out is
+// left alone.
+TEST(Cli, TooSpreadDataExitsOne) {
+  Scratch s;
+  // The 24 rotations of the cube group: their matrix mean is exactly 0.
+  std::string text;
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (const auto& p : perms) {
+    for (int signs = 0; signs < 8; ++signs) {
+      double R[3][3] = {};
+      for (int i = 0; i < 3; ++i) R[i][p[i]] = (signs >> i) & 1 ? -1.0 : 1.0;
+      const double det = R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1]) -
+                         R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0]) +
+                         R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
+      if (det < 0) continue;
+      for (int i = 0; i < 3; ++i) {
+        for (int k = 0; k < 3; ++k) text += std::to_string(R[i][k]) + " ";
+        text += "0 ";
+      }
+      text += "\n";
+    }
+  }
+  spit(s.path("cube.txt"), text);
+  spit(s.path("keep.json"), "precious");
+  const CliRun r = s.run("stats " + s.path("cube.txt") + " --out " + s.path("keep.json"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_THAT(r.err, StartsWith("axxb: error: " + s.path("cube.txt") + ": too_spread: "));
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(slurp(s.path("keep.json")), "precious");
+}
+
+TEST(Cli, FormatOverrideAndInvert) {
+  Scratch s;
+  spit(s.path("p.txt"), "1 2 3 0 0 0 1\n");
+  const CliRun ok = s.run("stats " + s.path("p.txt") + " --format xyzquat --invert");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const nlohmann::json j = nlohmann::json::parse(ok.out);
+  EXPECT_EQ(j["mean"][0][3], -1.0);
+  EXPECT_EQ(j["mean"][1][3], -2.0);
+  const CliRun wrong = s.run("stats " + s.path("p.txt") + " --format tum");
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_EQ(wrong.err, "axxb: error: " + s.path("p.txt") + ":1: 7 columns, but format tum has 8\n");
+}
+
+TEST(Cli, SmoothWeightsOnConcentratedDataChangeNothing) {
+  Scratch s;
+  spit(s.path("p.tum"), kSmallTum);
+  const nlohmann::json a = nlohmann::json::parse(s.run("stats " + s.path("p.tum")).out);
+  const nlohmann::json b =
+      nlohmann::json::parse(s.run("stats " + s.path("p.tum") + " --smooth-weights").out);
+  EXPECT_EQ(a["mean"], b["mean"]);
+  EXPECT_EQ(a["covariance"], b["covariance"]);
+  EXPECT_TRUE(b["smooth_weights"].get<bool>());
+}
+
+}  // namespace
+}  // namespace axxb_test
