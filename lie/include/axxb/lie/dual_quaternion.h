@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <sstream>
 
 #include "axxb/lie/quaternion.h"
 #include "axxb/lie/se3.h"
@@ -27,13 +28,16 @@ struct DualQuaternion {
     return {q, d};
   }
 
-  /// Back to a rigid motion: R from q, t = 2 q' conj(q). Throws InvalidArgument when |q| is
-  /// not 1 (1e-6) or q . q' is not 0 (1e-6): such a dual quaternion is not a rigid motion.
+  /// Back to a rigid motion: R from q, t = 2 q' conj(q). Throws InvalidArgument when a part
+  /// has a NaN/inf entry, |q| is not 1 (1e-6) or q . q' is not 0 (1e-6): such a dual
+  /// quaternion is not a rigid motion.
   Se3<T> to_se3() const {
-    const T cross = real.coeffs().dot(dual.coeffs());
-    if (std::abs(static_cast<double>(cross)) > 1e-6) {
-      throw InvalidArgument("dual quaternion is not unit: q . q' = " +
-                            std::to_string(static_cast<double>(cross)));
+    detail::require_finite(detail::values(dual.coeffs()), "dual part of the dual quaternion");
+    const double cross = detail::scalar_value(real.coeffs().dot(dual.coeffs()));
+    if (!(std::abs(cross) <= 1e-6)) {
+      std::ostringstream msg;
+      msg << "dual quaternion is not unit: q . q' = " << cross << " (must be 0 within 1e-6)";
+      throw InvalidArgument(msg.str());
     }
     const So3<T> R = So3<T>::from_quaternion(real);
     const Eigen::Quaternion<T> tq = dual * real.conjugate();
@@ -53,7 +57,8 @@ struct DualQuaternion {
   /// Screw parameters of Eq. 22: q + eps q' = (cos((theta + eps d)/2),
   /// sin((theta + eps d)/2)(l + eps m)), with angle theta in [0, pi] (sign of q chosen so that
   /// w >= 0), pitch d = l . t, axis direction l and moment m = p x l. Precondition: theta > 0
-  /// (for a pure translation the axis l is t/|t| and m = 0; this is returned for theta = 0).
+  /// (for a pure translation the axis l is t/|t| and m = 0; this is returned whenever
+  /// sin(theta/2) < 1e-12, where the axis is numerically undefined; theta is exact there too).
   struct Screw {
     T theta, d;
     Vector3<T> l, m;
@@ -70,11 +75,13 @@ struct DualQuaternion {
     }
     const T s = q.vec().norm();
     const Vector3<T> t = T(2) * (qd * q.conjugate()).vec();
+    // theta from atan2 in both branches, so screw().theta equals So3::angle() to rounding
+    // for every input (returning 0 below the cutoff was off by up to 2e-12 rad).
+    const T theta = T(2) * atan2(s, q.w());
     if (s < T(1e-12)) {
       const T tn = t.norm();
-      return {T(0), tn, tn > T(0) ? Vector3<T>(t / tn) : Vector3<T>::UnitZ(), Vector3<T>::Zero()};
+      return {theta, tn, tn > T(0) ? Vector3<T>(t / tn) : Vector3<T>::UnitZ(), Vector3<T>::Zero()};
     }
-    const T theta = T(2) * atan2(s, q.w());
     const Vector3<T> l = q.vec() / s;
     const T d = -T(2) * qd.w() / s;  // from the dual part of cos((theta + eps d)/2)
     // dual vector part: sin(theta/2) m + (d/2) cos(theta/2) l

@@ -1,6 +1,7 @@
 // axxb/lie/metrics.h: error metrics of review Section 4.2.1 (Eqs. 67-73).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 

@@ -45,8 +45,8 @@ class Se3 {
   /// InvalidArgument on NaN, non-orthonormal, det <= 0), and the bottom row must be
   /// (0 0 0 1) to within tolerance.
   static Se3 from_matrix(const Matrix4<T>& M, double tolerance = 1e-6) {
-    detail::require_finite(M.template cast<double>(), "pose matrix");
-    const double row = static_cast<double>(
+    detail::require_finite(detail::values(M), "pose matrix");
+    const double row = detail::scalar_value(
         (M.template bottomRows<1>() - Eigen::Matrix<T, 1, 4>(T(0), T(0), T(0), T(1))).norm());
     if (row > tolerance) {
       std::ostringstream msg;

@@ -10,6 +10,7 @@
 #include <Eigen/SVD>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #include "axxb/lie/core.h"
 
@@ -82,6 +83,25 @@ T jacobian_inverse_coefficient(const T& t2) {
   return (T(1) - half * cos(half) / sin(half)) / t2;
 }
 
+/// The double value of a scalar: the scalar itself for arithmetic types, and the value part
+/// (member `a`, recursively) for ceres::Jet, found without including Ceres. The input checks
+/// below need it: Jet has no conversion to double, so static_cast<double> does not compile.
+template <typename T>
+double scalar_value(const T& x) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    return static_cast<double>(x);
+  } else {
+    return scalar_value(x.a);
+  }
+}
+
+/// The matrix of scalar_value of each entry.
+template <typename Derived>
+Eigen::MatrixXd values(const Eigen::MatrixBase<Derived>& M) {
+  using S = typename Derived::Scalar;
+  return M.unaryExpr([](const S& x) { return scalar_value(x); });
+}
+
 inline void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& M, const char* what) {
   if (!M.allFinite()) throw InvalidArgument(std::string(what) + " has a NaN or infinite entry");
 }
@@ -106,14 +126,14 @@ class So3 {
   /// |R^T R - I|_F > tolerance, or det <= 0. The accepted matrix is re-projected onto SO(3)
   /// (SVD), so rounding in a file does not accumulate.
   static So3 from_matrix(const Matrix3<T>& M, double tolerance = 1e-6) {
-    detail::require_finite(M.template cast<double>(), "rotation matrix");
-    const double det = static_cast<double>(M.determinant());
+    detail::require_finite(detail::values(M), "rotation matrix");
+    const double det = detail::scalar_value(M.determinant());
     if (!(det > 0)) {
       std::ostringstream msg;
       msg << "rotation matrix has det " << det << " <= 0 (a reflection or singular matrix)";
       throw InvalidArgument(msg.str());
     }
-    const double dev = static_cast<double>((M.transpose() * M - Matrix3<T>::Identity()).norm());
+    const double dev = detail::scalar_value((M.transpose() * M - Matrix3<T>::Identity()).norm());
     if (dev > tolerance) {
       std::ostringstream msg;
       msg << "rotation matrix is not orthonormal: |R^T R - I|_F = " << dev << " > " << tolerance;
@@ -125,8 +145,8 @@ class So3 {
   /// From a unit quaternion (Hamilton). Throws InvalidArgument on NaN/inf, a zero quaternion
   /// or |q| off 1 by more than tolerance; the accepted quaternion is normalized.
   static So3 from_quaternion(const Eigen::Quaternion<T>& q, double tolerance = 1e-6) {
-    detail::require_finite(q.coeffs().template cast<double>(), "quaternion");
-    const double n = static_cast<double>(q.norm());
+    detail::require_finite(detail::values(q.coeffs()), "quaternion");
+    const double n = detail::scalar_value(q.norm());
     if (n == 0) throw InvalidArgument("quaternion is zero");
     if (std::abs(n - 1) > tolerance) {
       std::ostringstream msg;
@@ -139,7 +159,7 @@ class So3 {
   /// Nearest rotation in the Frobenius norm: U diag(1, 1, det(U V^T)) V^T from the SVD
   /// M = U S V^T. Throws InvalidArgument on NaN/inf or a rank < 2 matrix (no unique answer).
   static So3 project(const Matrix3<T>& M) {
-    detail::require_finite(M.template cast<double>(), "matrix to project");
+    detail::require_finite(detail::values(M), "matrix to project");
     Eigen::JacobiSVD<Matrix3<T>> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const Vector3<T> s = svd.singularValues();
     if (!(s(1) > T(1e-12) * s(0))) {
