@@ -15,3 +15,13 @@ endfunction()
 
 axxb_add_cli_test(cli_test cli_test.cc)
 axxb_add_cli_test(cli_stats_agreement_test stats_agreement_test.cc)
+
+# The generator of the bundled sample data/samples/stats_sample.tum, and the test that checks the
+# bundled file against it: cmake --build build --target axxb_make_stats_sample, then
+# build/tests/cli/axxb_make_stats_sample data/samples/stats_sample.tum
+add_executable(axxb_make_stats_sample make_stats_sample.cc)
+target_link_libraries(axxb_make_stats_sample PRIVATE axxb::io axxb::lie axxb_warnings)
+axxb_add_cli_test(cli_sample_test sample_test.cc)
+target_compile_definitions(cli_sample_test PRIVATE
+                           AXXB_MAKE_SAMPLE="$<TARGET_FILE:axxb_make_stats_sample>")
+add_dependencies(cli_sample_test axxb_make_stats_sample)
