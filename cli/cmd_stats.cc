@@ -22,12 +22,11 @@ int run_stats(const StatsOptions& o) {
   const stats::MeanResult r = unwrap(stats::mean_and_covariance(log.poses, mo), o.input.path);
   for (const std::string& w : r.warnings) warn(o.input.path + ": " + w);
 
-  nlohmann::json j;
+  Json j;
   j["file"] = o.input.path;
   j["format"] = io::format_name(log.format);
   j["n"] = log.poses.size();
   j["mean"] = matrix_json(r.mean.matrix());
-  j["mean_pose"] = pose_json(r.mean);
   j["covariance"] = matrix_json(r.covariance);
   j["covariance_order"] = "omega_x omega_y omega_z v_x v_y v_z";
   j["iterations"] = r.iterations;
@@ -37,7 +36,8 @@ int run_stats(const StatsOptions& o) {
   j["unique"] = r.unique;
   j["effective_count"] = r.effective_count;
   j["smooth_weights"] = o.smooth_weights;
-  nlohmann::json warnings = nlohmann::json::array();
+  j["mean_pose"] = pose_json(r.mean);
+  Json warnings = Json::array();
   for (const std::string& w : log.warnings) warnings.push_back(w);
   for (const std::string& w : r.warnings) warnings.push_back(w);
   j["warnings"] = warnings;

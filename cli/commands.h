@@ -15,7 +15,7 @@
 //          check_output(o.out);                      // before any work (unwritable path: exit 2)
 //          const io::PoseLog A = read_poses(...);    // ParseError -> exit 2, printed for you
 //          const X x = unwrap(solve(...), "solve");  // a Result's Error -> exit 1
-//          nlohmann::json j; j["X"] = pose_json(x);
+//          Json j; j["X"] = pose_json(x);
 //          write_json_output(j, o.out);              // atomic --out file, or stdout
 //          return kExitOk;
 //        }

@@ -131,23 +131,23 @@ void check_output(const std::string& out) {
 
 namespace {
 
-bool is_scalar_array(const nlohmann::json& j) {
+bool is_scalar_array(const Json& j) {
   if (!j.is_array()) return false;
-  for (const nlohmann::json& e : j) {
+  for (const Json& e : j) {
     if (e.is_structured()) return false;
   }
   return true;
 }
 
 // Like dump(2), but an array of scalars stays on one line, so a 6x6 matrix reads as 6 rows.
-void dump_compact(const nlohmann::json& j, int indent, std::string* out) {
+void dump_compact(const Json& j, int indent, std::string* out) {
   const std::string pad(static_cast<size_t>(indent), ' ');
   const std::string inner(static_cast<size_t>(indent + 2), ' ');
   if (j.is_object() && !j.empty()) {
     *out += "{\n";
     size_t k = 0;
     for (auto it = j.begin(); it != j.end(); ++it, ++k) {
-      *out += inner + nlohmann::json(it.key()).dump() + ": ";
+      *out += inner + Json(it.key()).dump() + ": ";
       dump_compact(it.value(), indent + 2, out);
       *out += k + 1 < j.size() ? ",\n" : "\n";
     }
@@ -174,15 +174,15 @@ void dump_compact(const nlohmann::json& j, int indent, std::string* out) {
 
 }  // namespace
 
-std::string json_text(const nlohmann::json& j) {
-  // nlohmann::json prints doubles in the shortest form that reads back exactly (<= 17 digits).
+std::string json_text(const Json& j) {
+  // Json prints doubles in the shortest form that reads back exactly (<= 17 digits).
   std::string text;
   dump_compact(j, 0, &text);
   text += "\n";
   return text;
 }
 
-void write_json_output(const nlohmann::json& j, const std::string& out) {
+void write_json_output(const Json& j, const std::string& out) {
   const std::string text = json_text(j);
   if (out.empty() || out == "-") {
     std::fwrite(text.data(), 1, text.size(), stdout);
@@ -192,33 +192,33 @@ void write_json_output(const nlohmann::json& j, const std::string& out) {
   io::write_file_atomic(out, text);
 }
 
-nlohmann::json matrix_json(const Eigen::Ref<const Eigen::MatrixXd>& M) {
-  nlohmann::json rows = nlohmann::json::array();
+Json matrix_json(const Eigen::Ref<const Eigen::MatrixXd>& M) {
+  Json rows = Json::array();
   for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    nlohmann::json row = nlohmann::json::array();
+    Json row = Json::array();
     for (Eigen::Index k = 0; k < M.cols(); ++k) row.push_back(M(i, k));
     rows.push_back(std::move(row));
   }
   return rows;
 }
 
-nlohmann::json vector_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  nlohmann::json a = nlohmann::json::array();
+Json vector_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  Json a = Json::array();
   for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
   return a;
 }
 
-nlohmann::json pose_json(const lie::Se3d& H) {
+Json pose_json(const lie::Se3d& H) {
   const Eigen::Quaterniond q = H.so3().quaternion();
-  nlohmann::json j;
+  Json j;
   j["matrix"] = matrix_json(H.matrix());
   j["translation"] = vector_json(H.translation());
-  j["quaternion_xyzw"] = nlohmann::json::array({q.x(), q.y(), q.z(), q.w()});
+  j["quaternion_xyzw"] = Json::array({q.x(), q.y(), q.z(), q.w()});
   return j;
 }
 
-lie::Se3d pose_from_json(const nlohmann::json& j) {
-  const nlohmann::json& m = j.is_object() && j.contains("matrix") ? j["matrix"] : j;
+lie::Se3d pose_from_json(const Json& j) {
+  const Json& m = j.is_object() && j.contains("matrix") ? j["matrix"] : j;
   if (!m.is_array() || m.size() != 4) {
     throw InvalidArgument("pose JSON: \"matrix\" must be a 4x4 nested array");
   }

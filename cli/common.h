@@ -26,6 +26,11 @@
 
 namespace axxb::cli {
 
+/// JSON objects keep their keys in insertion order, so results print in a readable order
+/// ("n", "mean", "covariance", ... rather than alphabetically). Json values convert
+/// to and from it implicitly.
+using Json = nlohmann::ordered_json;
+
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitData = 1;
 inline constexpr int kExitBadInput = 2;
@@ -92,24 +97,24 @@ void check_output(const std::string& out);
 
 /// Writes `j` (indented, numbers in shortest round-trip form, i.e. up to 17 significant digits)
 /// to stdout when `out` is empty or "-", else atomically to `out` (io::write_file_atomic).
-void write_json_output(const nlohmann::json& j, const std::string& out);
+void write_json_output(const Json& j, const std::string& out);
 
 /// The text write_json_output writes: indented objects, each array of numbers on one line
 /// (so a matrix prints one row per line), a final newline.
-std::string json_text(const nlohmann::json& j);
+std::string json_text(const Json& j);
 
 /// Nested row-major array of arrays, one inner array per row.
-nlohmann::json matrix_json(const Eigen::Ref<const Eigen::MatrixXd>& M);
+Json matrix_json(const Eigen::Ref<const Eigen::MatrixXd>& M);
 
 /// Flat array of the entries of a vector.
-nlohmann::json vector_json(const Eigen::Ref<const Eigen::VectorXd>& v);
+Json vector_json(const Eigen::Ref<const Eigen::VectorXd>& v);
 
 /// The pose object used for "X" and every pose in results: {"matrix": 4x4 nested row-major,
 /// "translation": [tx, ty, tz], "quaternion_xyzw": [qx, qy, qz, qw]} (Hamilton, w >= 0).
-nlohmann::json pose_json(const lie::Se3d& H);
+Json pose_json(const lie::Se3d& H);
 
 /// The inverse of pose_json's "matrix" (for tests and subcommands reading a result back).
 /// Throws InvalidArgument when `j` is not a 4x4 nested array of numbers forming a rigid motion.
-lie::Se3d pose_from_json(const nlohmann::json& j);
+lie::Se3d pose_from_json(const Json& j);
 
 }  // namespace axxb::cli
