@@ -139,7 +139,7 @@ VelocityProfile random_profile(const ProfileOptions& o, std::mt19937_64& rng, do
         s.frequency_hz = uniform(rng, o.min_frequency_hz, o.max_frequency_hz);
         s.phase_rad = uniform(rng, 0, 2 * kPi);
       }
-      s.amplitude = amp * direction;
+      s.amplitude = (2 * kPi * s.frequency_hz * amp) * direction;  // velocity amplitude
       p.terms.push_back(s);
     }
   };

@@ -43,15 +43,18 @@ MotionKind motion_kind_from_string(const std::string& name);
 
 /// Options for random_profile. Frequencies are drawn uniformly in [min_frequency_hz,
 /// max_frequency_hz], phases uniformly in [0, 2 pi), amplitudes uniformly in the given ranges.
+/// Amplitudes are those of the displacement each sinusoid causes (rad, m): a term of amplitude A
+/// and frequency f has velocity amplitude 2 pi f A. The defaults are the setup of MATH.md 7 (3
+/// sinusoids per component, 0.05-0.65 Hz, 0.2-0.6 rad and 0.05-0.25 m).
 struct ProfileOptions {
   MotionKind kind = MotionKind::kGeneral;
   int sinusoids_per_component = 3;
   double min_frequency_hz = 0.05;
   double max_frequency_hz = 0.65;
-  double min_angular_amplitude = 0.05;  ///< rad/s, per sinusoid
-  double max_angular_amplitude = 0.3;   ///< rad/s, per sinusoid
-  double min_linear_amplitude = 0.01;   ///< m/s, per sinusoid
-  double max_linear_amplitude = 0.06;   ///< m/s, per sinusoid
+  double min_angular_amplitude = 0.2;  ///< rad, per sinusoid
+  double max_angular_amplitude = 0.6;  ///< rad, per sinusoid
+  double min_linear_amplitude = 0.05;  ///< m, per sinusoid
+  double max_linear_amplitude = 0.25;  ///< m, per sinusoid
   /// kSingleAxis: the body rotation axis (normalized; must be non-zero).
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
   /// kPeriodic: the period T (s). The harmonics k / T that fall in the frequency range are used,
