@@ -1,1 +1,7 @@
-axxb_add_test(lie_test SOURCES smoke_test.cc LIBS axxb::lie)
+# Tests of axxb::lie: one executable per header group, all discovered by ctest.
+axxb_add_test(lie_so3_test SOURCES so3_test.cc LIBS axxb::lie)
+axxb_add_test(lie_se3_test SOURCES se3_test.cc LIBS axxb::lie)
+axxb_add_test(lie_jacobian_test SOURCES jacobian_test.cc LIBS axxb::lie)
+axxb_add_test(lie_quaternion_test SOURCES quaternion_test.cc LIBS axxb::lie)
+axxb_add_test(lie_metrics_test SOURCES metrics_test.cc LIBS axxb::lie)
+axxb_add_test(lie_errors_test SOURCES errors_test.cc LIBS axxb::lie)
