@@ -2,3 +2,4 @@
 #pragma once
 #include "axxb/lie/lie.h"
 #include "axxb/io/io.h"
+#include "axxb/solvers/solvers.h"

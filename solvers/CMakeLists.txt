@@ -1,0 +1,24 @@
+# axxb::solvers: hand-eye solvers with known correspondence (review Sections 3.1-3.6).
+# Ceres is a private dependency (used in horaud_nonlinear.cc and ml.cc only).
+find_package(Ceres 2.1 REQUIRED)
+add_library(axxb_solvers
+  src/common.cc
+  src/registry.cc
+  src/shiu_ahmad.cc
+  src/park_martin.cc
+  src/chou_kamel.cc
+  src/horaud_dornaika.cc
+  src/tsai_lenz.cc
+  src/daniilidis.cc
+  src/andreff.cc
+  src/horaud_nonlinear.cc
+  src/ml.cc
+  src/se3_manifold.cc
+)
+add_library(axxb::solvers ALIAS axxb_solvers)
+set_target_properties(axxb_solvers PROPERTIES EXPORT_NAME solvers)
+target_include_directories(axxb_solvers PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(axxb_solvers PUBLIC axxb::lie axxb::stats PRIVATE Ceres::ceres axxb_warnings)
+install(TARGETS axxb_solvers EXPORT axxbTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,283 @@
+// axxb/solvers/solvers.h: hand-eye solvers for AX = XB with known correspondence (review
+// Sections 3.1-3.6, ../shared/design/MATH.md).
+//
+// Conventions (docs/conventions.md): A_i = P_i^-1 P_j is a hand motion (P = T_base_hand),
+// B_i = Q_i^-1 Q_j the matching eye motion (Q = T_world_eye), X = T_hand_eye, and the pairs
+// satisfy A_i X = X B_i, i.e. R_A R_X = R_X R_B (Eq. 3a) and R_A t_X + t_A = R_X t_B + t_X
+// (Eq. 3b). Tangent vectors are (omega, v), rotation first; covariances are for right
+// perturbations X exp(xi). Angles in radians, translations in the units of the input.
+//
+// Error channels: InvalidArgument (thrown) for caller bugs (A and B of different lengths, an
+// unknown method name, bad options); Result<HandEyeSolution> holding an Error for data that
+// cannot be answered:
+//  * kTooFewSamples: fewer than 2 motion pairs (X has 6 degrees of freedom, one pair fixes 4);
+//  * kDegenerateMotion: the motions leave part of X unobservable. The shared check
+//    (check_motions) looks at the rotation vectors alpha_i = log^v(R_A_i) through the
+//    eigenvalues of S = (1/n) sum alpha_i alpha_i^T: all angles ~ 0 (pure translations: R_X is
+//    then determined only by the translations and t_X not at all), a single dominant direction
+//    (all rotation axes parallel: R_X about the common axis and t_X along it are unobservable),
+//    or too little rotation overall. The message says which part of X is unobservable.
+//  * kNotConverged / kSolverFailure from the Ceres-based methods.
+//
+// Methods (see methods() for the list a CLI prints): shiu-ahmad, park-martin, chou-kamel,
+// horaud-dornaika, tsai-lenz, daniilidis, andreff, horaud-nonlinear, ml. The global methods of
+// review Sections 3.6.2-3.7 (heller-global, zhao-linf, gradient) are not built:
+// solve() returns kNotImplemented for them and methods() does not list them.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "axxb/lie/core.h"
+#include "axxb/lie/se3.h"
+
+namespace axxb::solvers {
+
+/// The answer of a solver: X = T_hand_eye, with what the method measured on the way.
+struct HandEyeSolution {
+  lie::Se3d X;         ///< T_hand_eye: A_i X = X B_i
+  std::string method;  ///< the method name, as in methods()
+  /// Named numbers: e.g. "rotation_residual_rms" (rad), "translation_residual_rms" (input
+  /// units), singular values, eigen-gaps, iteration counts, observability ranks. Stable keys,
+  /// documented by each method.
+  std::map<std::string, double> diagnostics;
+  std::vector<std::string> notes;  ///< human-readable remarks (skipped pairs, choices made)
+  /// Covariance of xi in X_true = X exp(xi), (omega, v) order, when the method estimates one
+  /// (ml only).
+  std::optional<Matrix6d> covariance;
+};
+
+/// Robust loss for the Ceres-based methods, applied to the squared whitened residual norm.
+enum class Loss { kNone, kHuber, kCauchy };
+
+/// Options shared by every method. Defaults suit exact and mildly noisy data in metres.
+struct SolveOptions {
+  /// Rotations below this angle (rad) carry no usable rotation axis: axis-based methods skip
+  /// them for the rotation estimate (they still enter the translation equations), and when
+  /// every motion is below it the data are refused as pure translations.
+  double min_rotation_angle = 1e-6;
+  /// Expected rotation noise (rad, per motion). The degeneracy check requires the spread of
+  /// rotation vectors across directions, sqrt(lambda_2(S)) (see check_motions), to exceed
+  /// max(min_rotation_angle, 3 rotation_noise) and 1e-6 sqrt(lambda_1(S)).
+  double rotation_noise = 0;
+  /// Translation least squares: refuse when the smallest eigenvalue of
+  /// sum (I - R_A)^T (I - R_A) is below this fraction of the largest.
+  double translation_rank_tolerance = 1e-10;
+
+  // --- Ceres methods (horaud-nonlinear, ml) ---
+  int max_iterations = 100;
+  /// Initial estimate: the method whose answer seeds the refinement.
+  std::string seed_method = "park-martin";
+  /// ml noise model: B_i = X^-1 A_i X exp(eta_i), eta_i ~ N(0, diag(sigma_r^2 I3, sigma_t^2 I3))
+  /// (all noise referred to the eye side). The residual log^v(B_i^-1 X^-1 A_i X) is whitened
+  /// by these; the returned covariance is in the same units.
+  double sigma_rotation = 1e-3;     ///< rad
+  double sigma_translation = 1e-3;  ///< input units
+  Loss loss = Loss::kNone;
+  /// Scale of the robust loss in whitened units (residual norm at which it departs from L2).
+  double loss_scale = 3.0;
+  /// ml: estimate the covariance of X with ceres::Covariance.
+  bool compute_covariance = true;
+  /// horaud-nonlinear (Eq. 34): weights of the translation and rotation-axis terms. The
+  /// translation term is divided by the mean |t_A|^2 so that the default 1:1 is unit-free.
+  double lambda_translation = 1.0;
+  double lambda_rotation = 1.0;
+
+  // --- andreff ---
+  /// Threshold, relative to their largest possible value 2, on the singular values of the
+  /// stacked systems (Eqs. 30-31, divided by sqrt(n)) below which a direction counts as
+  /// unobservable. Not below ~1e-7: the singular values come from 9x9 normal equations, whose
+  /// rounding floor is sqrt(machine epsilon) ~ 1.5e-8.
+  double observability_tolerance = 1e-6;
+};
+
+/// One row of `axxb methods`.
+struct MethodInfo {
+  std::string name;         ///< e.g. "park-martin"
+  std::string description;  ///< one line
+  std::string paper;        ///< the original paper
+  std::string section;      ///< review section and equations, e.g. "3.2, Eqs. 10-12"
+};
+
+/// The methods solve() accepts, in the order of the review. Each is implemented and tested.
+const std::vector<MethodInfo>& methods();
+
+/// Runs the named method (a name from methods()). Throws InvalidArgument for an unknown name or
+/// A.size() != B.size(); returns kNotImplemented for heller-global, zhao-linf and gradient
+/// (review 3.6.2, 3.6.3, 3.7), which axxb does not build.
+[[nodiscard]] Result<HandEyeSolution> solve(const std::string& method,
+                                            const std::vector<lie::Se3d>& A,
+                                            const std::vector<lie::Se3d>& B,
+                                            const SolveOptions& options = {});
+
+/// How relative motions are formed from absolute pose logs.
+enum class PairMode {
+  kConsecutive,  ///< (i, i+1) for i = 0..n-2
+  kAll,          ///< every (i, j) with i < j: n(n-1)/2 pairs (correlated noise; use with care)
+};
+
+/// Relative motions A_k = P_i^-1 P_j (hand) and B_k = Q_i^-1 Q_j (eye) from absolute poses
+/// P_i = T_base_hand and Q_i = T_world_eye taken at the same instants, so that A_k X = X B_k.
+/// Throws InvalidArgument when P.size() != Q.size().
+struct MotionPairs {
+  std::vector<lie::Se3d> A, B;
+};
+MotionPairs relative_motions(const std::vector<lie::Se3d>& P, const std::vector<lie::Se3d>& Q,
+                             PairMode mode = PairMode::kConsecutive);
+
+/// What the shared degeneracy check saw. S = (1/n) sum_i alpha_i alpha_i^T with
+/// alpha_i = log^v(R_A_i) (hand frame); lambda_1 >= lambda_2 >= lambda_3 its eigenvalues.
+struct MotionCheck {
+  Eigen::Vector3d rms_angle_along;  ///< sqrt(lambda_k): RMS rotation angle along each direction
+  Eigen::Vector3d dominant_axis;    ///< eigenvector of lambda_1 (the common axis when parallel)
+  double max_angle = 0;             ///< max_i |alpha_i| (rad)
+  int rotating_motions = 0;         ///< motions with angle >= min_rotation_angle
+};
+
+/// The one degeneracy check every method runs first (see the file comment):
+///  * n < 2: kTooFewSamples;
+///  * max angle < min_rotation_angle: kDegenerateMotion, pure translations;
+///  * sqrt(lambda_1) below the threshold: kDegenerateMotion, too little rotation;
+///  * sqrt(lambda_2) below max(threshold, 1e-6 sqrt(lambda_1)): kDegenerateMotion, parallel
+///    axes (R_X about the common axis and t_X along it unobservable);
+/// threshold = max(min_rotation_angle, 3 rotation_noise). Throws InvalidArgument when
+/// A.size() != B.size().
+[[nodiscard]] Result<MotionCheck> check_motions(const std::vector<lie::Se3d>& A,
+                                                const std::vector<lie::Se3d>& B,
+                                                const SolveOptions& options = {});
+
+/// Translation of X given R_X: least squares of the stacked Eq. 12 / Eq. 31,
+/// (I - R_A_i) t_X = t_A_i - R_X t_B_i, through its 3x3 normal equations. Returns
+/// kDegenerateMotion when sum (I - R_A)^T (I - R_A) is rank deficient (parallel axes: t_X
+/// along the axis is unobservable).
+[[nodiscard]] Result<Eigen::Vector3d> translation_least_squares(const std::vector<lie::Se3d>& A,
+                                                                const std::vector<lie::Se3d>& B,
+                                                                const Eigen::Matrix3d& R_X,
+                                                                const SolveOptions& options = {});
+
+// --- One function per method. Each runs check_motions first and fills diagnostics
+// "rotation_residual_rms" = sqrt(mean |log^v(R_A R_X R_B^T R_X^T)|^2) (rad) and
+// "translation_residual_rms" = sqrt(mean |R_A t_X + t_A - R_X t_B - t_X|^2). ---
+
+/// Shiu and Ahmad 1989 (review 3.1, Eqs. 5-9). For each pair, R_X = Rot(n_A, beta) R_p with
+/// R_p the rotation taking n_B to n_A (Eq. 5). Equating pair r's instance with pair i's gives
+/// 9 linear equations in Y = (cos b_r, sin b_r, cos b_i, sin b_i) (Eq. 8). With 2 motions this
+/// is the paper's 9x4 system. With more, all n-1 systems (reference r = the motion with the
+/// largest sin(theta)) are solved jointly in least squares, eliminating (cos b_i, sin b_i)
+/// exactly (O(n)); R_X is the SO(3) projection of the mean of Rot(n_A_i, b_i) R_p_i. t_X from
+/// Eq. 9 (stacked least squares). Minimal case: 2 motions with non-parallel axes.
+[[nodiscard]] Result<HandEyeSolution> shiu_ahmad(const std::vector<lie::Se3d>& A,
+                                                 const std::vector<lie::Se3d>& B,
+                                                 const SolveOptions& options = {});
+
+/// Park and Martin 1994 (review 3.2, Eqs. 10-12): M = sum_i beta_i alpha_i^T, alpha = log^v R_A,
+/// beta = log^v R_B; R_X = (M^T M)^-1/2 M^T (Eq. 11), computed as the SVD polar factor of M^T
+/// (equal when M is non-singular with det > 0; also defined for 2 motions, where M has rank 2,
+/// which makes Eq. 10's two-pair closed form a special case); t_X from Eq. 12. O(n), no heap
+/// allocation per motion.
+[[nodiscard]] Result<HandEyeSolution> park_martin(const std::vector<lie::Se3d>& A,
+                                                  const std::vector<lie::Se3d>& B,
+                                                  const SolveOptions& options = {});
+
+/// Chou and Kamel 1991 (review 3.3.1, Eqs. 13-17). Per pair, q_A q_X = q_X q_B is
+/// E q_X = 0 with E = sin(theta/2) E_0 (Eq. 15); the null space of E_0 is spanned by V_2
+/// (two right singular vectors, Eq. 16). q_X is the unit vector closest to every span(V_2,i):
+/// the smallest eigenvector of sum_i (I - V_2,i V_2,i^T) (for two pairs: the intersection of
+/// the two planes, the paper's solution). t_X: per pair Eq. 17's line of solutions
+/// t = t_p,i + z n_A,i with t_p,i = (1/2)(I - n n^T + cot(theta/2) hat(n)) (t_A - R_X t_B)
+/// (the pseudo-inverse of I - R_A); t_X is the point closest to all lines.
+[[nodiscard]] Result<HandEyeSolution> chou_kamel(const std::vector<lie::Se3d>& A,
+                                                 const std::vector<lie::Se3d>& B,
+                                                 const SolveOptions& options = {});
+
+/// Horaud and Dornaika 1995, linear form (review 3.3.2, Eqs. 18-20): q_X is the unit
+/// eigenvector of the smallest eigenvalue of K = sum_i Q_i^T Q_i, Q_i = L(n_A,i) - R(n_B,i)
+/// (quaternion multiplication matrices of the pure axis quaternions, so Q_i q = n_A q - q n_B);
+/// t_X from Eq. 12.
+[[nodiscard]] Result<HandEyeSolution> horaud_dornaika(const std::vector<lie::Se3d>& A,
+                                                      const std::vector<lie::Se3d>& B,
+                                                      const SolveOptions& options = {});
+
+/// Tsai and Lenz 1989 (review ref. [1], OpenCV's default). Modified Rodrigues vectors
+/// P = 2 sin(theta/2) n; hat(P_A + P_B) g = P_B - P_A in least squares for the Cayley vector
+/// g = tan(theta_X/2) n_X, R_X = ((1 - g.g) I + 2 g g^T + 2 hat(g)) / (1 + g.g); t_X from
+/// Eq. 12. Cannot represent theta_X = pi (g infinite): accuracy falls as theta_X -> pi.
+[[nodiscard]] Result<HandEyeSolution> tsai_lenz(const std::vector<lie::Se3d>& A,
+                                                const std::vector<lie::Se3d>& B,
+                                                const SolveOptions& options = {});
+
+/// Daniilidis 1999 (review 3.4, Eqs. 21-28). Each pair's unit dual quaternions a, b (signs
+/// aligned so that the real scalar parts agree, w >= 0, which keeps Eq. 26 valid for rotations
+/// beyond 120 deg) gives S_i (6x8, Eq. 26); T stacks them (Eq. 27); (q; q') = l1 v7 + l2 v8
+/// (Eq. 28) with l1, l2 from the paper's quadratic: q^T q' = 0 fixes l1/l2 (two roots), the
+/// root maximizing |q| is taken, and |q| = 1 fixes the scale. Diagnostics "singular_value_6",
+/// "singular_value_7" (the gap that makes the null space 2-dimensional).
+[[nodiscard]] Result<HandEyeSolution> daniilidis(const std::vector<lie::Se3d>& A,
+                                                 const std::vector<lie::Se3d>& B,
+                                                 const SolveOptions& options = {});
+
+/// Which parts of X a set of motions determines, from the singular values of the stacked
+/// Kronecker systems of Andreff et al. 2001 (review 3.5, Eqs. 30-31).
+struct Observability {
+  /// Singular values of the stacked 9n x 9 matrix of Eq. 30, ascending, divided by sqrt(n).
+  Eigen::Matrix<double, 9, 1> rotation_singular_values;
+  /// Dimension of its null space (1: R_X determined; 3: one rotation axis, R_X free about it;
+  /// 9: pure translations, the rotation equations say nothing).
+  int rotation_nullity = 0;
+  /// Rotational degrees of freedom of X left free by the rotation equations (0, 1 or 3).
+  int rotation_free_dof = 0;
+  /// For pure translations: rank of the translations t_B (>= 2 determines R_X from
+  /// t_A = R_X t_B, Andreff's "three independent translations").
+  int translation_direction_rank = 0;
+  /// Singular values of the stacked 3n x 3 matrix (I - R_A_i) of Eq. 31, ascending, / sqrt(n).
+  Eigen::Vector3d translation_singular_values;
+  /// Rank of that matrix: how many directions of t_X the motions determine.
+  int translation_rank = 0;
+  /// Unit directions (hand frame) along which t_X is not determined.
+  std::vector<Eigen::Vector3d> translation_free_directions;
+  /// Unit axis (hand frame) about which R_X is not determined (when rotation_free_dof == 1).
+  std::optional<Eigen::Vector3d> rotation_free_axis;
+  /// A sentence per finding, e.g. "t_X along (0, 0, 1) (hand frame) is not determined".
+  std::vector<std::string> summary;
+};
+
+/// Observability analysis of Andreff et al. (review 3.5 and 4.1): never fails (works on
+/// degenerate data, which is its purpose). A direction counts as determined when its singular
+/// value exceeds observability_tolerance times the largest possible (2 for Eq. 30, 2 for
+/// Eq. 31) and sqrt of the noise floor 3 rotation_noise. Throws InvalidArgument on an empty set
+/// or A.size() != B.size().
+Observability observability(const std::vector<lie::Se3d>& A, const std::vector<lie::Se3d>& B,
+                            const SolveOptions& options = {});
+
+/// Andreff, Horaud and Espiau 2001 (review 3.5, Eqs. 29-33). vec(R_X) (column stacking) is the
+/// null vector of the stacked I9 - R_B (x) R_A (Eq. 30, smallest eigenvector of the 9x9 normal
+/// matrix); its 3x3 reshape is orthogonalized (Eq. 32, SVD polar factor) and its sign fixed so
+/// that det = +1 (Eq. 33); t_X from Eq. 31. Diagnostics include the observability analysis
+/// ("observability.rotation_nullity", "observability.translation_rank", ...); on degenerate
+/// data the Error message carries the analysis's summary.
+[[nodiscard]] Result<HandEyeSolution> andreff(const std::vector<lie::Se3d>& A,
+                                              const std::vector<lie::Se3d>& B,
+                                              const SolveOptions& options = {});
+
+/// Horaud and Dornaika 1995, simultaneous form (review 3.6.1, Eq. 34), with Ceres: minimizes
+/// lambda_t / L^2 sum |R_X t_B - (R_A - I) t_X - t_A|^2 + lambda_r sum |n_A - R_X n_B|^2
+/// (L^2 = mean |t_A|^2) over (q_X, t_X), starting from seed_method. The unit-norm penalty
+/// lambda_3 (1 - q^T q)^2 of Eq. 34 is replaced by ceres::EigenQuaternionManifold, its
+/// lambda_3 -> infinity limit (|q| = 1 exactly). Returns kNotConverged / kSolverFailure.
+[[nodiscard]] Result<HandEyeSolution> horaud_nonlinear(const std::vector<lie::Se3d>& A,
+                                                       const std::vector<lie::Se3d>& B,
+                                                       const SolveOptions& options = {});
+
+/// Maximum-likelihood X on SE(3) with Ceres: minimizes sum_i rho(|W r_i|^2) with
+/// r_i = log^v(B_i^-1 X^-1 A_i X) (in (omega, v)), W = diag(1/sigma_r I3, 1/sigma_t I3), over
+/// X with the right-perturbation manifold X exp(xi), seeded by seed_method. Covariance of xi
+/// from ceres::Covariance (valid when the sigmas are the true noise and loss is kNone).
+/// Diagnostics "initial_cost", "final_cost", "iterations", "whitened_rms" (~1 when the sigmas
+/// fit). Returns kNotConverged / kSolverFailure.
+[[nodiscard]] Result<HandEyeSolution> ml(const std::vector<lie::Se3d>& A,
+                                         const std::vector<lie::Se3d>& B,
+                                         const SolveOptions& options = {});
+
+}  // namespace axxb::solvers

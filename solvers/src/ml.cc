@@ -1,0 +1,116 @@
+// Maximum-likelihood hand-eye refinement on SE(3) (review Eq. 4 with d = the whitened
+// geodesic residual), with Ceres.
+//
+// Noise model: B_i = X^-1 A_i X exp(eta_i), eta_i ~ N(0, diag(sigma_r^2 I3, sigma_t^2 I3)).
+// Then r_i(X) = log^v(B_i^-1 X^-1 A_i X) = -eta_i exactly at the true X, so minimizing
+// sum |W r_i|^2 (W = diag(1/sigma_r, 1/sigma_t)) is maximum likelihood, and at the optimum
+// (J^T J)^-1 in the tangent space of the right-perturbation manifold is the Cramer-Rao /
+// Laplace covariance of xi in X_true = X exp(xi). Noise on A as well can be folded in by
+// choosing the sigmas for the combined residual (to first order it adds Ad(X^-1)-rotated
+// noise). The residual uses the principal log, so it is smooth while each residual angle
+// stays below pi (true near the optimum for any sane data). Robust losses (Huber, Cauchy)
+// act on |W r_i|^2 with scale loss_scale; the covariance is then only approximate.
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/covariance.h>
+#include <ceres/loss_function.h>
+#include <ceres/problem.h>
+#include <ceres/solver.h>
+
+#include <cmath>
+
+#include "common.h"
+#include "se3_manifold.h"
+
+namespace axxb::solvers {
+
+using lie::Se3d;
+using lie::So3d;
+
+namespace {
+
+struct GeodesicResidual {
+  Se3d A, B_inv;
+  double wr, wt;
+
+  template <typename T>
+  bool operator()(const T* x, T* residual) const {
+    const Eigen::Map<const Eigen::Quaternion<T>> q(x);
+    const lie::Se3<T> X(lie::So3<T>::unchecked(q.normalized().toRotationMatrix()),
+                        Vector3<T>(x[4], x[5], x[6]));
+    const lie::Se3<T> E = B_inv.cast<T>() * X.inverse() * A.cast<T>() * X;
+    const Vector6<T> r = E.log();
+    for (int k = 0; k < 3; ++k) {
+      residual[k] = T(wr) * r(k);
+      residual[3 + k] = T(wt) * r(3 + k);
+    }
+    return true;
+  }
+};
+
+}  // namespace
+
+Result<HandEyeSolution> ml(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
+                           const SolveOptions& options) {
+  detail::require_same_size(A, B, "ml");
+  if (!(options.sigma_rotation > 0) || !(options.sigma_translation > 0) ||
+      !std::isfinite(options.sigma_rotation) || !std::isfinite(options.sigma_translation)) {
+    throw InvalidArgument("ml: sigma_rotation and sigma_translation must be positive and finite");
+  }
+  if (options.loss != Loss::kNone && !(options.loss_scale > 0)) {
+    throw InvalidArgument("ml: loss_scale must be positive");
+  }
+  Result<MotionCheck> check = check_motions(A, B, options);
+  if (!check) return Error{check.error().code, "ml: " + check.error().message};
+  Result<HandEyeSolution> seed = detail::seed_solution("ml", A, B, options);
+  if (!seed) return seed.error();
+
+  double x[7];
+  detail::to_parameters(seed->X, x);
+  ceres::Problem problem;
+  const double wr = 1 / options.sigma_rotation, wt = 1 / options.sigma_translation;
+  for (std::size_t i = 0; i < A.size(); ++i) {
+    ceres::LossFunction* loss = nullptr;
+    if (options.loss == Loss::kHuber) loss = new ceres::HuberLoss(options.loss_scale);
+    if (options.loss == Loss::kCauchy) loss = new ceres::CauchyLoss(options.loss_scale);
+    auto* f = new GeodesicResidual{A[i], B[i].inverse(), wr, wt};
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GeodesicResidual, 6, 7>(f), loss, x);
+  }
+  problem.SetManifold(x, new detail::Se3RightManifold);
+  ceres::Solver::Summary summary;
+  ceres::Solve(detail::solver_options(options.max_iterations), &problem, &summary);
+  Result<bool> ok = detail::check_summary(summary, "ml");
+  if (!ok) return ok.error();
+
+  HandEyeSolution out;
+  out.X = detail::from_parameters(x);
+  out.method = "ml";
+  detail::add_residual_diagnostics(A, B, &out);
+  out.diagnostics["initial_cost"] = summary.initial_cost;
+  out.diagnostics["final_cost"] = summary.final_cost;
+  out.diagnostics["iterations"] = static_cast<double>(summary.iterations.size());
+  out.diagnostics["whitened_rms"] =
+      std::sqrt(2 * summary.final_cost / (6.0 * static_cast<double>(A.size())));
+  out.notes.push_back("seeded by " + options.seed_method);
+
+  if (options.compute_covariance) {
+    ceres::Covariance::Options copt;
+    copt.algorithm_type = ceres::DENSE_SVD;  // 6x6: exact, and reports rank deficiency
+    copt.null_space_rank = 0;
+    ceres::Covariance covariance(copt);
+    std::vector<std::pair<const double*, const double*>> blocks = {{x, x}};
+    if (covariance.Compute(blocks, &problem)) {
+      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C;
+      covariance.GetCovarianceBlockInTangentSpace(x, x, C.data());
+      out.covariance = Matrix6d(C);
+    } else {
+      out.notes.push_back(
+          "covariance not available: the information matrix J^T J is rank deficient");
+    }
+    if (options.loss != Loss::kNone && out.covariance) {
+      out.notes.push_back("covariance computed with a robust loss: approximate");
+    }
+  }
+  return out;
+}
+
+}  // namespace axxb::solvers

@@ -1,0 +1,78 @@
+// The method table behind `axxb methods` and the name dispatch behind `axxb solve --method M`.
+
+#include "common.h"
+
+namespace axxb::solvers {
+
+namespace {
+
+using Solver = Result<HandEyeSolution> (*)(const std::vector<lie::Se3d>&,
+                                           const std::vector<lie::Se3d>&, const SolveOptions&);
+
+struct Entry {
+  MethodInfo info;
+  Solver fn;
+};
+
+const std::vector<Entry>& entries() {
+  static const std::vector<Entry> table = {
+      {{"shiu-ahmad", "two-motion closed form via the one-parameter rotation families",
+        "Shiu and Ahmad 1989, IEEE Trans. Robotics and Automation 5(1)", "3.1, Eqs. 5-9"},
+       &shiu_ahmad},
+      {{"park-martin", "rotation from the polar factor of sum beta alpha^T, then least squares t",
+        "Park and Martin 1994, IEEE Trans. Robotics and Automation 10(5)", "3.2, Eqs. 10-12"},
+       &park_martin},
+      {{"chou-kamel", "quaternion null spaces (SVD per pair), t from the lines of Eq. 17",
+        "Chou and Kamel 1991, Int. J. Robotics Research 10(3)", "3.3.1, Eqs. 13-17"},
+       &chou_kamel},
+      {{"horaud-dornaika", "unit quaternion as the smallest eigenvector of sum Q_i^T Q_i",
+        "Horaud and Dornaika 1995, Int. J. Robotics Research 14(3)", "3.3.2, Eqs. 18-20"},
+       &horaud_dornaika},
+      {{"tsai-lenz", "modified Rodrigues parameters, linear least squares (OpenCV's default)",
+        "Tsai and Lenz 1989, IEEE Trans. Robotics and Automation 5(3)", "ref. [1]"},
+       &tsai_lenz},
+      {{"daniilidis", "dual quaternions: 2-d null space of the stacked S_i, sign-aligned pairs",
+        "Daniilidis 1999, Int. J. Robotics Research 18(3)", "3.4, Eqs. 21-28"},
+       &daniilidis},
+      {{"andreff", "Kronecker null space of I9 - R_B (x) R_A, with observability analysis",
+        "Andreff, Horaud and Espiau 2001, Int. J. Robotics Research 20(3)", "3.5, Eqs. 29-33"},
+       &andreff},
+      {{"horaud-nonlinear", "simultaneous rotation and translation least squares (Ceres)",
+        "Horaud and Dornaika 1995, Int. J. Robotics Research 14(3)", "3.6.1, Eq. 34"},
+       &horaud_nonlinear},
+      {{"ml", "maximum likelihood on SE(3) with robust loss and covariance (Ceres)",
+        "axxb (residual log(B^-1 X^-1 A X), right perturbations); cf. review Eq. 4", "3.6, Eq. 4"},
+       &ml},
+  };
+  return table;
+}
+
+}  // namespace
+
+const std::vector<MethodInfo>& methods() {
+  static const std::vector<MethodInfo> list = [] {
+    std::vector<MethodInfo> out;
+    for (const Entry& e : entries()) out.push_back(e.info);
+    return out;
+  }();
+  return list;
+}
+
+Result<HandEyeSolution> solve(const std::string& method, const std::vector<lie::Se3d>& A,
+                              const std::vector<lie::Se3d>& B, const SolveOptions& options) {
+  detail::require_same_size(A, B, "solve");
+  for (const Entry& e : entries()) {
+    if (e.info.name == method) return e.fn(A, B, options);
+  }
+  if (method == "heller-global" || method == "zhao-linf" || method == "gradient") {
+    return Error{ErrorCode::kNotImplemented,
+                 "method '" + method +
+                     "' (review 3.6.2, 3.6.3, 3.7) is not built in this version of axxb; "
+                     "use ml for a refined estimate"};
+  }
+  std::string names;
+  for (const Entry& e : entries()) names += (names.empty() ? "" : ", ") + e.info.name;
+  throw InvalidArgument("unknown hand-eye method '" + method + "'; known methods: " + names);
+}
+
+}  // namespace axxb::solvers

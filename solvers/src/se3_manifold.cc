@@ -1,0 +1,134 @@
+#include "se3_manifold.h"
+
+#include <cmath>
+
+#include "axxb/lie/quaternion.h"
+
+namespace axxb::solvers::detail {
+
+using lie::Se3d;
+using lie::So3d;
+
+namespace {
+
+// exp of a rotation vector as a quaternion: (cos(th/2), sin(th/2) w/th); first order below
+// th = 1e-8, where sin(th/2)/th = 1/2 to rounding.
+Eigen::Quaterniond exp_quaternion(const Eigen::Vector3d& w) {
+  const double th = w.norm();
+  if (th < 1e-8) return Eigen::Quaterniond(1, 0.5 * w.x(), 0.5 * w.y(), 0.5 * w.z()).normalized();
+  const Eigen::Vector3d v = std::sin(0.5 * th) / th * w;
+  return Eigen::Quaterniond(std::cos(0.5 * th), v.x(), v.y(), v.z());
+}
+
+// Position in Eigen's (x, y, z, w) storage of entry k of a (w, x, y, z) vector.
+constexpr int kXyzwFromWxyz[4] = {3, 0, 1, 2};
+
+}  // namespace
+
+void to_parameters(const Se3d& X, double* x) {
+  const Eigen::Quaterniond q = X.so3().quaternion();
+  x[0] = q.x();
+  x[1] = q.y();
+  x[2] = q.z();
+  x[3] = q.w();
+  x[4] = X.translation().x();
+  x[5] = X.translation().y();
+  x[6] = X.translation().z();
+}
+
+Se3d from_parameters(const double* x) {
+  const Eigen::Quaterniond q(x[3], x[0], x[1], x[2]);
+  return Se3d(So3d::unchecked(q.normalized().toRotationMatrix()),
+              Eigen::Vector3d(x[4], x[5], x[6]));
+}
+
+bool Se3RightManifold::Plus(const double* x, const double* delta, double* out) const {
+  const Eigen::Quaterniond q(x[3], x[0], x[1], x[2]);
+  const Eigen::Map<const Eigen::Vector3d> t(x + 4), w(delta), v(delta + 3);
+  // X exp(xi) = [R dR, t + R J_l(w) v]: the quaternion is updated by product (no re-derivation
+  // from a matrix), which keeps its sign continuous along the iteration.
+  const Eigen::Quaterniond qn = (q * exp_quaternion(w)).normalized();
+  const Eigen::Vector3d tn = t + q.normalized() * (lie::left_jacobian<double>(w) * v);
+  out[0] = qn.x();
+  out[1] = qn.y();
+  out[2] = qn.z();
+  out[3] = qn.w();
+  out[4] = tn.x();
+  out[5] = tn.y();
+  out[6] = tn.z();
+  return true;
+}
+
+bool Se3RightManifold::PlusJacobian(const double* x, double* jacobian) const {
+  // d(q exp(w))/dw at 0 = (1/2) L(q) [0; I3] in (w, x, y, z) rows; dt/dv = R; others 0.
+  const Eigen::Quaterniond q(x[3], x[0], x[1], x[2]);
+  const Eigen::Matrix4d L = lie::quaternion_left_matrix(q);
+  Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> J(jacobian);
+  J.setZero();
+  for (int r = 0; r < 4; ++r) J.block<1, 3>(kXyzwFromWxyz[r], 0) = 0.5 * L.block<1, 3>(r, 1);
+  J.block<3, 3>(4, 3) = q.normalized().toRotationMatrix();
+  return true;
+}
+
+bool Se3RightManifold::Minus(const double* y, const double* x, double* y_minus_x) const {
+  // The exact inverse of Plus on the ambient vectors, quaternion sign included (Ceres' manifold
+  // invariants compare ambient vectors): the rotation vector comes from dq = conj(q_x) q_y
+  // without flipping dq to w >= 0, so its angle lies in [0, 2 pi); then
+  // v = J_l^-1(omega) R_x^T (t_y - t_x), J_l^-1 being finite below 2 pi.
+  const Eigen::Quaterniond qx(x[3], x[0], x[1], x[2]), qy(y[3], y[0], y[1], y[2]);
+  const Eigen::Quaterniond dq = qx.normalized().conjugate() * qy.normalized();
+  const double s = dq.vec().norm();
+  const Eigen::Vector3d w = s < 1e-300 ? Eigen::Vector3d(2 * dq.vec())
+                                       : Eigen::Vector3d(2 * std::atan2(s, dq.w()) / s * dq.vec());
+  const Eigen::Vector3d dt(y[4] - x[4], y[5] - x[5], y[6] - x[6]);
+  const Eigen::Vector3d v =
+      lie::left_jacobian_inverse<double>(w) * (qx.normalized().conjugate() * dt);
+  for (int k = 0; k < 3; ++k) {
+    y_minus_x[k] = w(k);
+    y_minus_x[3 + k] = v(k);
+  }
+  return true;
+}
+
+bool Se3RightManifold::MinusJacobian(const double* x, double* jacobian) const {
+  // d log(X^-1 Y)/dY at Y = X: omega = 2 vec(conj(q_x) q_y) to first order, so
+  // d omega / d q_y = 2 [rows x, y, z of L(conj(q_x))]; d v / d t_y = R^T.
+  const Eigen::Quaterniond q(x[3], x[0], x[1], x[2]);
+  const Eigen::Matrix4d L = lie::quaternion_left_matrix(Eigen::Quaterniond(q.conjugate()));
+  Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> J(jacobian);
+  J.setZero();
+  for (int c = 0; c < 4; ++c) J.block<3, 1>(0, kXyzwFromWxyz[c]) = 2 * L.block<3, 1>(1, c);
+  J.block<3, 3>(3, 4) = q.normalized().toRotationMatrix().transpose();
+  return true;
+}
+
+Result<bool> check_summary(const ceres::Solver::Summary& summary, const std::string& method) {
+  if (summary.termination_type == ceres::CONVERGENCE ||
+      summary.termination_type == ceres::USER_SUCCESS) {
+    return true;
+  }
+  if (summary.termination_type == ceres::NO_CONVERGENCE) {
+    return Error{ErrorCode::kNotConverged,
+                 method + ": Ceres did not converge in " +
+                     std::to_string(summary.iterations.size()) + " iterations (cost " +
+                     std::to_string(summary.initial_cost) + " -> " +
+                     std::to_string(summary.final_cost) + "); raise max_iterations"};
+  }
+  return Error{ErrorCode::kSolverFailure, method + ": Ceres failed: " + summary.message};
+}
+
+ceres::Solver::Options solver_options(int max_iterations) {
+  if (max_iterations < 1) throw InvalidArgument("max_iterations must be >= 1");
+  ceres::Solver::Options o;
+  o.linear_solver_type = ceres::DENSE_QR;
+  o.max_num_iterations = max_iterations;
+  o.logging_type = ceres::SILENT;
+  o.minimizer_progress_to_stdout = false;
+  o.function_tolerance = 1e-14;
+  o.gradient_tolerance = 1e-14;
+  o.parameter_tolerance = 1e-14;
+  o.num_threads = 1;
+  return o;
+}
+
+}  // namespace axxb::solvers::detail

@@ -1,0 +1,37 @@
+// Internal (not installed; Ceres stays out of public headers): SE(3) as a Ceres 2.1 manifold
+// with right perturbations X (+) xi = X exp(xi), xi = (omega, v), matching axxb's convention.
+#pragma once
+
+#include <ceres/manifold.h>
+#include <ceres/solver.h>
+
+#include <string>
+
+#include "axxb/lie/core.h"
+#include "axxb/lie/se3.h"
+
+namespace axxb::solvers::detail {
+
+/// Ambient layout: 7 doubles, the unit quaternion in Eigen order (x, y, z, w), then t.
+class Se3RightManifold final : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 7; }
+  int TangentSize() const override { return 6; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
+  bool PlusJacobian(const double* x, double* jacobian) const override;
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override;
+  bool MinusJacobian(const double* x, double* jacobian) const override;
+};
+
+/// Pose <-> parameter block.
+void to_parameters(const lie::Se3d& X, double* x);
+lie::Se3d from_parameters(const double* x);
+
+/// Maps a Ceres summary to an Error when the solve did not converge (nullopt-like: ok() means
+/// converged). kNotConverged for NO_CONVERGENCE, kSolverFailure for FAILURE.
+Result<bool> check_summary(const ceres::Solver::Summary& summary, const std::string& method);
+
+/// Solver options shared by the Ceres methods: dense QR, silent, tight tolerances.
+ceres::Solver::Options solver_options(int max_iterations);
+
+}  // namespace axxb::solvers::detail

@@ -1,0 +1,216 @@
+// Every method on exact data: recovery to 1e-9, minimal cases, wide rotations, noise trends.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "axxb/solvers/solvers.h"
+#include "solver_test_util.h"
+
+namespace axxb::solvers {
+namespace {
+
+using lie::Se3d;
+using testing::eye_motions;
+using testing::motions_with_angles;
+using testing::random_x;
+using testing::rotation_error;
+using testing::spread_angles;
+using testing::translation_error;
+
+// Exact data: the closed forms are exact up to rounding amplified by the conditioning of their
+// linear systems (measured <= 1e-12 here); 1e-9 is the contract of issue 5.
+constexpr double kExact = 1e-9;
+constexpr double kDeg = kPi / 180;
+
+std::vector<std::string> all_methods() {
+  std::vector<std::string> names;
+  for (const MethodInfo& m : methods()) names.push_back(m.name);
+  return names;
+}
+
+class EveryMethod : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryMethod, ExactOnExactDataWithAnglesFromSmallTo170Degrees) {
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    std::mt19937 rng(seed);
+    const Se3d X = random_x(rng);
+    std::vector<Se3d> A = motions_with_angles(spread_angles(12, 0.01, 170 * kDeg), rng);
+    const std::vector<Se3d> B = eye_motions(A, X, rng);
+    Result<HandEyeSolution> s = solve(GetParam(), A, B);
+    ASSERT_TRUE(s.ok()) << GetParam() << " seed " << seed << ": " << s.error().message;
+    EXPECT_LE(rotation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
+    EXPECT_LE(translation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
+    EXPECT_EQ(s->method, GetParam());
+    EXPECT_LE(s->diagnostics.at("rotation_residual_rms"), kExact);
+    EXPECT_LE(s->diagnostics.at("translation_residual_rms"), kExact);
+  }
+}
+
+TEST_P(EveryMethod, MinimalCaseTwoMotionsWithNonParallelAxes) {
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    std::mt19937 rng(100 + seed);
+    const Se3d X = random_x(rng);
+    // Axes 90 deg apart: well-conditioned minimal data.
+    const Eigen::Vector3d n1 = testing::random_unit(rng);
+    const Eigen::Vector3d n2 = n1.unitOrthogonal();
+    std::vector<Se3d> A = {Se3d(lie::So3d::exp(0.7 * n1), Eigen::Vector3d(0.2, -0.1, 0.4)),
+                           Se3d(lie::So3d::exp(1.9 * n2), Eigen::Vector3d(-0.3, 0.5, 0.1))};
+    const std::vector<Se3d> B = eye_motions(A, X, rng);
+    Result<HandEyeSolution> s = solve(GetParam(), A, B);
+    ASSERT_TRUE(s.ok()) << GetParam() << ": " << s.error().message;
+    EXPECT_LE(rotation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
+    EXPECT_LE(translation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
+  }
+}
+
+TEST_P(EveryMethod, RelativeRotationsBeyond120Degrees) {
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    std::mt19937 rng(200 + seed);
+    const Se3d X = random_x(rng);
+    std::vector<Se3d> A = motions_with_angles(spread_angles(8, 125 * kDeg, 178 * kDeg), rng);
+    const std::vector<Se3d> B = eye_motions(A, X, rng);
+    Result<HandEyeSolution> s = solve(GetParam(), A, B);
+    ASSERT_TRUE(s.ok()) << GetParam() << ": " << s.error().message;
+    EXPECT_LE(rotation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
+    EXPECT_LE(translation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
+  }
+}
+
+TEST_P(EveryMethod, ErrorShrinksWithMoreNoisyData) {
+  // Noise 1e-3 rad / 1 mm on B. RMS error over 8 trials must fall by at least 2x from 10 to
+  // 200 motions (sqrt(20) ~ 4.5 expected for a consistent estimator).
+  const auto rms_error = [&](int n) {
+    double e = 0;
+    for (unsigned seed = 1; seed <= 8; ++seed) {
+      std::mt19937 rng(300 + seed);
+      const Se3d X = random_x(rng);
+      std::vector<Se3d> A = motions_with_angles(spread_angles(n, 0.3, 2.5), rng);
+      const std::vector<Se3d> B = eye_motions(A, X, rng, 1e-3, 1e-3);
+      Result<HandEyeSolution> s = solve(GetParam(), A, B);
+      if (!s.ok()) ADD_FAILURE() << GetParam() << ": " << s.error().message;
+      if (!s.ok()) return 1.0;
+      e += std::pow(rotation_error(X, s->X), 2) + std::pow(translation_error(X, s->X), 2);
+    }
+    return std::sqrt(e / 8);
+  };
+  const double e10 = rms_error(10), e200 = rms_error(200);
+  EXPECT_LT(e200, 0.5 * e10) << GetParam() << ": " << e10 << " -> " << e200;
+  EXPECT_LT(e10, 0.05) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, EveryMethod, ::testing::ValuesIn(all_methods()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string s = info.param;
+                           std::replace(s.begin(), s.end(), '-', '_');
+                           return s;
+                         });
+
+TEST(Solvers, MethodsListTheReviewMethodsOnce) {
+  const std::vector<std::string> names = all_methods();
+  const std::vector<std::string> expected = {"shiu-ahmad",      "park-martin",      "chou-kamel",
+                                             "horaud-dornaika", "tsai-lenz",        "daniilidis",
+                                             "andreff",         "horaud-nonlinear", "ml"};
+  EXPECT_EQ(names, expected);
+  for (const MethodInfo& m : methods()) {
+    EXPECT_FALSE(m.description.empty());
+    EXPECT_FALSE(m.paper.empty());
+    EXPECT_FALSE(m.section.empty());
+  }
+}
+
+TEST(Solvers, UnbuiltMethodsReturnNotImplemented) {
+  std::mt19937 rng(1);
+  std::vector<Se3d> A = motions_with_angles({0.5, 1.0, 1.5}, rng);
+  const std::vector<Se3d> B = eye_motions(A, random_x(rng), rng);
+  for (const char* name : {"heller-global", "zhao-linf", "gradient"}) {
+    Result<HandEyeSolution> s = solve(name, A, B);
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.error().code, ErrorCode::kNotImplemented);
+  }
+}
+
+TEST(Solvers, CallerErrorsThrow) {
+  std::mt19937 rng(1);
+  std::vector<Se3d> A = motions_with_angles({0.5, 1.0, 1.5}, rng);
+  std::vector<Se3d> B = eye_motions(A, random_x(rng), rng);
+  EXPECT_THROW((void)solve("no-such-method", A, B), InvalidArgument);
+  B.pop_back();
+  EXPECT_THROW((void)solve("park-martin", A, B), InvalidArgument);
+  EXPECT_THROW((void)relative_motions(A, B), InvalidArgument);
+  SolveOptions o;
+  o.seed_method = "ml";
+  B = eye_motions(A, random_x(rng), rng);
+  EXPECT_THROW((void)ml(A, B, o), InvalidArgument);
+  o = SolveOptions{};
+  o.sigma_rotation = 0;
+  EXPECT_THROW((void)ml(A, B, o), InvalidArgument);
+}
+
+TEST(Solvers, RelativeMotionsFromAbsolutePoses) {
+  std::mt19937 rng(5);
+  const Se3d X = random_x(rng);
+  const Se3d W = random_x(rng);
+  std::vector<Se3d> P = motions_with_angles(spread_angles(6, 0.2, 2.0), rng), Q;
+  for (const Se3d& p : P) Q.push_back(W * p * X);  // Q = W P X
+  const MotionPairs c = relative_motions(P, Q, PairMode::kConsecutive);
+  ASSERT_EQ(c.A.size(), 5u);
+  const MotionPairs all = relative_motions(P, Q, PairMode::kAll);
+  ASSERT_EQ(all.A.size(), 15u);
+  for (const MotionPairs* m : {&c, &all}) {
+    for (std::size_t k = 0; k < m->A.size(); ++k) {
+      EXPECT_LE(((m->A[k] * X).matrix() - (X * m->B[k]).matrix()).norm(), 1e-12);
+    }
+  }
+  EXPECT_LE(((P[1].inverse() * P[3]).matrix() - all.A[6].matrix()).norm(), 1e-12);  // (1, 3)
+  Result<HandEyeSolution> s = park_martin(c.A, c.B);
+  ASSERT_TRUE(s.ok());
+  EXPECT_LE(rotation_error(X, s->X), kExact);
+  EXPECT_TRUE(relative_motions({P[0]}, {Q[0]}).A.empty());
+}
+
+TEST(Solvers, ShiuAhmadSaysWhichFormulationItUsed) {
+  std::mt19937 rng(9);
+  const Se3d X = random_x(rng);
+  std::vector<Se3d> A = motions_with_angles({0.4, 1.1}, rng);
+  Result<HandEyeSolution> two = shiu_ahmad(A, eye_motions(A, X, rng));
+  ASSERT_TRUE(two.ok());
+  ASSERT_FALSE(two->notes.empty());
+  EXPECT_NE(two->notes[0].find("9x4"), std::string::npos);
+  A = motions_with_angles({0.4, 1.1, 1.6, 0.3}, rng);
+  Result<HandEyeSolution> many = shiu_ahmad(A, eye_motions(A, X, rng));
+  ASSERT_TRUE(many.ok());
+  EXPECT_NE(many->notes[0].find("least squares"), std::string::npos);
+  EXPECT_EQ(many->diagnostics.at("reference_motion"), 2);  // largest sin(theta): 1.6 rad
+}
+
+TEST(Solvers, SmallMotionsAreSkippedForAxesButStillWork) {
+  std::mt19937 rng(11);
+  const Se3d X = random_x(rng);
+  std::vector<Se3d> A = motions_with_angles({0.5, 1.2, 2.0, 1e-9, 0.8}, rng);
+  const std::vector<Se3d> B = eye_motions(A, X, rng);
+  for (const char* m : {"horaud-dornaika", "chou-kamel", "shiu-ahmad", "tsai-lenz"}) {
+    Result<HandEyeSolution> s = solve(m, A, B);
+    ASSERT_TRUE(s.ok()) << m;
+    EXPECT_LE(rotation_error(X, s->X), kExact) << m;
+    EXPECT_LE(translation_error(X, s->X), kExact) << m;
+    ASSERT_FALSE(s->notes.empty()) << m;
+    EXPECT_NE(s->notes.back().find("skipped 1 of 5"), std::string::npos) << m;
+  }
+}
+
+TEST(Solvers, DaniilidisRecoversXNearHalfTurnsWithPitch) {
+  // Relative rotations within 1e-4 rad of pi, where the w >= 0 sign convention alone is
+  // fragile; the pitch fixes the sign.
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    std::mt19937 rng(400 + seed);
+    const Se3d X = random_x(rng);
+    std::vector<Se3d> A = motions_with_angles({kPi - 1e-4, kPi - 3e-5, 2.0, 1.0}, rng);
+    Result<HandEyeSolution> s = daniilidis(A, eye_motions(A, X, rng));
+    ASSERT_TRUE(s.ok()) << s.error().message;
+    EXPECT_LE(rotation_error(X, s->X), 1e-8);
+    EXPECT_LE(translation_error(X, s->X), 1e-8);
+  }
+}
+
+}  // namespace
+}  // namespace axxb::solvers
