@@ -1,0 +1,69 @@
+// axxb/invariants/stream.h: a stamped pose log and its piecewise-geodesic interpolation on SE(3).
+//
+// Used by the time alignment (MATH.md 7 (ii) step 1) and by the calibrate pipeline. A stream is
+// (t_k, H_k), k = 0..n-1, stamps in seconds on the stream's own clock, strictly increasing.
+//
+// Why the SE(3) geodesic (screw interpolation) and not rotation geodesic + linear translation:
+// the SE(3) geodesic commutes with fixed left and right factors,
+//   interp(W H_k X, W H_{k+1} X, u) = W interp(H_k, H_{k+1}, u) X,
+// because log(X^-1 M X) = Ad(X^-1) log(M) on the principal branch. So an eye stream
+// Q = W P X interpolates exactly like W P X, and every invariant of relative motions (angle and
+// translation alike) is the same function of time for both streams (MATH.md 7 (ii) step 2).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "axxb/lie/se3.h"
+
+namespace axxb::invariants {
+
+/// A pose log: stamps t (s, own clock) and poses T_frame_body, one pose per stamp.
+struct PoseStream {
+  std::vector<double> t;
+  std::vector<lie::Se3d> pose;
+
+  /// Number of samples.
+  std::size_t size() const { return t.size(); }
+  /// First and last stamp. Precondition: validate() passed.
+  double front() const { return t.front(); }
+  double back() const { return t.back(); }
+
+  /// Throws InvalidArgument unless: t.size() == pose.size() >= 2; every stamp finite; stamps
+  /// strictly increasing (exact duplicates must be dropped by the reader first); every pose
+  /// has a finite rotation and translation.
+  void validate() const;
+};
+
+/// The segment containing s: the largest k in [0, n-2] with t[k] <= s (k = 0 for s < t[0],
+/// k = n-2 for s >= t[n-1]). O(log n). Precondition: stream.size() >= 2.
+std::size_t segment_index(const PoseStream& stream, double s);
+
+/// Piecewise-geodesic interpolation H(s) = H_k exp(u log(H_k^-1 H_{k+1})),
+/// u = (s - t_k) / (t_{k+1} - t_k), k = segment_index(s). Outside [t_0, t_{n-1}] the end
+/// segment is extrapolated (callers check the range with contains()). Frames as the stream's
+/// poses. Precondition: stream.size() >= 2.
+lie::Se3d interpolate(const PoseStream& stream, double s);
+
+/// True when s lies in [t_0, t_{n-1}].
+bool contains(const PoseStream& stream, double s);
+
+/// Median of t_{k+1} - t_k (s): the nominal sample period. Precondition: size() >= 2.
+double median_period(const PoseStream& stream);
+
+/// Sequential interpolation for non-decreasing query times: amortized O(1) per query instead of
+/// O(log n). Results are identical to interpolate(). The stream must outlive the cursor.
+class StreamCursor {
+ public:
+  explicit StreamCursor(const PoseStream& stream) : stream_(&stream) {}
+  /// H(s) as interpolate(stream, s); fastest when s does not decrease between calls.
+  lie::Se3d at(double s);
+  /// The segment index used by the last call of at() (or 0 before the first call).
+  std::size_t segment() const { return k_; }
+
+ private:
+  const PoseStream* stream_;
+  std::size_t k_ = 0;
+};
+
+}  // namespace axxb::invariants

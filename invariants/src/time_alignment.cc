@@ -1,0 +1,748 @@
+// Time offset and clock drift from invariant signals (MATH.md 7 (ii)); see time_alignment.h.
+#include "axxb/invariants/time_alignment.h"
+
+#include <fftw3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <memory>
+#include <mutex>
+#include <numeric>
+#include <sstream>
+
+namespace axxb::invariants {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+void require_positive(double x, const char* what) {
+  if (!(x > 0) || !std::isfinite(x)) {
+    std::ostringstream msg;
+    msg << "time alignment: " << what << " must be positive and finite, got " << x;
+    throw InvalidArgument(msg.str());
+  }
+}
+
+void validate_options(const TimeAlignmentOptions& o) {
+  require_positive(o.window, "window");
+  require_positive(o.step, "step");
+  if (o.step > o.window) {
+    std::ostringstream msg;
+    msg << "time alignment: step " << o.step << " s exceeds the window " << o.window << " s";
+    throw InvalidArgument(msg.str());
+  }
+  if (!(o.max_offset > 0)) throw InvalidArgument("time alignment: max_offset must be > 0");
+  if (!std::isfinite(o.offset_center)) {
+    throw InvalidArgument("time alignment: offset_center must be finite");
+  }
+  if (!(o.max_gap >= 0) || !std::isfinite(o.max_gap)) {
+    throw InvalidArgument("time alignment: max_gap must be finite and >= 0");
+  }
+  require_positive(o.max_gap_factor, "max_gap_factor");
+  if (!(o.min_overlap_fraction > 0 && o.min_overlap_fraction <= 1)) {
+    throw InvalidArgument("time alignment: min_overlap_fraction must be in (0, 1]");
+  }
+  if (o.min_overlap_samples < 3) {
+    throw InvalidArgument("time alignment: min_overlap_samples must be >= 3");
+  }
+  if (!(o.max_peak_ratio > 0 && o.max_peak_ratio <= 1)) {
+    throw InvalidArgument("time alignment: max_peak_ratio must be in (0, 1]");
+  }
+  if (!(o.min_peak > -1 && o.min_peak <= 1)) {
+    throw InvalidArgument("time alignment: min_peak must be in (-1, 1]");
+  }
+  if (!(o.min_signal_std >= 0) || !std::isfinite(o.min_signal_std)) {
+    throw InvalidArgument("time alignment: min_signal_std must be finite and >= 0");
+  }
+  if (!(o.lobe_drop > 0 && o.lobe_drop < 2)) {
+    throw InvalidArgument("time alignment: lobe_drop must be in (0, 2)");
+  }
+  if (o.estimate_drift) {
+    require_positive(o.max_drift, "max_drift");
+    if (o.max_drift >= 0.1) throw InvalidArgument("time alignment: max_drift must be < 0.1");
+  }
+  if (o.segments < 1) throw InvalidArgument("time alignment: segments must be >= 1");
+  require_positive(o.min_segment_duration, "min_segment_duration");
+  if (!(o.fft_threshold >= 0)) throw InvalidArgument("time alignment: fft_threshold must be >= 0");
+}
+
+// Evaluates the windowed invariant g(s) of one stream at arbitrary times, with the gap mask.
+class InvariantSampler {
+ public:
+  InvariantSampler(const PoseStream& stream, InvariantSignal signal, double window, double max_gap,
+                   double max_gap_factor)
+      : stream_(stream), signal_(signal), window_(window), begin_(stream), end_(stream) {
+    const double gap = max_gap > 0 ? max_gap : max_gap_factor * median_period(stream);
+    const std::size_t n = stream.size();
+    // gaps_before_[k] = number of gap segments among 0..k-1, so the segments k0..k1 contain a
+    // gap iff gaps_before_[k1 + 1] > gaps_before_[k0].
+    gaps_before_.assign(n, 0);
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+      gaps_before_[k + 1] = gaps_before_[k] + (stream.t[k + 1] - stream.t[k] > gap ? 1 : 0);
+    }
+  }
+
+  // g(s) into *g, or false when [s, s+D] leaves the stream or touches a gap.
+  bool at(double s, double* g) {
+    const double e = s + window_;
+    if (!(s >= stream_.front()) || !(e <= stream_.back())) return false;
+    const lie::Se3d H0 = begin_.at(s);
+    const std::size_t k0 = begin_.segment();
+    const lie::Se3d H1 = end_.at(e);
+    std::size_t k1 = end_.segment();
+    // A window ending exactly on a stamp does not use the segment that starts there.
+    if (k1 > k0 && stream_.t[k1] == e) --k1;
+    if (gaps_before_[k1 + 1] != gaps_before_[k0]) return false;
+    const lie::Se3d rel = H0.inverse() * H1;
+    *g = signal_ == InvariantSignal::kTranslation ? rel.translation().norm() : rel.so3().angle();
+    return true;
+  }
+
+ private:
+  const PoseStream& stream_;
+  InvariantSignal signal_;
+  double window_;
+  StreamCursor begin_, end_;
+  std::vector<std::size_t> gaps_before_;
+};
+
+struct SignalStats {
+  std::size_t count = 0;
+  double mean = 0, std = 0;
+};
+
+SignalStats signal_stats(const SampledSignal& s) {
+  SignalStats st;
+  double sum = 0;
+  for (std::size_t i = 0; i < s.value.size(); ++i) {
+    if (s.valid[i]) {
+      sum += s.value[i];
+      ++st.count;
+    }
+  }
+  if (st.count == 0) return st;
+  st.mean = sum / st.count;
+  double ss = 0;
+  for (std::size_t i = 0; i < s.value.size(); ++i) {
+    if (s.valid[i]) ss += (s.value[i] - st.mean) * (s.value[i] - st.mean);
+  }
+  st.std = std::sqrt(ss / st.count);
+  return st;
+}
+
+// ZNCC at one lag by direct sums over the valid overlap (two-pass, centred: exact to rounding).
+double zncc_direct(const SampledSignal& a, const SampledSignal& b, long lag,
+                   std::size_t min_overlap, std::size_t* overlap = nullptr) {
+  const long na = static_cast<long>(a.value.size()), nb = static_cast<long>(b.value.size());
+  const long j0 = std::max(0L, -lag), j1 = std::min(nb, na - lag);
+  double sa = 0, sb = 0;
+  std::size_t n = 0;
+  for (long j = j0; j < j1; ++j) {
+    if (b.valid[j] && a.valid[j + lag]) {
+      sa += a.value[j + lag];
+      sb += b.value[j];
+      ++n;
+    }
+  }
+  if (overlap) *overlap = n;
+  if (n < min_overlap || n == 0) return -kInf;
+  const double ma = sa / n, mb = sb / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (long j = j0; j < j1; ++j) {
+    if (b.valid[j] && a.valid[j + lag]) {
+      const double x = a.value[j + lag] - ma, y = b.value[j] - mb;
+      sab += x * y;
+      saa += x * x;
+      sbb += y * y;
+    }
+  }
+  if (!(saa > 0) || !(sbb > 0)) return -kInf;
+  return sab / std::sqrt(saa * sbb);
+}
+
+// FFTW's planner is not thread-safe (FFTW manual, "Thread safety"): plans are made and destroyed
+// under one mutex; fftw_execute on distinct plans/arrays is safe.
+std::mutex& fftw_planner_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+struct FftwFree {
+  void operator()(void* p) const { fftw_free(p); }
+};
+using RealBuffer = std::unique_ptr<double[], FftwFree>;
+using ComplexBuffer = std::unique_ptr<fftw_complex[], FftwFree>;
+
+// Smallest n >= m of the form 2^a 3^b 5^c 7^d (FFTW is fastest on such sizes).
+std::size_t good_fft_size(std::size_t m) {
+  for (std::size_t n = std::max<std::size_t>(m, 1);; ++n) {
+    std::size_t r = n;
+    for (std::size_t p : {2, 3, 5, 7}) {
+      while (r % p == 0) r /= p;
+    }
+    if (r == 1) return n;
+  }
+}
+
+// All six cross-correlations r_XY[L] = sum_j Y[j] X[j + L] needed by the per-lag ZNCC, by FFT.
+class FftCorrelator {
+ public:
+  explicit FftCorrelator(std::size_t n) : n_(n), nc_(n / 2 + 1) {
+    real_ = RealBuffer(static_cast<double*>(fftw_malloc(sizeof(double) * n_)));
+    spec_ = ComplexBuffer(static_cast<fftw_complex*>(fftw_malloc(sizeof(fftw_complex) * nc_)));
+    if (!real_ || !spec_) throw std::bad_alloc();
+    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
+    forward_ = fftw_plan_dft_r2c_1d(static_cast<int>(n_), real_.get(), spec_.get(), FFTW_ESTIMATE);
+    inverse_ = fftw_plan_dft_c2r_1d(static_cast<int>(n_), spec_.get(), real_.get(), FFTW_ESTIMATE);
+  }
+  ~FftCorrelator() {
+    std::lock_guard<std::mutex> lock(fftw_planner_mutex());
+    fftw_destroy_plan(forward_);
+    fftw_destroy_plan(inverse_);
+  }
+  FftCorrelator(const FftCorrelator&) = delete;
+  FftCorrelator& operator=(const FftCorrelator&) = delete;
+
+  // Spectrum of x zero-padded to n.
+  std::vector<std::complex<double>> spectrum(const std::vector<double>& x) {
+    std::fill(real_.get(), real_.get() + n_, 0.0);
+    std::copy(x.begin(), x.end(), real_.get());
+    fftw_execute(forward_);
+    std::vector<std::complex<double>> out(nc_);
+    for (std::size_t k = 0; k < nc_; ++k) out[k] = {spec_[k][0], spec_[k][1]};
+    return out;
+  }
+
+  // r[L mod n] = sum_j y[j] x[j + L] from the spectra X, Y: IFFT(conj(Y) X) / n.
+  std::vector<double> correlate(const std::vector<std::complex<double>>& X,
+                                const std::vector<std::complex<double>>& Y) {
+    for (std::size_t k = 0; k < nc_; ++k) {
+      const std::complex<double> p = std::conj(Y[k]) * X[k];
+      spec_[k][0] = p.real();
+      spec_[k][1] = p.imag();
+    }
+    fftw_execute(inverse_);
+    std::vector<double> r(real_.get(), real_.get() + n_);
+    for (double& v : r) v /= static_cast<double>(n_);
+    return r;
+  }
+
+ private:
+  std::size_t n_, nc_;
+  RealBuffer real_;
+  ComplexBuffer spec_;
+  fftw_plan forward_ = nullptr, inverse_ = nullptr;
+};
+
+std::vector<double> zncc_fft(const SampledSignal& a, const SampledSignal& b, long lag_min,
+                             long lag_max, std::size_t min_overlap) {
+  const std::size_t na = a.value.size(), nb = b.value.size();
+  // Centre on the global means first: the per-lag variances are then differences of numbers of
+  // the same size as the result, not of numbers mean^2 larger.
+  const SignalStats sa = signal_stats(a), sb = signal_stats(b);
+  std::vector<double> a0(na), a1(na), a2(na), b0(nb), b1(nb), b2(nb);
+  for (std::size_t i = 0; i < na; ++i) {
+    const double m = a.valid[i] ? 1.0 : 0.0, x = a.valid[i] ? a.value[i] - sa.mean : 0.0;
+    a0[i] = m;
+    a1[i] = x;
+    a2[i] = x * x;
+  }
+  for (std::size_t j = 0; j < nb; ++j) {
+    const double m = b.valid[j] ? 1.0 : 0.0, y = b.valid[j] ? b.value[j] - sb.mean : 0.0;
+    b0[j] = m;
+    b1[j] = y;
+    b2[j] = y * y;
+  }
+  const std::size_t n = good_fft_size(na + nb - 1);
+  FftCorrelator fft(n);
+  const auto A0 = fft.spectrum(a0), A1 = fft.spectrum(a1), A2 = fft.spectrum(a2);
+  const auto B0 = fft.spectrum(b0), B1 = fft.spectrum(b1), B2 = fft.spectrum(b2);
+  const std::vector<double> cnt = fft.correlate(A0, B0), s_a = fft.correlate(A1, B0),
+                            s_aa = fft.correlate(A2, B0), s_b = fft.correlate(A0, B1),
+                            s_bb = fft.correlate(A0, B2), s_ab = fft.correlate(A1, B1);
+  // Variances below this are rounding noise of the FFT (absolute error ~ eps n max|x|^2).
+  const double floor_a = 1e-10 * sa.std * sa.std, floor_b = 1e-10 * sb.std * sb.std;
+  std::vector<double> c(static_cast<std::size_t>(lag_max - lag_min + 1), -kInf);
+  for (long L = lag_min; L <= lag_max; ++L) {
+    const std::size_t idx = static_cast<std::size_t>(L >= 0 ? L : static_cast<long>(n) + L);
+    const double m = std::round(cnt[idx]);
+    if (m < static_cast<double>(std::max<std::size_t>(min_overlap, 1))) continue;
+    const double va = s_aa[idx] - s_a[idx] * s_a[idx] / m;
+    const double vb = s_bb[idx] - s_b[idx] * s_b[idx] / m;
+    if (!(va > floor_a * m) || !(vb > floor_b * m)) continue;
+    const double r = (s_ab[idx] - s_a[idx] * s_b[idx] / m) / std::sqrt(va * vb);
+    c[static_cast<std::size_t>(L - lag_min)] = std::clamp(r, -1.0, 1.0);
+  }
+  return c;
+}
+
+// The main lobe around the peak ends, on each side, at the first local minimum at least
+// lobe_drop below the peak; returns the best value outside the lobe (-1 if none).
+double second_peak(const std::vector<double>& c, std::size_t p, double lobe_drop) {
+  const double top = c[p];
+  std::size_t hi = p;
+  while (hi + 1 < c.size() && std::isfinite(c[hi + 1]) &&
+         !(c[hi + 1] > c[hi] && c[hi] <= top - lobe_drop)) {
+    ++hi;
+  }
+  std::size_t lo = p;
+  while (lo > 0 && std::isfinite(c[lo - 1]) && !(c[lo - 1] > c[lo] && c[lo] <= top - lobe_drop)) {
+    --lo;
+  }
+  double best = -1;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if ((i < lo || i > hi) && std::isfinite(c[i])) best = std::max(best, c[i]);
+  }
+  return best;
+}
+
+// Parabola through (-1, ym), (0, y0), (1, yp): the vertex offset (MATH.md 7 (ii) step 5).
+double parabola_vertex(double ym, double y0, double yp) {
+  const double den = ym - 2 * y0 + yp;
+  if (!(den < 0)) return 0;  // not a maximum: keep the integer lag
+  return std::clamp((ym - yp) / (2 * den), -0.5, 0.5);
+}
+
+struct Peak {
+  long lag = 0;
+  double value = -kInf;
+  double second = -1;
+  double delta = 0;      // sub-sample vertex offset (lags)
+  double curvature = 0;  // -(y- - 2 y0 + y+), per lag^2
+  std::size_t overlap = 0;
+  bool at_edge = false;
+};
+
+// Best lag in [lag_min, lag_max] from a full ZNCC curve, with the separated second peak and the
+// parabola from exact direct sums at L*-1, L*, L*+1.
+Peak find_peak(const std::vector<double>& c, long lag_min, const SampledSignal& a,
+               const SampledSignal& b, std::size_t min_overlap, double lobe_drop) {
+  Peak pk;
+  std::size_t p = c.size();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (std::isfinite(c[i]) && (p == c.size() || c[i] > c[p])) p = i;
+  }
+  if (p == c.size()) return pk;
+  pk.lag = lag_min + static_cast<long>(p);
+  pk.second = second_peak(c, p, lobe_drop);
+  const double y0 = zncc_direct(a, b, pk.lag, min_overlap, &pk.overlap);
+  const double ym = zncc_direct(a, b, pk.lag - 1, min_overlap);
+  const double yp = zncc_direct(a, b, pk.lag + 1, min_overlap);
+  pk.value = y0;
+  if (!std::isfinite(ym) || !std::isfinite(yp) || p == 0 || p + 1 == c.size() ||
+      !(y0 >= ym && y0 >= yp)) {
+    pk.at_edge = true;
+    return pk;
+  }
+  pk.delta = parabola_vertex(ym, y0, yp);
+  pk.curvature = -(ym - 2 * y0 + yp);
+  return pk;
+}
+
+// Lag range for the search: every lag with some overlap, cut to |tau - centre| <= max_offset.
+bool lag_range(const SampledSignal& a, const SampledSignal& b, const TimeAlignmentOptions& o,
+               long* lag_min, long* lag_max) {
+  long lo = -(static_cast<long>(b.value.size()) - 1);
+  long hi = static_cast<long>(a.value.size()) - 1;
+  if (std::isfinite(o.max_offset)) {
+    const double base = a.origin - b.origin;
+    lo = std::max(lo,
+                  static_cast<long>(std::ceil((o.offset_center - o.max_offset - base) / o.step)));
+    hi = std::min(hi,
+                  static_cast<long>(std::floor((o.offset_center + o.max_offset - base) / o.step)));
+  }
+  *lag_min = lo;
+  *lag_max = hi;
+  return lo <= hi;
+}
+
+std::vector<double> zncc_search(const SampledSignal& a, const SampledSignal& b, long lag_min,
+                                long lag_max, std::size_t min_overlap, double fft_threshold) {
+  const double work =
+      static_cast<double>(lag_max - lag_min + 1) * static_cast<double>(b.value.size());
+  return zncc_lags(a, b, lag_min, lag_max, min_overlap, work > fft_threshold);
+}
+
+// Linear resampling of a grid signal at stretched grid points origin + j h / (1 + d); a sample is
+// valid when both neighbours are.
+SampledSignal stretch_signal(const SampledSignal& s, double d) {
+  SampledSignal out;
+  out.origin = s.origin;
+  out.step = s.step;
+  const double f = 1.0 / (1.0 + d);
+  const std::size_t n = s.value.size();
+  for (std::size_t j = 0;; ++j) {
+    const double x = static_cast<double>(j) * f;
+    const std::size_t i = static_cast<std::size_t>(x);
+    if (i + 1 >= n) {
+      if (i + 1 == n && x == static_cast<double>(i)) {
+        out.value.push_back(s.value[i]);
+        out.valid.push_back(s.valid[i]);
+      }
+      break;
+    }
+    const double u = x - static_cast<double>(i);
+    const bool ok = s.valid[i] && s.valid[i + 1];
+    out.value.push_back(ok ? (1 - u) * s.value[i] + u * s.value[i + 1] : 0.0);
+    out.valid.push_back(ok ? 1 : 0);
+  }
+  return out;
+}
+
+struct Context {
+  const PoseStream& hand;
+  const PoseStream& eye;
+  const TimeAlignmentOptions& o;
+  InvariantSignal signal;
+};
+
+// With a drift d, D eye-seconds last D (1 + d) hand-seconds; the eye window is D / (1 + d) so that
+// both windows span the same hand time (otherwise the eye window's centre sits D d / 2 late:
+// 0.01 ms at 200 ppm and D = 0.1 s, measured).
+SampledSignal sample(const Context& ctx, const PoseStream& s, double stretch) {
+  return sample_invariant_signal(s, ctx.signal, ctx.o.window / (1.0 + stretch), ctx.o.step,
+                                 ctx.o.max_gap, ctx.o.max_gap_factor, stretch);
+}
+
+// Local offset estimates over K segments of the eye grid, each from a ZNCC over lags around the
+// global peak's lag and the parabola.
+// b is sampled on the grid stretched by `stretch`, so eye index j is at eye time
+// b0 + j h / (1 + stretch).
+void segment_offsets(const SampledSignal& a, const SampledSignal& b, long lag_hint,
+                     const TimeAlignmentOptions& o, double stretch, std::vector<double>* times,
+                     std::vector<double>* offsets) {
+  times->clear();
+  offsets->clear();
+  const long na = static_cast<long>(a.value.size()), nb = static_cast<long>(b.value.size());
+  const long j0 = std::max(0L, -lag_hint), j1 = std::min(nb, na - lag_hint);
+  if (j1 <= j0) return;
+  const double duration = (j1 - j0) * o.step;
+  const int k =
+      std::max(1, std::min(o.segments, static_cast<int>(duration / o.min_segment_duration)));
+  const long len = (j1 - j0) / k;
+  constexpr long kHalfWidth = 3;  // lags searched either side of the prediction
+  for (int s = 0; s < k; ++s) {
+    SampledSignal seg;
+    seg.origin = b.origin;
+    seg.step = b.step;
+    seg.value = b.value;
+    seg.valid.assign(b.valid.size(), 0);
+    const long s0 = j0 + s * len, s1 = (s + 1 == k) ? j1 : s0 + len;
+    double centre = 0;
+    std::size_t cnt = 0;
+    for (long j = s0; j < s1; ++j) {
+      seg.valid[j] = b.valid[j];
+      if (b.valid[j]) {
+        centre += static_cast<double>(j);
+        ++cnt;
+      }
+    }
+    if (cnt < o.min_overlap_samples) continue;
+    centre /= static_cast<double>(cnt);
+    const long pred = lag_hint;
+    std::vector<double> c;
+    for (long L = pred - kHalfWidth; L <= pred + kHalfWidth; ++L) {
+      c.push_back(zncc_direct(a, seg, L, o.min_overlap_samples));
+    }
+    const auto it = std::max_element(c.begin(), c.end());
+    const std::size_t p = static_cast<std::size_t>(it - c.begin());
+    if (!std::isfinite(*it) || p == 0 || p + 1 == c.size() || *it < o.min_peak) continue;
+    const double delta = parabola_vertex(c[p - 1], c[p], c[p + 1]);
+    const long L = pred - kHalfWidth + static_cast<long>(p);
+    times->push_back(b.origin + centre * b.step / (1.0 + stretch));
+    offsets->push_back(a.origin - b.origin + (static_cast<double>(L) + delta) * o.step);
+  }
+}
+
+// Continuous refinement: ZNCC(tau) with the hand signal recomputed from the poses at each eye grid
+// time + tau, maximized by golden-section search on [tau0 - h, tau0 + h].
+double continuous_refine(const Context& ctx, const SampledSignal& b, double tau0, double stretch) {
+  const TimeAlignmentOptions& o = ctx.o;
+  (void)stretch;  // the stretch is already in b's grid: eye index j maps to hand b0 + tau + j h
+  auto score = [&](double tau) {
+    InvariantSampler hs(ctx.hand, ctx.signal, o.window, o.max_gap, o.max_gap_factor);
+    std::vector<double> x, y;
+    for (std::size_t j = 0; j < b.value.size(); ++j) {
+      if (!b.valid[j]) continue;
+      // Hand time of eye grid point j: b0 + tau + j h on the stretched grid (header).
+      const double s = b.origin + tau + static_cast<double>(j) * o.step;
+      double g;
+      if (hs.at(s, &g)) {
+        x.push_back(g);
+        y.push_back(b.value[j]);
+      }
+    }
+    if (x.size() < o.min_overlap_samples) return -kInf;
+    const double mx = std::accumulate(x.begin(), x.end(), 0.0) / x.size();
+    const double my = std::accumulate(y.begin(), y.end(), 0.0) / y.size();
+    double sxy = 0, sxx = 0, syy = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      sxy += (x[i] - mx) * (y[i] - my);
+      sxx += (x[i] - mx) * (x[i] - mx);
+      syy += (y[i] - my) * (y[i] - my);
+    }
+    return sxy / std::sqrt(sxx * syy);
+  };
+  const double g = 0.5 * (std::sqrt(5.0) - 1);
+  double lo = tau0 - o.step, hi = tau0 + o.step;
+  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+  double f1 = score(x1), f2 = score(x2);
+  // 40 iterations shrink the bracket by 0.618^40 ~ 4e-9, i.e. 2e-11 s for h = 5 ms.
+  for (int it = 0; it < 40; ++it) {
+    if (f1 < f2) {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + g * (hi - lo);
+      f2 = score(x2);
+    } else {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - g * (hi - lo);
+      f1 = score(x1);
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+std::string signal_name(InvariantSignal s) {
+  return s == InvariantSignal::kTranslation ? "translation" : "rotation";
+}
+
+Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream& eye,
+                                        const TimeAlignmentOptions& o, InvariantSignal signal) {
+  const Context ctx{hand, eye, o, signal};
+  const SampledSignal a = sample(ctx, hand, 0), b0 = sample(ctx, eye, 0);
+  const SignalStats sa = signal_stats(a), sb = signal_stats(b0);
+  const std::string name = signal_name(signal);
+  if (sa.count < o.min_overlap_samples || sb.count < o.min_overlap_samples) {
+    std::ostringstream msg;
+    msg << name << " signal has " << sa.count << " valid hand and " << sb.count
+        << " valid eye samples, fewer than " << o.min_overlap_samples << " (window " << o.window
+        << " s, step " << o.step << " s)";
+    return Error{ErrorCode::kTooFewSamples, msg.str()};
+  }
+  if (sa.std <= o.min_signal_std || sb.std <= o.min_signal_std) {
+    std::ostringstream msg;
+    msg << name << " signal is flat (std " << sa.std << " hand, " << sb.std << " eye, limit "
+        << o.min_signal_std << "): constant-speed or no motion does not fix the offset";
+    return Error{ErrorCode::kAmbiguous, msg.str()};
+  }
+  const std::size_t min_overlap = std::max<std::size_t>(
+      o.min_overlap_samples,
+      static_cast<std::size_t>(std::ceil(o.min_overlap_fraction * std::min(sa.count, sb.count))));
+
+  long lag_min = 0, lag_max = 0;
+  if (!lag_range(a, b0, o, &lag_min, &lag_max)) {
+    return Error{ErrorCode::kTooFewSamples, "no lag of the searched offset range overlaps"};
+  }
+
+  // Coarse search: drift = 0, or the best of a drift grid.
+  double drift = 0;
+  SampledSignal b = b0;
+  std::vector<double> c = zncc_search(a, b, lag_min, lag_max, min_overlap, o.fft_threshold);
+  if (o.estimate_drift) {
+    const double duration = sb.count * o.step;
+    const double dstep = o.step / (2 * duration);
+    const int nd = static_cast<int>(std::ceil(o.max_drift / dstep));
+    double best = *std::max_element(c.begin(), c.end());
+    for (int i = -nd; i <= nd; ++i) {
+      if (i == 0) continue;
+      const double d = i * dstep;
+      const SampledSignal bs = stretch_signal(b0, d);
+      std::vector<double> cd = zncc_search(a, bs, lag_min, lag_max, min_overlap, o.fft_threshold);
+      const double top = *std::max_element(cd.begin(), cd.end());
+      if (top > best) {
+        best = top;
+        drift = d;
+        c = std::move(cd);
+      }
+    }
+    if (drift != 0) b = sample(ctx, eye, drift);
+  }
+
+  Peak pk = find_peak(c, lag_min, a, b, min_overlap, o.lobe_drop);
+  if (!std::isfinite(pk.value)) {
+    std::ostringstream msg;
+    msg << "no lag has an overlap of " << min_overlap << " valid samples";
+    return Error{ErrorCode::kTooFewSamples, msg.str()};
+  }
+  const double peak_ratio = std::max(pk.second, 0.0) / pk.value;
+  auto numbers = [&](std::ostringstream& msg) {
+    msg << " (" << name << " signal: peak ZNCC " << pk.value << " at offset "
+        << a.origin - b.origin + pk.lag * o.step << " s, second peak " << pk.second << ", ratio "
+        << peak_ratio << ")";
+  };
+  if (pk.value < o.min_peak) {
+    std::ostringstream msg;
+    msg << "weak correlation: peak below " << o.min_peak;
+    numbers(msg);
+    return Error{ErrorCode::kAmbiguous, msg.str()};
+  }
+  if (peak_ratio > o.max_peak_ratio) {
+    std::ostringstream msg;
+    msg << "several offsets fit (periodic motion?): second/peak above " << o.max_peak_ratio;
+    numbers(msg);
+    return Error{ErrorCode::kAmbiguous, msg.str()};
+  }
+  if (pk.at_edge) {
+    std::ostringstream msg;
+    msg << "the peak lies at the edge of the searched offsets; widen max_offset";
+    numbers(msg);
+    return Error{ErrorCode::kAmbiguous, msg.str()};
+  }
+
+  TimeAlignment r;
+  r.signal = signal;
+  r.reference_time = eye.front();
+  r.peak = pk.value;
+  r.second_peak = pk.second;
+  r.peak_ratio = peak_ratio;
+  r.peak_curvature = pk.curvature / (o.step * o.step);
+  r.overlap_samples = pk.overlap;
+
+  if (o.estimate_drift) {
+    // Segment fit on the grid stretched by the current drift d_c: the local offset there is
+    // tau + (d - d_c)(s - s0), so the slope of tau_k over c_k is the drift correction. Two passes:
+    // the second runs on a grid that is nearly unstretched relative to the data, where a
+    // segment's offset no longer depends on where its signal energy sits within the segment.
+    const double s0 = r.reference_time;
+    const double base = a.origin - b.origin;
+    long pred = pk.lag;
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<double> ts, taus;
+      segment_offsets(a, b, pred, o, drift, &ts, &taus);
+      const std::size_t k = ts.size();
+      if (k < 3) {
+        std::ostringstream msg;
+        msg << "drift needs >= 3 segments of " << o.min_segment_duration
+            << " s with a clear peak, got " << k;
+        return Error{ErrorCode::kDegenerateMotion, msg.str()};
+      }
+      const double mt = std::accumulate(ts.begin(), ts.end(), 0.0) / k;
+      const double my = std::accumulate(taus.begin(), taus.end(), 0.0) / k;
+      double sxx = 0, sxy = 0;
+      for (std::size_t i = 0; i < k; ++i) {
+        sxx += (ts[i] - mt) * (ts[i] - mt);
+        sxy += (ts[i] - mt) * (taus[i] - my);
+      }
+      const double slope = sxy / sxx;
+      double rss = 0;
+      for (std::size_t i = 0; i < k; ++i) {
+        const double e = taus[i] - (my + slope * (ts[i] - mt));
+        rss += e * e;
+      }
+      const double s2 = rss / static_cast<double>(k - 2);
+      drift += slope;
+      r.drift = drift;
+      r.drift_sigma = std::sqrt(s2 / sxx);
+      r.offset_sigma = std::sqrt(s2 * (1.0 / k + (s0 - mt) * (s0 - mt) / sxx));
+      r.segments_used = static_cast<int>(k);
+      r.segment_times = ts;
+      r.segment_offsets = taus;
+      b = sample(ctx, eye, drift);
+      pred = std::lround((my + slope * (s0 - mt) - base) / o.step);
+    }
+    // Final offset: whole-overlap ZNCC on the grid stretched by the refined drift.
+    std::vector<double> cl;
+    for (long L = pred - 3; L <= pred + 3; ++L) cl.push_back(zncc_direct(a, b, L, min_overlap));
+    pk = find_peak(cl, pred - 3, a, b, min_overlap, o.lobe_drop);
+    if (pk.at_edge || !std::isfinite(pk.value)) {
+      return Error{ErrorCode::kNotConverged, "drift refinement moved the peak out of its window"};
+    }
+    r.peak = pk.value;
+    r.peak_curvature = pk.curvature / (o.step * o.step);
+    r.overlap_samples = pk.overlap;
+  } else {
+    std::vector<double> ts, taus;
+    segment_offsets(a, b, pk.lag, o, 0.0, &ts, &taus);
+    const std::size_t k = ts.size();
+    r.segments_used = static_cast<int>(k);
+    if (k >= 3) {
+      const double m = std::accumulate(taus.begin(), taus.end(), 0.0) / k;
+      double ss = 0;
+      for (double x : taus) ss += (x - m) * (x - m);
+      r.offset_sigma = std::sqrt(ss / (k - 1) / k);
+    } else {
+      r.offset_sigma = kNaN;
+    }
+    r.drift_sigma = kNaN;
+    r.segment_times = ts;
+    r.segment_offsets = taus;
+  }
+  r.offset = a.origin - b.origin + (static_cast<double>(pk.lag) + pk.delta) * o.step;
+  if (o.refinement == PeakRefinement::kContinuous) {
+    r.offset = continuous_refine(ctx, b, r.offset, drift);
+  }
+  return r;
+}
+
+}  // namespace
+
+SampledSignal sample_invariant_signal(const PoseStream& stream, InvariantSignal signal,
+                                      double window, double step, double max_gap,
+                                      double max_gap_factor, double stretch) {
+  stream.validate();
+  require_positive(window, "window");
+  require_positive(step, "step");
+  if (!(max_gap >= 0) || !std::isfinite(max_gap)) {
+    throw InvalidArgument("time alignment: max_gap must be finite and >= 0");
+  }
+  require_positive(max_gap_factor, "max_gap_factor");
+  if (!(std::abs(stretch) < 0.1)) throw InvalidArgument("time alignment: |stretch| must be < 0.1");
+  if (signal == InvariantSignal::kAuto) signal = InvariantSignal::kRotation;
+  SampledSignal out;
+  out.origin = stream.front();
+  out.step = step;
+  InvariantSampler sampler(stream, signal, window, max_gap, max_gap_factor);
+  const double h = step / (1.0 + stretch);
+  for (std::size_t i = 0;; ++i) {
+    const double s = out.origin + static_cast<double>(i) * h;
+    if (s + window > stream.back()) break;
+    double g = 0;
+    const bool ok = sampler.at(s, &g);
+    out.value.push_back(ok ? g : 0.0);
+    out.valid.push_back(ok ? 1 : 0);
+  }
+  return out;
+}
+
+std::vector<double> zncc_lags(const SampledSignal& hand, const SampledSignal& eye, long lag_min,
+                              long lag_max, std::size_t min_overlap, bool use_fft) {
+  if (hand.value.size() != hand.valid.size() || eye.value.size() != eye.valid.size()) {
+    throw InvalidArgument("zncc_lags: value and valid sizes differ");
+  }
+  if (lag_min > lag_max) throw InvalidArgument("zncc_lags: lag_min > lag_max");
+  if (hand.value.empty() || eye.value.empty()) {
+    return std::vector<double>(static_cast<std::size_t>(lag_max - lag_min + 1), -kInf);
+  }
+  if (use_fft) return zncc_fft(hand, eye, lag_min, lag_max, min_overlap);
+  std::vector<double> c(static_cast<std::size_t>(lag_max - lag_min + 1));
+  for (long L = lag_min; L <= lag_max; ++L) {
+    c[static_cast<std::size_t>(L - lag_min)] = zncc_direct(hand, eye, L, min_overlap);
+  }
+  return c;
+}
+
+Result<TimeAlignment> estimate_time_offset(const PoseStream& hand, const PoseStream& eye,
+                                           const TimeAlignmentOptions& options) {
+  hand.validate();
+  eye.validate();
+  validate_options(options);
+  if (options.signal != InvariantSignal::kAuto) {
+    return align_with_signal(hand, eye, options, options.signal);
+  }
+  // kAuto: both invariants; the rotation angle is exact, |t| only for little rotation, so with
+  // real rotation the rotation signal correlates better and wins on the peak value.
+  Result<TimeAlignment> rot = align_with_signal(hand, eye, options, InvariantSignal::kRotation);
+  Result<TimeAlignment> tra = align_with_signal(hand, eye, options, InvariantSignal::kTranslation);
+  if (rot.ok() && tra.ok()) return rot->peak >= tra->peak ? rot : tra;
+  if (rot.ok()) return rot;
+  if (tra.ok()) return tra;
+  return Error{rot.error().code, rot.error().message + "; " + tra.error().message};
+}
+
+}  // namespace axxb::invariants

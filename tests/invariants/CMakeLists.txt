@@ -1,0 +1,6 @@
+# Tests of axxb::invariants.
+axxb_add_test(invariants_stream_test SOURCES stream_test.cc LIBS axxb::invariants)
+axxb_add_test(invariants_screw_test SOURCES screw_invariants_test.cc LIBS axxb::invariants)
+axxb_add_test(invariants_time_alignment_test SOURCES time_alignment_test.cc LIBS axxb::invariants)
+axxb_add_test(invariants_matching_test SOURCES matching_test.cc LIBS axxb::invariants)
+axxb_add_test(invariants_selection_test SOURCES selection_test.cc LIBS axxb::invariants)

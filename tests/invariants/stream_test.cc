@@ -1,0 +1,97 @@
+// Tests of PoseStream validation and piecewise-geodesic interpolation (stream.h).
+#include "axxb/invariants/stream.h"
+
+#include <gtest/gtest.h>
+#include <rapidcheck/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "invariants/gen.h"
+
+namespace axxb::invariants {
+namespace {
+
+PoseStream three_poses() {
+  PoseStream s;
+  s.t = {0.0, 1.0, 3.0};
+  s.pose = {lie::Se3d(),
+            lie::Se3d(lie::So3d::exp(Eigen::Vector3d(0, 0, 1)), Eigen::Vector3d(1, 0, 0)),
+            lie::Se3d(lie::So3d::exp(Eigen::Vector3d(0.5, 0, 1)), Eigen::Vector3d(1, 2, 0))};
+  return s;
+}
+
+TEST(PoseStream, ValidateAcceptsSortedFiniteStream) { EXPECT_NO_THROW(three_poses().validate()); }
+
+TEST(PoseStream, ValidateRefusesBadStreams) {
+  PoseStream s = three_poses();
+  s.t.pop_back();
+  EXPECT_THROW(s.validate(), InvalidArgument);  // size mismatch
+  s = three_poses();
+  s.t[2] = 1.0;
+  EXPECT_THROW(s.validate(), InvalidArgument);  // duplicate stamp
+  s = three_poses();
+  std::swap(s.t[0], s.t[1]);
+  EXPECT_THROW(s.validate(), InvalidArgument);  // unsorted
+  s = three_poses();
+  s.t[1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(s.validate(), InvalidArgument);
+  s = three_poses();
+  s.pose[1] =
+      lie::Se3d(lie::So3d(), Eigen::Vector3d(std::numeric_limits<double>::infinity(), 0, 0));
+  EXPECT_THROW(s.validate(), InvalidArgument);
+  PoseStream one;
+  one.t = {0.0};
+  one.pose = {lie::Se3d()};
+  EXPECT_THROW(one.validate(), InvalidArgument);  // cannot interpolate
+}
+
+TEST(PoseStream, SegmentIndexAndRange) {
+  const PoseStream s = three_poses();
+  EXPECT_EQ(segment_index(s, -1.0), 0u);
+  EXPECT_EQ(segment_index(s, 0.0), 0u);
+  EXPECT_EQ(segment_index(s, 0.999), 0u);
+  EXPECT_EQ(segment_index(s, 1.0), 1u);
+  EXPECT_EQ(segment_index(s, 3.0), 1u);
+  EXPECT_EQ(segment_index(s, 10.0), 1u);
+  EXPECT_TRUE(contains(s, 0.0));
+  EXPECT_TRUE(contains(s, 3.0));
+  EXPECT_FALSE(contains(s, 3.0001));
+  EXPECT_DOUBLE_EQ(median_period(s), 2.0);
+}
+
+TEST(PoseStream, InterpolationHitsSamplesAndFollowsTheScrew) {
+  const PoseStream s = three_poses();
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_LT((interpolate(s, s.t[k]).matrix() - s.pose[k].matrix()).norm(), 1e-15);
+  }
+  // Midpoint of segment 0: exp(log(H0^-1 H1) / 2), and applying it twice gives H1.
+  const lie::Se3d half = interpolate(s, 0.5);
+  EXPECT_LT(((half * half).matrix() - s.pose[1].matrix()).norm(), 1e-14);
+}
+
+// The SE(3) geodesic commutes with fixed left and right factors: interp(W H X) = W interp(H) X.
+RC_GTEST_PROP(PoseStreamProperty, InterpolationIsBiInvariant, ()) {
+  PoseStream s = three_poses(), c = three_poses();
+  const lie::Se3d W(lie::So3d::exp(*invtest::uniform(0.0, 3.1) * *invtest::unit_vector()),
+                    Eigen::Vector3d(*invtest::uniform(-2, 2), 0.5, -1));
+  const lie::Se3d X(lie::So3d::exp(Eigen::Vector3d(*invtest::uniform(-1.5, 1.5), 0.3, -0.7)),
+                    Eigen::Vector3d(0.1, *invtest::uniform(-1, 1), 0.2));
+  for (lie::Se3d& p : c.pose) p = W * p * X;
+  const double u = *invtest::uniform(0.0, 3.0);
+  const Matrix4<double> lhs = interpolate(c, u).matrix(),
+                        rhs = (W * interpolate(s, u) * X).matrix();
+  RC_ASSERT((lhs - rhs).norm() < 1e-12);
+}
+
+TEST(PoseStream, CursorMatchesInterpolate) {
+  const PoseStream s = three_poses();
+  StreamCursor cur(s);
+  for (double u : {0.0, 0.2, 0.9, 1.0, 1.5, 2.9, 3.0, 0.1, 2.0}) {  // the last two go backwards
+    EXPECT_LT((cur.at(u).matrix() - interpolate(s, u).matrix()).norm(), 1e-15) << u;
+    EXPECT_EQ(cur.segment(), segment_index(s, u));
+  }
+}
+
+}  // namespace
+}  // namespace axxb::invariants
