@@ -378,9 +378,11 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   dg.length_scale = L;
 
   // 3. Noise level: the known covariances, and (estimate_noise) the inconsistency of the two
-  //    sides' eigenvalues and mean angles, which first-order perturbation relates to
-  //    nu = s_A^2/n_A + s_B^2/n_B: E[(dlam_i - shift)^2] ~ (2/3) 4 lambda_i nu (3 values, their
-  //    mean removed) and E[(th_A - th_B)^2] ~ nu.
+  //    sides' eigenvalues and mean angles. First-order perturbation relates them to
+  //    nu = s_A^2/n_A + s_B^2/n_B: E[(dlam_i - shift)^2] ~ (2/3) (4 lambda_i nu + 2 n nu^2)
+  //    (3 values with their mean removed; the n nu^2 = s^4/n term is the fluctuation of
+  //    eta eta^T, which dominates when the noise is comparable to the spread) and
+  //    E[(th_A - th_B)^2] ~ nu.
   const double nu_known = rotation_noise_variance(options.noise_A) / static_cast<double>(A.size()) +
                           rotation_noise_variance(options.noise_B) / static_cast<double>(B.size());
   double nu = nu_known;
@@ -388,17 +390,13 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
     const Vector3d d = b.lam - a.lam;
     const double shift = d.mean();
     dg.noise_variance_difference = shift;
-    double acc = 0;
-    int cnt = 0;
-    for (int i = 0; i < 3; ++i) {
-      const double lam = 0.5 * (std::abs(a.lam(i)) + std::abs(b.lam(i)));
-      if (lam > 0) {
-        acc += (d(i) - shift) * (d(i) - shift) / (8.0 / 3.0 * lam);
-        ++cnt;
-      }
-    }
+    const double q = 1.5 * (d.array() - shift).square().mean();
+    const double lam = 0.5 * (a.lam.cwiseAbs().mean() + b.lam.cwiseAbs().mean());
+    const double n = static_cast<double>(std::min(A.size(), B.size()));
+    // Positive root of 2 n nu^2 + 4 lam nu - q = 0.
+    const double nu_eig = q / (2 * lam + std::sqrt(4 * lam * lam + 2 * n * q));
     const double dth = a.angle - b.angle;
-    const double nu_hat = (acc + dth * dth) / (cnt + 1);
+    const double nu_hat = (3 * nu_eig + dth * dth) / 4;
     nu = std::max(nu, nu_hat);
   }
   dg.mean_noise_variance = nu;

@@ -1,1 +1,252 @@
-// placeholder
+// Statistical tests of axxb::batch::solve_batch on noisy data (MATH.md 6 setup, seeded).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "axxb/batch/batch.h"
+#include "axxb/lie/metrics.h"
+#include "batch/batch_data.h"
+
+namespace axxb::batch {
+namespace {
+
+using testing::BatchDataSpec;
+using testing::make_batch_data;
+
+double rot_err(const lie::Se3d& a, const lie::Se3d& b) {
+  return lie::rotation_error(a.so3(), b.so3());
+}
+
+/// Signed relative translation error along t_true: the S1 noise bias of Eq. 63b shrinks t_X
+/// (MATH.md 6), so its mean is clearly negative when the bias is present.
+double parallel_error(const lie::Se3d& truth, const lie::Se3d& est) {
+  const Eigen::Vector3d t = truth.translation();
+  return (est.translation() - t).dot(t) / t.squaredNorm();
+}
+
+// E_rot ~ 1.1 s / (k sqrt n) (MATH.md 6) for the stds k (1, 2, 3) and noise s on B. Over 80
+// trials the RMS has a relative sampling std of about 1/sqrt(6 * 80) ~ 5%; 200 trials gave
+// RMS/law = 1.01 (k = 0.05) and 1.02 (k = 0.15). Each trial also checks that no wrong
+// candidate was chosen (a wrong one is about pi away).
+TEST(NoisyData, RotationErrorFollowsTheScalingLaw) {
+  constexpr int kTrials = 80;
+  constexpr std::size_t kN = 1000;
+  constexpr double kNoise = 0.01;
+  for (double k : {0.05, 0.15}) {
+    std::vector<double> errors;
+    for (int t = 0; t < kTrials; ++t) {
+      BatchDataSpec spec;
+      spec.n = kN;
+      spec.k = k;
+      spec.noise_B = kNoise;
+      const auto d = make_batch_data(spec, 100 + t);
+      BatchOptions o;
+      o.method = BatchMethod::kEigen;
+      const auto r = solve_batch(d.A, d.B, o);
+      ASSERT_TRUE(r.ok()) << r.error().message;
+      const double e = rot_err(d.X, r->X);
+      EXPECT_LT(e, 0.1) << "wrong candidate? k " << k << " trial " << t;
+      EXPECT_GT(r->diagnostics.candidate_margin, 2);
+      errors.push_back(e);
+    }
+    const double law = 1.1 * kNoise / (k * std::sqrt(static_cast<double>(kN)));
+    const double ratio = lie::rms(errors) / law;
+    EXPECT_GT(ratio, 1 / 1.2) << "k " << k;
+    EXPECT_LT(ratio, 1.2) << "k " << k;
+  }
+}
+
+// The first-order predicted error in the diagnostics tracks the actual error.
+TEST(NoisyData, PredictedErrorMatchesActual) {
+  std::vector<double> actual, predicted;
+  for (int t = 0; t < 40; ++t) {
+    BatchDataSpec spec;
+    spec.n = 1000;
+    spec.k = 0.1;
+    spec.noise_B = 0.01;
+    const auto d = make_batch_data(spec, 300 + t);
+    BatchOptions o;
+    o.method = BatchMethod::kEigen;
+    o.noise_B = testing::noise_covariance(0.01);
+    const auto r = solve_batch(d.A, d.B, o);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    actual.push_back(rot_err(d.X, r->X));
+    predicted.push_back(r->diagnostics.predicted_error_c);
+  }
+  const double ratio = lie::rms(actual) / lie::rms(predicted);
+  EXPECT_GT(ratio, 0.7);
+  EXPECT_LT(ratio, 1.4);
+}
+
+// Noise on both sides: without the noise covariances t_X is biased by ~s^2/lambda; with them
+// subtracted it is unbiased (MATH.md 6: RMS 0.165 -> 0.0165 at n = 10000).
+TEST(NoisyData, TranslationUnbiasedWhenNoiseCovariancesGiven) {
+  constexpr int kTrials = 12;
+  constexpr double kNoise = 0.05;
+  std::vector<double> plain, given, given_abs;
+  for (int t = 0; t < kTrials; ++t) {
+    BatchDataSpec spec;
+    spec.n = 4000;
+    spec.k = 0.05;
+    spec.noise_A = kNoise;
+    spec.noise_B = kNoise;
+    const auto d = make_batch_data(spec, 400 + t);
+    BatchOptions o;
+    o.method = BatchMethod::kEigen;
+    const auto rp = solve_batch(d.A, d.B, o);
+    ASSERT_TRUE(rp.ok()) << rp.error().message;
+    plain.push_back(parallel_error(d.X, rp->X));
+    o.noise_A = testing::noise_covariance(kNoise);
+    o.noise_B = testing::noise_covariance(kNoise);
+    const auto rg = solve_batch(d.A, d.B, o);
+    ASSERT_TRUE(rg.ok()) << rg.error().message;
+    given.push_back(parallel_error(d.X, rg->X));
+    given_abs.push_back(lie::translation_error(d.X.translation(), rg->X.translation()));
+  }
+  const auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s / static_cast<double>(v.size());
+  };
+  const double spread = lie::rms(given_abs);
+  EXPECT_LT(mean(plain), -0.05);  // the bias is there without the covariances
+  EXPECT_LT(std::abs(mean(given)), 3 * spread / std::sqrt(static_cast<double>(kTrials)));
+  EXPECT_LT(spread, 0.3 * lie::rms(plain));
+}
+
+// Noise on A only: the automatic translation frame takes S1 from B (the clean side), which
+// is unbiased; forcing the A frame shows the bias.
+TEST(NoisyData, AutomaticTranslationFrameAvoidsTheNoisySide) {
+  std::vector<double> automatic, forced_a;
+  for (int t = 0; t < 10; ++t) {
+    BatchDataSpec spec;
+    spec.n = 4000;
+    spec.k = 0.05;
+    spec.noise_A = 0.05;
+    const auto d = make_batch_data(spec, 500 + t);
+    BatchOptions o;
+    o.method = BatchMethod::kEigen;
+    const auto ra = solve_batch(d.A, d.B, o);
+    ASSERT_TRUE(ra.ok()) << ra.error().message;
+    EXPECT_EQ(ra->diagnostics.translation_frame_used, TranslationFrame::kB);
+    // s_B^2 - s_A^2 = -0.05^2, estimated from the eigenvalue shift.
+    EXPECT_NEAR(ra->diagnostics.noise_variance_difference, -0.0025, 0.0005);
+    automatic.push_back(parallel_error(d.X, ra->X));
+    o.translation_frame = TranslationFrame::kA;
+    const auto rf = solve_batch(d.A, d.B, o);
+    ASSERT_TRUE(rf.ok()) << rf.error().message;
+    forced_a.push_back(parallel_error(d.X, rf->X));
+  }
+  EXPECT_LT(lie::rms(automatic), 0.3 * lie::rms(forced_a));
+}
+
+// 10% of B missing, with noise: still solved, at the accuracy the subset sampling allows.
+TEST(NoisyData, UnequalSetsSolved) {
+  for (int t = 0; t < 10; ++t) {
+    BatchDataSpec spec;
+    spec.n = 2000;
+    spec.k = 0.15;
+    spec.noise_B = 0.01;
+    spec.drop_B = 0.1;
+    const auto d = make_batch_data(spec, 600 + t);
+    const auto r = solve_batch(d.A, d.B);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_LT(rot_err(d.X, r->X), 0.03);
+    EXPECT_LT(lie::translation_error(d.X.translation(), r->X.translation()), 0.1);
+  }
+}
+
+// Isotropic rotation spread with noise: the eigenvectors are set by sampling gaps only, and
+// both routes give errors of 0.01-0.8 rad (forced runs of these seeds): refused, naming the fix.
+TEST(NoisyData, IsotropicDataRefused) {
+  for (int t = 0; t < 10; ++t) {
+    BatchDataSpec spec;
+    spec.n = 1000;
+    spec.k = 0.1;
+    spec.stds_shape = Eigen::Vector3d(1, 1, 1);
+    spec.noise_B = 0.05;
+    const auto d = make_batch_data(spec, 700 + t);
+    const auto r = solve_batch(d.A, d.B);
+    ASSERT_FALSE(r.ok()) << "trial " << t << ": error " << rot_err(d.X, r->X) << " predicted "
+                         << r->diagnostics.predicted_error_c;
+    EXPECT_EQ(r.error().code, ErrorCode::kDegenerateMotion);
+    EXPECT_NE(r.error().message.find("excite rotation about more than one axis"),
+              std::string::npos);
+  }
+}
+
+// Near-repeated eigenvalues (stds (1, 1.1, 3) k): auto switches to (d), which is far better
+// there (MATH.md 6: (c) 2.2e-2, (d) 3.3e-3 at n = 1000).
+TEST(NoisyData, AutoUsesMeanAxisForNearRepeatedEigenvalues) {
+  std::vector<double> automatic, eigen;
+  for (int t = 0; t < 10; ++t) {
+    BatchDataSpec spec;
+    spec.n = 1000;
+    spec.k = 0.1;
+    spec.stds_shape = Eigen::Vector3d(1, 1.1, 3);
+    spec.noise_B = 0.01;
+    const auto d = make_batch_data(spec, 800 + t);
+    const auto r = solve_batch(d.A, d.B);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_EQ(r->diagnostics.method_used, BatchMethod::kMeanAxis);
+    EXPECT_GE(r->diagnostics.cross_check_angle, 0);
+    automatic.push_back(rot_err(d.X, r->X));
+    BatchOptions o;
+    o.method = BatchMethod::kEigen;
+    o.force = true;
+    const auto rc = solve_batch(d.A, d.B, o);
+    ASSERT_TRUE(rc.ok());
+    eigen.push_back(rot_err(d.X, rc->X));
+  }
+  EXPECT_LT(lie::rms(automatic), 0.5 * lie::rms(eigen));
+  EXPECT_LT(lie::rms(automatic), 0.01);
+}
+
+// Near-repeated eigenvalues with a mean angle near 0: (d) cannot help, so refused.
+TEST(NoisyData, NearRepeatedEigenvaluesAtZeroMeanAngleRefused) {
+  BatchDataSpec spec;
+  spec.n = 1000;
+  spec.k = 0.1;
+  spec.stds_shape = Eigen::Vector3d(1, 1.02, 3);
+  spec.noise_B = 0.02;
+  spec.mean_angle = 0.01;
+  const auto d = make_batch_data(spec, 900);
+  const auto r = solve_batch(d.A, d.B);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::kDegenerateMotion);
+  EXPECT_NE(r.error().message.find("near 0 or pi"), std::string::npos) << r.error().message;
+}
+
+// Refinement against both equations: no worse than (c), and its covariance is calibrated to
+// within a factor ~2 (mean of err^T C^-1 err should be 6; 200 trials gave 4.3 and 7.2).
+TEST(NoisyData, RefinementCovarianceIsCalibrated) {
+  std::vector<double> refined, plain, chi2;
+  for (int t = 0; t < 30; ++t) {
+    BatchDataSpec spec;
+    spec.n = 1000;
+    spec.k = 0.1;
+    spec.noise_B = 0.01;
+    const auto d = make_batch_data(spec, 1000 + t);
+    BatchOptions o;
+    o.method = BatchMethod::kEigen;
+    const auto rp = solve_batch(d.A, d.B, o);
+    ASSERT_TRUE(rp.ok()) << rp.error().message;
+    plain.push_back(rot_err(d.X, rp->X));
+    o.refine = true;
+    const auto r = solve_batch(d.A, d.B, o);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    ASSERT_TRUE(r->covariance.has_value());
+    refined.push_back(rot_err(d.X, r->X));
+    const Vector6d e = (d.X.inverse() * r->X).log();
+    chi2.push_back(e.dot(r->covariance->ldlt().solve(e)));
+  }
+  double m = 0;
+  for (double c : chi2) m += c / static_cast<double>(chi2.size());
+  EXPECT_LT(lie::rms(refined), lie::rms(plain));
+  EXPECT_GT(m, 3);
+  EXPECT_LT(m, 12);
+}
+
+}  // namespace
+}  // namespace axxb::batch

@@ -85,7 +85,7 @@ struct BatchOptions {
   /// Refuse (kDegenerateMotion) when the predicted rotation error of the chosen method
   /// (first-order perturbation of the eigenvectors by the noise, see BatchDiagnostics) is above
   /// this (rad).
-  double max_predicted_error = 0.03;
+  double max_predicted_error = 0.05;
   /// kAuto chooses (d) when predicted_error_c > switch_ratio * predicted_error_d.
   double switch_ratio = 2.0;
   /// (d) needs the mean screw axis: mean angle in (min_mean_angle, pi - min_mean_angle) rad.
