@@ -2,6 +2,7 @@
 #include "axxb/io/file.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -75,20 +76,50 @@ std::string read_file(const std::string& path) {
   struct stat st {};
   if (::fstat(fd.get(), &st) != 0) throw IoError(path, "cannot stat: " + errno_text(errno));
   if (S_ISDIR(st.st_mode)) throw IoError(path, "is a directory, not a pose file");
+  // Read straight into the string (no bounce buffer): for a regular file, size it from fstat
+  // and fill it; keep reading past that size (the file may grow, or be a pipe) until EOF.
   std::string data;
-  if (S_ISREG(st.st_mode) && st.st_size > 0) data.reserve(static_cast<size_t>(st.st_size));
-  // Read in chunks until EOF: also works for pipes and files that change size while read.
-  char buf[1 << 16];
+  size_t used = 0;
+  data.resize(S_ISREG(st.st_mode) && st.st_size > 0 ? static_cast<size_t>(st.st_size) + 1
+                                                    : size_t{1} << 16);
   for (;;) {
-    const ssize_t got = ::read(fd.get(), buf, sizeof buf);
+    if (used == data.size()) data.resize(2 * data.size());
+    const ssize_t got = ::read(fd.get(), &data[used], data.size() - used);
     if (got == 0) break;
     if (got < 0) {
       if (errno == EINTR) continue;
       throw IoError(path, "cannot read: " + errno_text(errno));
     }
-    data.append(buf, static_cast<size_t>(got));
+    used += static_cast<size_t>(got);
   }
+  data.resize(used);
   return data;
+}
+
+MappedFile::MappedFile(const std::string& path) {
+  Fd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (fd.get() < 0) throw IoError(path, "cannot open: " + errno_text(errno));
+  struct stat st {};
+  if (::fstat(fd.get(), &st) != 0) throw IoError(path, "cannot stat: " + errno_text(errno));
+  if (S_ISDIR(st.st_mode)) throw IoError(path, "is a directory, not a pose file");
+  if (S_ISREG(st.st_mode) && st.st_size > 0) {
+    void* p = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd.get(), 0);
+    if (p != MAP_FAILED) {
+      ::madvise(p, static_cast<size_t>(st.st_size), MADV_SEQUENTIAL);
+      data_ = static_cast<const char*>(p);
+      size_ = static_cast<size_t>(st.st_size);
+      mapped_ = true;
+      return;
+    }
+  }
+  // Not mappable (pipe, character device, empty or special file): read it instead.
+  copy_ = read_file(path);
+  data_ = copy_.data();
+  size_ = copy_.size();
+}
+
+MappedFile::~MappedFile() {
+  if (mapped_) ::munmap(const_cast<char*>(data_), size_);
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {

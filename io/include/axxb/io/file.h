@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "axxb/lie/core.h"
 
@@ -21,6 +22,23 @@ class IoError : public InvalidArgument {
 /// The whole content of a regular file. Throws IoError when the file is missing, not a regular
 /// file (e.g. a directory) or unreadable.
 std::string read_file(const std::string& path);
+
+/// A read-only view of a whole file: memory-mapped when it is a regular file (no copy), else
+/// read into memory (pipes, /dev/stdin, /proc files). Throws IoError as read_file.
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& path);
+  ~MappedFile();
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  std::string_view view() const { return {data_, size_}; }
+
+ private:
+  const char* data_ = nullptr;
+  size_t size_ = 0;
+  bool mapped_ = false;
+  std::string copy_;
+};
 
 /// Writes `content` to `path` atomically: to a temporary file in the same directory, flushed
 /// to disk (fsync), then rename()d over `path`. On any failure the temporary file is removed,
