@@ -420,3 +420,59 @@ RC_GTEST_PROP(PoseIoProperty, RoundTripAnyFormatAndSeparator, ()) {
 
 }  // namespace
 }  // namespace axxb::io
+
+namespace axxb::io {
+namespace {
+
+// Fuzz-like: random edits of a valid file never crash or hang the reader and never give an
+// invalid pose: it either returns valid poses (rotations orthonormal, finite values, stamps
+// strictly increasing) or throws ParseError, nothing else.
+RC_GTEST_PROP(PoseIoProperty, MutatedFilesGiveValidPosesOrParseError, ()) {
+  const auto seed = *rc::gen::arbitrary<uint32_t>();
+  std::mt19937_64 rng(seed);
+  const PoseFormat f =
+      std::vector<PoseFormat>{PoseFormat::kTum8, PoseFormat::kXyzQuat7, PoseFormat::kKitti12,
+                              PoseFormat::kMatrix16}[rng() % 4];
+  std::vector<lie::Se3d> poses;
+  std::vector<double> stamps;
+  for (int i = 0; i < 4; ++i) {
+    poses.push_back(random_pose(rng));
+    stamps.push_back(0.5 * i);
+  }
+  std::string text = format_pose_text(poses, stamps, f, {"c"});
+  const std::string alphabet = "0123456789.eE+-, \t\r\n#naifxNAIF";
+  const int edits = 1 + static_cast<int>(rng() % 6);
+  for (int k = 0; k < edits && !text.empty(); ++k) {
+    const size_t at = rng() % text.size();
+    const char c = rng() % 50 == 0 ? '\0' : alphabet[rng() % alphabet.size()];
+    switch (rng() % 3) {
+      case 0:
+        text[at] = c;
+        break;
+      case 1:
+        text.insert(text.begin() + static_cast<std::ptrdiff_t>(at), c);
+        break;
+      default:
+        text.erase(at, 1 + rng() % 8);
+        break;
+    }
+  }
+  RC_LOG() << text;
+  PoseLog log;
+  try {
+    log = parse_pose_text(text, "m");
+  } catch (const ParseError&) {
+    return;  // a clean refusal
+  }
+  RC_ASSERT(!log.poses.empty());
+  for (const lie::Se3d& H : log.poses) {
+    RC_ASSERT(H.matrix().allFinite());
+    const Eigen::Matrix3d& R = H.rotation();
+    RC_ASSERT((R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-12);
+    RC_ASSERT(R.determinant() > 0);
+  }
+  for (size_t i = 1; i < log.stamps.size(); ++i) RC_ASSERT(log.stamps[i] > log.stamps[i - 1]);
+}
+
+}  // namespace
+}  // namespace axxb::io
