@@ -8,3 +8,4 @@
 #include "axxb/invariants/stream.h"
 #include "axxb/invariants/time_alignment.h"
 #include "axxb/solvers/solvers.h"
+#include "axxb/sim/sim.h"

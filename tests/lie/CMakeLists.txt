@@ -6,6 +6,8 @@ axxb_add_test(lie_quaternion_test SOURCES quaternion_test.cc LIBS axxb::lie)
 axxb_add_test(lie_metrics_test SOURCES metrics_test.cc LIBS axxb::lie)
 axxb_add_test(lie_errors_test SOURCES errors_test.cc LIBS axxb::lie)
 
+axxb_add_test(lie_sweep_test SOURCES sweep_test.cc LIBS axxb::lie)
+
 # ceres::Jet instantiation (Ceres 2.1 header <ceres/jet.h>); Ceres::ceres only for this test.
 find_package(Ceres REQUIRED)
 axxb_add_test(lie_jet_test SOURCES jet_test.cc LIBS axxb::lie Ceres::ceres)
