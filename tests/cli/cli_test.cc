@@ -249,5 +249,42 @@ TEST(Cli, SmoothWeightsOnConcentratedDataChangeNothing) {
   EXPECT_TRUE(b["smooth_weights"].get<bool>());
 }
 
+TEST(Cli, ConvertRoundTripsThroughEveryFormat) {
+  Scratch s;
+  spit(s.path("in.csv"),
+       "t,x,y,z,qx,qy,qz,qw\r\n"
+       "0.2, 1, 2, 3, 0.1, 0.2, 0.3, 0.9273618495495703\r\n"
+       "0.1, -1, 0.5, 2, -0.5, 0.5, 0.5, 0.5\r\n"
+       "0.3, 0, 0, 1, 0, 0, 0, 1\r\n");
+  const CliRun a = s.run("--quiet stats " + s.path("in.csv"));
+  ASSERT_EQ(a.code, 0) << a.err;
+  const nlohmann::json ja = nlohmann::json::parse(a.out);
+  std::string prev = s.path("in.csv");
+  for (const std::string to : {"tum", "kitti", "matrix", "xyzquat"}) {
+    const std::string next = s.path("out." + to);
+    const CliRun c = s.run("--quiet convert " + prev + " " + next + " --to " + to);
+    ASSERT_EQ(c.code, 0) << c.err;
+    const CliRun b = s.run("stats " + next);
+    ASSERT_EQ(b.code, 0) << b.err;
+    const nlohmann::json jb = nlohmann::json::parse(b.out);
+    EXPECT_EQ(jb["format"], to);
+    for (int i = 0; i < 4; ++i) {
+      for (int k = 0; k < 4; ++k) {
+        EXPECT_NEAR(ja["mean"][i][k].get<double>(), jb["mean"][i][k].get<double>(), 1e-14) << to;
+      }
+    }
+    prev = next;
+  }
+  // Back to TUM from an unstamped file needs a rate.
+  const CliRun no_rate = s.run("convert " + prev + " " + s.path("x.tum"));
+  EXPECT_EQ(no_rate.code, 2);
+  EXPECT_THAT(no_rate.err, HasSubstr("has no stamps (format xyzquat); give --rate HZ"));
+  const CliRun rate = s.run("convert " + prev + " - --rate 4");
+  EXPECT_EQ(rate.code, 0);
+  EXPECT_THAT(rate.out, HasSubstr("\n0.25 "));
+  // The sorted order of the CSV survives: the first pose is the t = 0.1 row.
+  EXPECT_THAT(slurp(s.path("out.tum")), HasSubstr("\n0.1 -1 0.5 2 "));
+}
+
 }  // namespace
 }  // namespace axxb_test

@@ -1,0 +1,73 @@
+// `axxb convert IN OUT --to FORMAT`: rewrite a pose log in another layout (TUM, xyzquat, KITTI
+// 3x4, 4x4), with the reader's repairs (sorting, duplicate stamps, normalization) applied and
+// reported, and optionally every pose inverted.
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "common.h"
+
+namespace axxb::cli {
+namespace {
+
+struct ConvertOptions {
+  PoseInput input;
+  std::string out;
+  std::string to = "tum";
+  double rate = 0;
+};
+
+int run_convert(const ConvertOptions& o) {
+  const io::PoseFormat to = io::parse_format_name(o.to);
+  if (to == io::PoseFormat::kAuto) throw InvalidArgument("--to needs a format, not auto");
+  if (o.rate < 0) throw InvalidArgument("--rate must be positive");
+  check_output(o.out);
+  const io::PoseLog log = read_poses(o.input);
+  std::vector<double> stamps = log.stamps;
+  if (to == io::PoseFormat::kTum8 && !log.has_stamps) {
+    if (!(o.rate > 0)) {
+      throw InvalidArgument(o.input.path + ": has no stamps (format " +
+                            io::format_name(log.format) +
+                            "); give --rate HZ to stamp pose i at i / HZ seconds");
+    }
+    stamps.resize(log.poses.size());
+    for (size_t i = 0; i < stamps.size(); ++i) stamps[i] = static_cast<double>(i) / o.rate;
+  }
+  if (to != io::PoseFormat::kTum8 && log.has_stamps) {
+    warn(o.input.path + ": the " + io::format_name(to) + " format has no stamps; " +
+         std::to_string(log.poses.size()) + " stamps were dropped");
+  }
+  std::vector<std::string> comments = {std::string("converted by axxb convert from ") +
+                                       o.input.path + " (format " + io::format_name(log.format) +
+                                       (o.input.invert ? ", every pose inverted" : "") + ")"};
+  const std::string text = io::format_pose_text(log.poses, stamps, to, comments);
+  if (o.out == "-") {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    std::fflush(stdout);
+  } else {
+    io::write_file_atomic(o.out, text);
+  }
+  return kExitOk;
+}
+
+void setup_convert(CLI::App& app) {
+  CLI::App* sub = app.add_subcommand(
+      "convert",
+      "Rewrite a pose log in another layout (numbers in shortest round-trip form), applying "
+      "the reader's repairs");
+  auto o = std::make_shared<ConvertOptions>();
+  sub->add_option("IN", o->input.path, "Input pose file (any supported layout)")->required();
+  sub->add_option("OUT", o->out, "Output file (written atomically), or - for stdout")->required();
+  add_pose_format_options(sub, &o->input, "", "IN");
+  sub->add_option("--to", o->to, "Output layout: tum, xyzquat, kitti or matrix")
+      ->default_val("tum");
+  sub->add_option("--rate", o->rate,
+                  "Stamp rate in Hz when IN has no stamps and --to tum (pose i at i / rate s)");
+  on_run(sub, [o] { return run_convert(*o); });
+}
+
+}  // namespace
+
+AXXB_CLI_COMMAND(convert, 60, setup_convert)
+
+}  // namespace axxb::cli
