@@ -158,6 +158,40 @@ int main(int argc, char** argv) {
                 rms_or_nan(cg.rot));
   }
 
+  std::printf("\n### Scaling law at larger n, method (c), s = 0.01 (%d trials)\n\n", trials);
+  std::printf("| n | dispersion | rot RMS | law | RMS/law | wrong |\n|---|---|---|---|---|---|\n");
+  for (std::size_t n :
+       quick ? std::vector<std::size_t>{10000} : std::vector<std::size_t>{1000, 10000, 100000}) {
+    for (int ki = 0; ki < 2; ++ki) {
+      BatchDataSpec spec;
+      spec.n = n;
+      spec.k = ks[ki];
+      spec.noise_B = 0.01;
+      const Cell c = run_cell(spec, trials, eigen, 31 * n + 5);
+      const double law = 1.1 * 0.01 / (ks[ki] * std::sqrt(static_cast<double>(n)));
+      std::printf("| %zu | %s | %.2e | %.2e | %.2f | %d |\n", n, kname[ki], rms_or_nan(c.rot), law,
+                  rms_or_nan(c.rot) / law, c.wrong);
+    }
+  }
+
+  std::printf(
+      "\n### Wide data (stds 0.6/1.2/1.8 rad), n = 10000, s = 0.001: smooth angle weights "
+      "(%d trials)\n\n",
+      trials);
+  std::printf("| weights | rot RMS | rot median | tran RMS | refused |\n|---|---|---|---|---|\n");
+  for (bool smooth : {false, true}) {
+    BatchDataSpec spec;
+    spec.n = quick ? 2000 : 10000;
+    spec.k = 0.6;
+    spec.noise_B = 0.001;
+    BatchOptions o;
+    o.mean.smooth_weights = smooth;
+    o.mean.max_iterations = 300;
+    const Cell c = run_cell(spec, trials, o, 4242);
+    std::printf("| %s | %.2e | %.2e | %.2e | %d |\n", smooth ? "smooth (0.6 pi, 0.85 pi)" : "none",
+                rms_or_nan(c.rot), median(c.rot), rms_or_nan(c.tra), c.refused);
+  }
+
   std::printf("\n### Wrong-candidate count, n = 1000, %d seeded trials per cell, auto method\n\n",
               wrong_trials);
   std::printf("| s | dispersion | wrong | refused | rot RMS |\n|---|---|---|---|---|\n");

@@ -8,4 +8,5 @@
 #include "axxb/invariants/stream.h"
 #include "axxb/invariants/time_alignment.h"
 #include "axxb/solvers/solvers.h"
+#include "axxb/batch/batch.h"
 #include "axxb/sim/sim.h"

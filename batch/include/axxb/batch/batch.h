@@ -98,6 +98,9 @@ struct BatchOptions {
   /// Relative weight of the covariance equation against the mean equation in the refinement.
   double refine_covariance_weight = 1.0;
   int refine_max_iterations = 50;
+  /// Compute the two group means concurrently (one extra thread) when both sets have at least
+  /// 20000 motions. The result is identical either way.
+  bool parallel = true;
 };
 
 /// One candidate of algorithm (c) (or one of the two local optima of (d)).
