@@ -74,6 +74,95 @@ double median_period(const PoseStream& stream) {
   return dt[mid];
 }
 
+namespace {
+double median_of(std::vector<double> x) {
+  if (x.empty()) return 0;
+  const std::size_t mid = x.size() / 2;
+  std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(mid), x.end());
+  return x[mid];
+}
+}  // namespace
+
+OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold, double max_gap,
+                                      double max_gap_factor) {
+  stream.validate();
+  if (!(threshold > 0) || !std::isfinite(threshold)) {
+    throw InvalidArgument("reject_outlier_poses: threshold must be positive and finite");
+  }
+  if (!(max_gap >= 0) || !std::isfinite(max_gap) || !(max_gap_factor > 0)) {
+    throw InvalidArgument("reject_outlier_poses: bad max_gap or max_gap_factor");
+  }
+  OutlierRejection out;
+  out.kept = stream;
+  std::vector<std::size_t> index(stream.size());
+  for (std::size_t k = 0; k < index.size(); ++k) index[k] = k;
+  const double gap = max_gap > 0 ? max_gap : max_gap_factor * median_period(stream);
+  for (int pass = 0; pass < 3; ++pass) {
+    const PoseStream& s = out.kept;
+    const std::size_t n = s.size();
+    if (n < 5) break;
+    std::vector<double> r(n, 0.0), q(n, 0.0);
+    std::vector<char> have(n, 0);
+    for (std::size_t k = 0; k < n; ++k) {
+      // Neighbours: k-1, k+1 inside; 1, 2 for the first sample; n-3, n-2 for the last.
+      const std::size_t i = k == 0 ? 1 : (k + 1 == n ? n - 3 : k - 1);
+      const std::size_t j = k == 0 ? 2 : (k + 1 == n ? n - 2 : k + 1);
+      const double lo = std::min({s.t[i], s.t[j], s.t[k]}), hi = std::max({s.t[i], s.t[j], s.t[k]});
+      if (hi - lo > 2 * gap) continue;  // across a gap: no prediction
+      const double u = (s.t[k] - s.t[i]) / (s.t[j] - s.t[i]);
+      const lie::Se3d pred = lie::interpolate(s.pose[i], s.pose[j], u);
+      const lie::Se3d e = pred.inverse() * s.pose[k];
+      r[k] = e.so3().angle();
+      q[k] = e.translation().norm();
+      have[k] = 1;
+    }
+    std::vector<double> rv, qv;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (have[k]) {
+        rv.push_back(r[k]);
+        qv.push_back(q[k]);
+      }
+    }
+    const auto limit = [threshold](const std::vector<double>& v) {
+      const double m = median_of(v);
+      std::vector<double> dev(v.size());
+      for (std::size_t k = 0; k < v.size(); ++k) dev[k] = std::abs(v[k] - m);
+      // The floor keeps exact (noise-free, uniform-motion) streams from rejecting rounding.
+      return m + threshold * std::max(1.4826 * median_of(dev), 1e-9 * (1 + m));
+    };
+    const double lr = limit(rv), lq = limit(qv);
+    std::vector<double> z(n, 0.0);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (have[k]) z[k] = std::max(r[k] / lr, q[k] / lq);
+    }
+    std::vector<char> drop(n, 0);
+    bool any = false;
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool peak = (k == 0 || z[k] >= z[k - 1]) && (k + 1 == n || z[k] >= z[k + 1]);
+      if (z[k] > 1 && peak) {
+        drop[k] = 1;
+        any = true;
+      }
+    }
+    if (!any) break;
+    PoseStream next;
+    std::vector<std::size_t> next_index;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (drop[k]) {
+        out.removed.push_back(index[k]);
+      } else {
+        next.t.push_back(s.t[k]);
+        next.pose.push_back(s.pose[k]);
+        next_index.push_back(index[k]);
+      }
+    }
+    out.kept = std::move(next);
+    index = std::move(next_index);
+  }
+  std::sort(out.removed.begin(), out.removed.end());
+  return out;
+}
+
 lie::Se3d StreamCursor::at(double s) {
   const std::vector<double>& t = stream_->t;
   const std::size_t n = t.size();

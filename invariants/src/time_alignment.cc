@@ -727,22 +727,52 @@ std::vector<double> zncc_lags(const SampledSignal& hand, const SampledSignal& ey
   return c;
 }
 
-Result<TimeAlignment> estimate_time_offset(const PoseStream& hand, const PoseStream& eye,
+Result<TimeAlignment> estimate_time_offset(const PoseStream& hand_in, const PoseStream& eye_in,
                                            const TimeAlignmentOptions& options) {
-  hand.validate();
-  eye.validate();
+  hand_in.validate();
+  eye_in.validate();
   validate_options(options);
-  if (options.signal != InvariantSignal::kAuto) {
-    return align_with_signal(hand, eye, options, options.signal);
+  if (!(options.outlier_threshold >= 0) || !std::isfinite(options.outlier_threshold)) {
+    throw InvalidArgument("time alignment: outlier_threshold must be finite and >= 0");
   }
-  // kAuto: both invariants; the rotation angle is exact, |t| only for little rotation, so with
-  // real rotation the rotation signal correlates better and wins on the peak value.
-  Result<TimeAlignment> rot = align_with_signal(hand, eye, options, InvariantSignal::kRotation);
-  Result<TimeAlignment> tra = align_with_signal(hand, eye, options, InvariantSignal::kTranslation);
-  if (rot.ok() && tra.ok()) return rot->peak >= tra->peak ? rot : tra;
-  if (rot.ok()) return rot;
-  if (tra.ok()) return tra;
-  return Error{rot.error().code, rot.error().message + "; " + tra.error().message};
+  PoseStream hand_clean, eye_clean;
+  std::size_t hand_out = 0, eye_out = 0;
+  if (options.outlier_threshold > 0) {
+    OutlierRejection h = reject_outlier_poses(hand_in, options.outlier_threshold, options.max_gap,
+                                              options.max_gap_factor);
+    OutlierRejection e = reject_outlier_poses(eye_in, options.outlier_threshold, options.max_gap,
+                                              options.max_gap_factor);
+    hand_out = h.removed.size();
+    eye_out = e.removed.size();
+    hand_clean = std::move(h.kept);
+    eye_clean = std::move(e.kept);
+  }
+  const PoseStream& hand = options.outlier_threshold > 0 ? hand_clean : hand_in;
+  const PoseStream& eye = options.outlier_threshold > 0 ? eye_clean : eye_in;
+  Result<TimeAlignment> result = [&]() -> Result<TimeAlignment> {
+    if (options.signal != InvariantSignal::kAuto) {
+      return align_with_signal(hand, eye, options, options.signal);
+    }
+    // kAuto: both invariants; the rotation angle is exact, |t| only for little rotation, so with
+    // real rotation the rotation signal correlates better and wins on the peak value.
+    Result<TimeAlignment> rot = align_with_signal(hand, eye, options, InvariantSignal::kRotation);
+    Result<TimeAlignment> tra =
+        align_with_signal(hand, eye, options, InvariantSignal::kTranslation);
+    if (rot.ok() && tra.ok()) return rot->peak >= tra->peak ? rot : tra;
+    if (rot.ok()) return rot;
+    if (tra.ok()) return tra;
+    return Error{rot.error().code, rot.error().message + "; " + tra.error().message};
+  }();
+  if (result.ok()) {
+    result->hand_outliers = hand_out;
+    result->eye_outliers = eye_out;
+    // s0 is the first stamp of the eye log as given, even if that pose was an outlier.
+    if (result->reference_time != eye_in.front()) {
+      result->offset += result->drift * (eye_in.front() - result->reference_time);
+      result->reference_time = eye_in.front();
+    }
+  }
+  return result;
 }
 
 }  // namespace axxb::invariants

@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "invariants/gen.h"
 
@@ -82,6 +84,39 @@ RC_GTEST_PROP(PoseStreamProperty, InterpolationIsBiInvariant, ()) {
   const Matrix4<double> lhs = interpolate(c, u).matrix(),
                         rhs = (W * interpolate(s, u) * X).matrix();
   RC_ASSERT((lhs - rhs).norm() < 1e-12);
+}
+
+// A smooth noisy stream with 2% of its poses replaced by gross outliers: every spike is removed,
+// and only a few good samples with it.
+TEST(PoseStream, RejectOutlierPosesRemovesSpikes) {
+  std::mt19937 rng(8);
+  std::normal_distribution<double> g(0, 1);
+  PoseStream s;
+  for (int k = 0; k < 3000; ++k) {
+    const double t = 0.01 * k;
+    Vector6d xi;
+    xi << 0.4 * std::sin(0.7 * t), 0.3 * std::cos(0.5 * t), 0.2 * std::sin(1.1 * t + 1),
+        0.2 * std::sin(0.3 * t), 0.1 * t, 0.05 * std::cos(t);
+    Vector6d eta;
+    for (int i = 0; i < 6; ++i) eta(i) = 1e-3 * g(rng) * (i < 3 ? 1.0 : 0.1);
+    s.t.push_back(t);
+    s.pose.push_back(lie::Se3d::exp(xi) * lie::Se3d::exp(eta));
+  }
+  std::vector<std::size_t> spikes;
+  for (std::size_t k = 5; k < s.size(); k += 50) {
+    Vector6d e;
+    for (int i = 0; i < 6; ++i) e(i) = 0.5 * g(rng);
+    s.pose[k] = s.pose[k] * lie::Se3d::exp(e);
+    spikes.push_back(k);
+  }
+  const OutlierRejection r = reject_outlier_poses(s);
+  for (std::size_t k : spikes) {
+    EXPECT_TRUE(std::binary_search(r.removed.begin(), r.removed.end(), k)) << k;
+  }
+  EXPECT_LE(r.removed.size(), spikes.size() + 15);
+  EXPECT_EQ(r.kept.size() + r.removed.size(), s.size());
+  EXPECT_NO_THROW(r.kept.validate());
+  EXPECT_THROW(reject_outlier_poses(s, 0.0), InvalidArgument);
 }
 
 TEST(PoseStream, CursorMatchesInterpolate) {

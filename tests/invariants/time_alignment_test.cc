@@ -246,6 +246,44 @@ TEST(TimeAlignment, GapsAreMaskedNotInterpolated) {
   EXPECT_LT(std::abs(r->offset - 0.1234), 1e-5);
 }
 
+// 2% gross outlier poses in both logs and 2 ms stamp jitter, at s_p = 1e-3: the outliers are
+// removed before the signals are formed, and the error stays at the noise level (issue 4).
+TEST(TimeAlignment, OutliersAndJitterDoNotMoveTheOffset) {
+  Scenario st;
+  st.noise = 1e-3;
+  st.seed = 21;
+  Streams s = make(st);
+  std::mt19937 rng(77);
+  std::normal_distribution<double> g(0, 1);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::size_t injected = 0;
+  for (PoseStream* p : {&s.hand, &s.eye}) {
+    for (std::size_t k = 1; k + 1 < p->size(); ++k) p->t[k] += 0.001 * g(rng);  // 1 ms std
+    std::sort(p->t.begin(), p->t.end());
+    for (lie::Se3d& H : p->pose) {
+      if (u(rng) < 0.02) {
+        Vector6d e;
+        for (int i = 0; i < 6; ++i) e(i) = g(rng);
+        H = H * lie::Se3d::exp(e);
+        injected += p == &s.eye ? 1 : 0;
+      }
+    }
+  }
+  const Result<TimeAlignment> r = estimate_time_offset(s.hand, s.eye);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  std::printf(
+      "2%% outliers + jitter: error %.3g ms, %zu hand / %zu eye poses removed (%zu eye "
+      "outliers injected)\n",
+      (r->offset - st.tau) * 1e3, r->hand_outliers, r->eye_outliers, injected);
+  EXPECT_LT(std::abs(r->offset - st.tau), 2e-4);
+  EXPECT_GE(r->eye_outliers, injected);
+  // Without the rejection the spikes dominate the ZNCC (measured: every trial refused).
+  TimeAlignmentOptions o;
+  o.outlier_threshold = 0;
+  const Result<TimeAlignment> raw = estimate_time_offset(s.hand, s.eye, o);
+  EXPECT_TRUE(!raw.ok() || std::abs(raw->offset - st.tau) > std::abs(r->offset - st.tau));
+}
+
 // 200 ppm over 120 s (24 ms of offset change): recovered within 10 ppm (issue 4), noise-free and
 // at s_p = 1e-3.
 TEST(TimeAlignment, DriftRecovered) {

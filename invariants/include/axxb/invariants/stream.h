@@ -51,6 +51,27 @@ bool contains(const PoseStream& stream, double s);
 /// Median of t_{k+1} - t_k (s): the nominal sample period. Precondition: size() >= 2.
 double median_period(const PoseStream& stream);
 
+/// The result of reject_outlier_poses.
+struct OutlierRejection {
+  PoseStream kept;                   ///< the stream without the rejected samples
+  std::vector<std::size_t> removed;  ///< indices (into the input) of the rejected samples
+};
+
+/// Removes isolated outlier poses (spikes) from a stream. Each sample k is predicted by the
+/// geodesic through its two nearest neighbours (interpolated for interior samples, extrapolated
+/// for the two ends), and its residual log^v(prediction^-1 H_k) is split into an angle r_k (rad)
+/// and a translation norm q_k (m). With robust scales m + threshold * 1.4826 MAD of each, a sample
+/// is rejected when its larger normalized residual exceeds 1 and is the largest of its
+/// neighbourhood (k-1..k+1): a spike also raises its neighbours' residuals by about half, and
+/// those must stay. Up to three passes, until none is rejected. Neighbours across a gap (a stamp
+/// interval longer than max_gap; 0: max_gap_factor times the median period) are not used.
+/// Good samples with unusual curvature may be rejected too; with smooth motion that is rare and
+/// harmless for the invariant signals (their windows are then interpolated over two periods).
+/// Throws InvalidArgument: invalid stream, threshold <= 0, bad max_gap. Streams with fewer than
+/// 5 samples are returned unchanged.
+OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold = 6.0,
+                                      double max_gap = 0, double max_gap_factor = 3.0);
+
 /// Sequential interpolation for non-decreasing query times: amortized O(1) per query instead of
 /// O(log n). Results are identical to interpolate(). The stream must outlive the cursor.
 class StreamCursor {

@@ -10,6 +10,7 @@
 // conjugacy invariant g of them satisfies g_eye(s) = g_hand(s + tau) without knowing X or W.
 //
 // Method (MATH.md 7 (ii)):
+//  0. remove isolated outlier poses (reject_outlier_poses, stream.h) unless disabled;
 //  1. interpolate each stream piecewise-geodesically on SE(3) (stream.h);
 //  2. invariant signal g(s) = angle(H(s)^-1 H(s+D)) (kRotation) or |t(H(s)^-1 H(s+D))|
 //     (kTranslation, for motion with little rotation);
@@ -95,6 +96,11 @@ struct TimeAlignmentOptions {
   double min_segment_duration = 4.0;
   /// Use FFTW for the full search when (lags x samples) exceeds this; direct sums below.
   double fft_threshold = 2e6;
+  /// Remove isolated outlier poses from both streams first (reject_outlier_poses with this
+  /// threshold, in robust standard deviations); 0 disables. An outlier pose spoils every window
+  /// that touches it (~(D + 2 dt) / h samples) with a spike, and the ZNCC is not robust to spikes:
+  /// 2% outliers made every trial fail without this step (measured).
+  double outlier_threshold = 6.0;
 };
 
 /// The estimated offset (and drift) with diagnostics.
@@ -114,6 +120,8 @@ struct TimeAlignment {
   int segments_used = 0;                ///< segments that gave an estimate
   std::vector<double> segment_times;    ///< centres of the segments (s, eye clock)
   std::vector<double> segment_offsets;  ///< local offset estimate of each segment (s)
+  std::size_t hand_outliers = 0;        ///< hand poses removed as outliers
+  std::size_t eye_outliers = 0;         ///< eye poses removed as outliers
 };
 
 /// Estimates the time offset (and, with options.estimate_drift, a linear drift) between the hand
