@@ -113,7 +113,10 @@ io::PoseLog read_poses(const PoseInput& input, int min_poses) {
   opt.format = io::parse_format_name(input.format);
   opt.invert = input.invert;
   opt.min_poses = min_poses;
-  io::PoseLog log = io::read_pose_file(input.path, opt);
+  // "-" reads standard input (e.g. `cat log.csv | axxb stats -`); messages name it <stdin>.
+  io::PoseLog log = input.path == "-"
+                        ? io::parse_pose_text(io::read_file("/dev/stdin"), "<stdin>", opt)
+                        : io::read_pose_file(input.path, opt);
   for (const std::string& w : log.warnings) warn(w);
   return log;
 }

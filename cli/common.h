@@ -84,7 +84,8 @@ struct PoseInput {
 void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string& prefix,
                              const std::string& what);
 
-/// Reads a pose file with the options of `input` (io::read_pose_file); prints each reader
+/// Reads a pose file with the options of `input` (io::read_pose_file; the path "-" reads
+/// standard input, named "<stdin>" in messages); prints each reader
 /// warning with warn() and also returns them in PoseLog::warnings. Throws io::ParseError or
 /// InvalidArgument (unknown format name): exit 2.
 io::PoseLog read_poses(const PoseInput& input, int min_poses = 1);

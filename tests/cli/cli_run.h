@@ -54,11 +54,12 @@ class Scratch {
   std::string path(const std::string& name) const { return dir_ + "/" + name; }
   const std::string& dir() const { return dir_; }
 
-  /// Runs `axxb ARGS` (ARGS is passed through the shell unquoted: keep paths simple).
+  /// Runs `axxb ARGS` (ARGS is passed through the shell unquoted: keep paths simple). Standard
+  /// input is /dev/null unless ARGS redirects it with '<'.
   CliRun run(const std::string& args) const {
     const std::string out = path(".stdout"), err = path(".stderr");
-    const std::string cmd =
-        std::string(AXXB_CLI) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+    const std::string cmd = std::string(AXXB_CLI) + " " + args + " >" + out + " 2>" + err +
+                            (args.find('<') == std::string::npos ? " </dev/null" : "");
     const int status = std::system(cmd.c_str());
     CliRun r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

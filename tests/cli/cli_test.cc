@@ -286,5 +286,17 @@ TEST(Cli, ConvertRoundTripsThroughEveryFormat) {
   EXPECT_THAT(slurp(s.path("out.tum")), HasSubstr("\n0.1 -1 0.5 2 "));
 }
 
+TEST(Cli, StatsReadsStandardInput) {
+  Scratch s;
+  spit(s.path("p.tum"), kSmallTum);
+  const CliRun r = s.run("stats - < " + s.path("p.tum"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["n"], 5);
+  spit(s.path("bad.tum"), "0 0 0 0 0 0 0 1\n1 2\n");
+  const CliRun bad = s.run("stats - < " + s.path("bad.tum"));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, StartsWith("axxb: error: <stdin>:2: 2 columns"));
+}
+
 }  // namespace
 }  // namespace axxb_test
