@@ -1,0 +1,250 @@
+// `axxb solve`: X = T_hand_eye from motions, with correspondence (review 3.1-3.6, one method per
+// --method) or without it (--unordered: the Batch method, review 3.8 / MATH.md 4).
+//
+// Inputs, one of:
+//   --a A --b B      relative motions A_i (hand, T_h1_h2) and B_i (eye, T_c1_c2), one per line;
+//                    row i of A pairs with row i of B, unless --unordered (then the sets are
+//                    unordered and their sizes may differ);
+//   --hand P --eye Q absolute poses P_i = T_base_hand and Q_i = T_world_eye taken at the same
+//                    instants (row i with row i); motions are formed by --pairs. With
+//                    --unordered, each log gives its own consecutive motions and no pairing is
+//                    used.
+#include <memory>
+
+#include "axxb/batch/batch.h"
+#include "axxb/invariants/selection.h"
+#include "axxb/solvers/solvers.h"
+#include "commands.h"
+#include "common.h"
+
+namespace axxb::cli {
+namespace {
+
+struct SolveCliOptions {
+  PoseInput a, b, hand, eye;
+  std::string method;
+  std::string pairs = "consecutive";
+  std::string out;
+  bool unordered = false;
+  bool force = false;
+  bool refine = false;
+  bool smooth_weights = false;
+  std::vector<double> noise_a, noise_b;  // (sigma_rot rad, sigma_trans length)
+  std::vector<double> sigma;             // ml noise model (sigma_rot, sigma_trans)
+  std::string loss = "none";
+  std::size_t vq_clusters = 12;
+};
+
+Matrix6d isotropic_noise(const std::vector<double>& s) {
+  Vector6d d;
+  d << s[0] * s[0], s[0] * s[0], s[0] * s[0], s[1] * s[1], s[1] * s[1], s[1] * s[1];
+  return d.asDiagonal();
+}
+
+// Motions from paired absolute logs. "selected" keeps the pairs (i < j) whose hand motion has a
+// well-conditioned angle (review 4.1: away from 0 and pi; the solvers' own degeneracy check then
+// enforces non-parallel axes globally); "vq" applies Schmidt et al.'s vector quantization to them.
+solvers::MotionPairs motions_from_logs(const std::vector<lie::Se3d>& P,
+                                       const std::vector<lie::Se3d>& Q, const SolveCliOptions& o) {
+  if (o.pairs == "consecutive")
+    return solvers::relative_motions(P, Q, solvers::PairMode::kConsecutive);
+  solvers::MotionPairs all = solvers::relative_motions(P, Q, solvers::PairMode::kAll);
+  if (o.pairs == "all") return all;
+  solvers::MotionPairs kept;
+  for (std::size_t k = 0; k < all.A.size(); ++k) {
+    if (invariants::well_conditioned(all.A[k])) {
+      kept.A.push_back(all.A[k]);
+      kept.B.push_back(all.B[k]);
+    }
+  }
+  if (o.pairs == "selected") return kept;
+  invariants::VectorQuantizationOptions vq;
+  vq.clusters = o.vq_clusters;
+  const std::vector<std::size_t> idx =
+      unwrap(invariants::select_vector_quantization(kept.A, vq), "--pairs vq");
+  solvers::MotionPairs sel;
+  for (std::size_t k : idx) {
+    sel.A.push_back(kept.A[k]);
+    sel.B.push_back(kept.B[k]);
+  }
+  return sel;
+}
+
+Json batch_diagnostics_json(const batch::BatchDiagnostics& d) {
+  Json j;
+  j["algorithm"] = batch::to_string(d.method_used);
+  j["translation_frame"] = batch::to_string(d.translation_frame_used);
+  j["n_A"] = d.n_A;
+  j["n_B"] = d.n_B;
+  j["mean_iterations_A"] = d.mean_iterations_A;
+  j["mean_iterations_B"] = d.mean_iterations_B;
+  j["eigenvalues_A"] = vector_json(d.eigenvalues_A);
+  j["eigenvalues_B"] = vector_json(d.eigenvalues_B);
+  j["relative_gaps_A"] = vector_json(d.relative_gaps_A);
+  j["relative_gaps_B"] = vector_json(d.relative_gaps_B);
+  j["mean_angle_A"] = d.mean_angle_A;
+  j["mean_angle_B"] = d.mean_angle_B;
+  j["pitch_A"] = d.pitch_A;
+  j["pitch_B"] = d.pitch_B;
+  j["length_scale"] = d.length_scale;
+  j["candidate_margin"] = d.candidate_margin;
+  Json costs = Json::array();
+  for (const batch::BatchCandidate& c : d.candidates) costs.push_back(c.cost);
+  j["candidate_costs"] = costs;
+  j["predicted_rotation_error_c"] = d.predicted_error_c;
+  j["predicted_rotation_error_d"] = d.predicted_error_d;
+  if (d.cross_check_angle >= 0) j["cross_check_angle"] = d.cross_check_angle;
+  j["mean_residual_rotation"] = d.mean_residual_rotation;
+  j["mean_residual_translation"] = d.mean_residual_translation;
+  j["covariance_residual"] = d.covariance_residual;
+  j["forced"] = d.forced;
+  if (d.forced) j["forced_reason"] = d.forced_reason;
+  j["refined"] = d.refined;
+  Json w = Json::array();
+  for (const std::string& s : d.warnings) w.push_back(s);
+  j["warnings"] = w;
+  return j;
+}
+
+int run_solve(const SolveCliOptions& o) {
+  check_output(o.out);
+  const bool motions = !o.a.path.empty() || !o.b.path.empty();
+  const bool logs = !o.hand.path.empty() || !o.eye.path.empty();
+  if (motions == logs || (motions && (o.a.path.empty() || o.b.path.empty())) ||
+      (logs && (o.hand.path.empty() || o.eye.path.empty()))) {
+    throw InvalidArgument(
+        "give either --a and --b (relative motions) or --hand and --eye (absolute poses)");
+  }
+  const std::string method = !o.method.empty() ? o.method : (o.unordered ? "batch" : "park-martin");
+  if (o.unordered != (method == "batch")) {
+    throw InvalidArgument(
+        o.unordered ? "--unordered sets have no correspondence: only --method batch applies"
+                    : "--method batch solves unordered sets: add --unordered");
+  }
+
+  std::vector<lie::Se3d> A, B;
+  if (motions) {
+    A = read_poses(o.a).poses;
+    B = read_poses(o.b).poses;
+    if (!o.unordered && A.size() != B.size()) {
+      throw InvalidArgument(
+          o.a.path + " has " + std::to_string(A.size()) + " motions but " + o.b.path + " has " +
+          std::to_string(B.size()) +
+          " (row i pairs with row i; use --unordered for sets without correspondence)");
+    }
+  } else {
+    const io::PoseLog P = read_poses(o.hand, 2), Q = read_poses(o.eye, 2);
+    if (o.unordered) {
+      for (std::size_t i = 0; i + 1 < P.poses.size(); ++i)
+        A.push_back(P.poses[i].inverse() * P.poses[i + 1]);
+      for (std::size_t i = 0; i + 1 < Q.poses.size(); ++i)
+        B.push_back(Q.poses[i].inverse() * Q.poses[i + 1]);
+    } else {
+      if (P.poses.size() != Q.poses.size()) {
+        throw InvalidArgument(
+            o.hand.path + " has " + std::to_string(P.poses.size()) + " poses but " + o.eye.path +
+            " has " + std::to_string(Q.poses.size()) +
+            " (row i pairs with row i; for unsynchronized logs use axxb calibrate)");
+      }
+      solvers::MotionPairs m = motions_from_logs(P.poses, Q.poses, o);
+      A = std::move(m.A);
+      B = std::move(m.B);
+    }
+  }
+
+  Json j;
+  if (method == "batch") {
+    batch::BatchOptions bo;
+    bo.force = o.force;
+    bo.refine = o.refine;
+    bo.mean.smooth_weights = o.smooth_weights;
+    if (!o.noise_a.empty()) bo.noise_A = isotropic_noise(o.noise_a);
+    if (!o.noise_b.empty()) bo.noise_B = isotropic_noise(o.noise_b);
+    const batch::BatchSolution s = unwrap(batch::solve_batch(A, B, bo), "batch");
+    if (s.diagnostics.forced)
+      warn("--force: returning the best candidate although " + s.diagnostics.forced_reason);
+    for (const std::string& w : s.diagnostics.warnings) warn(w);
+    j["X"] = pose_json(s.X);
+    j["method"] = "batch";
+    j["n_A"] = A.size();
+    j["n_B"] = B.size();
+    if (s.covariance) j["covariance"] = matrix_json(*s.covariance);
+    j["diagnostics"] = batch_diagnostics_json(s.diagnostics);
+  } else {
+    solvers::SolveOptions so;
+    if (!o.sigma.empty()) {
+      so.sigma_rotation = o.sigma[0];
+      so.sigma_translation = o.sigma[1];
+    }
+    so.loss = o.loss == "huber"    ? solvers::Loss::kHuber
+              : o.loss == "cauchy" ? solvers::Loss::kCauchy
+                                   : solvers::Loss::kNone;
+    const solvers::HandEyeSolution s = unwrap(solvers::solve(method, A, B, so), method);
+    j["X"] = pose_json(s.X);
+    j["method"] = s.method;
+    j["n_pairs"] = A.size();
+    if (s.covariance) j["covariance"] = matrix_json(*s.covariance);
+    Json d;
+    for (const auto& [key, value] : s.diagnostics) d[key] = value;
+    Json notes = Json::array();
+    for (const std::string& n : s.notes) notes.push_back(n);
+    d["notes"] = notes;
+    j["diagnostics"] = d;
+  }
+  if (j.contains("covariance"))
+    j["covariance_order"] = "omega_x omega_y omega_z v_x v_y v_z (right perturbation X exp(xi))";
+  write_json_output(j, o.out);
+  return kExitOk;
+}
+
+void setup_solve(CLI::App& app) {
+  CLI::App* sub = app.add_subcommand(
+      "solve",
+      "Solve AX = XB for X = T_hand_eye from relative motions (--a/--b) or paired absolute "
+      "poses (--hand/--eye); --unordered --method batch needs no correspondence");
+  auto o = std::make_shared<SolveCliOptions>();
+  sub->add_option("--a", o->a.path, "Hand motions A_i = T_h1_h2, one per line (any pose format)");
+  sub->add_option("--b", o->b.path, "Eye motions B_i = T_c1_c2, one per line");
+  sub->add_option("--hand", o->hand.path,
+                  "Absolute hand poses P_i = T_base_hand (row i with eye row i)");
+  sub->add_option("--eye", o->eye.path, "Absolute eye poses Q_i = T_world_eye");
+  add_pose_format_options(sub, &o->a, "a", "--a");
+  add_pose_format_options(sub, &o->b, "b", "--b");
+  add_pose_format_options(sub, &o->hand, "hand", "--hand");
+  add_pose_format_options(sub, &o->eye, "eye", "--eye");
+  sub->add_option("--method", o->method,
+                  "Solver (see `axxb methods`); default park-martin, or batch with --unordered");
+  sub->add_option("--pairs", o->pairs,
+                  "With --hand/--eye: consecutive (i, i+1), all (i < j), selected (all pairs with "
+                  "hand rotation angle in [0.2, pi - 0.2] rad, review 4.1), or vq (selected, then "
+                  "Schmidt et al.'s vector quantization of the axes)")
+      ->check(CLI::IsMember({"consecutive", "all", "selected", "vq"}));
+  sub->add_option("--vq-clusters", o->vq_clusters, "Clusters (motions kept) for --pairs vq");
+  sub->add_flag("--unordered", o->unordered,
+                "The two sets have no correspondence (sizes may differ): Batch method");
+  sub->add_flag("--force", o->force,
+                "Batch: return the best candidate even when the data are degenerate or ambiguous "
+                "(flagged in diagnostics.forced)");
+  sub->add_flag("--refine", o->refine, "Batch: refine X with Ceres and report its covariance");
+  sub->add_flag("--smooth-weights", o->smooth_weights,
+                "Batch: smooth angle weights in the group means, for widely spread motions");
+  sub->add_option("--noise-a", o->noise_a,
+                  "Batch: known isotropic noise of the A motions: sigma_rot (rad) sigma_trans")
+      ->expected(2);
+  sub->add_option("--noise-b", o->noise_b, "Batch: known isotropic noise of the B motions")
+      ->expected(2);
+  sub->add_option(
+         "--sigma", o->sigma,
+         "ml: noise model of the B motions: sigma_rot (rad) sigma_trans (default 1e-3 1e-3)")
+      ->expected(2);
+  sub->add_option("--loss", o->loss, "ml/horaud-nonlinear robust loss")
+      ->check(CLI::IsMember({"none", "huber", "cauchy"}));
+  add_out_option(sub, &o->out);
+  on_run(sub, [o] { return run_solve(*o); });
+}
+
+}  // namespace
+
+AXXB_CLI_COMMAND(solve, 30, setup_solve)
+
+}  // namespace axxb::cli
