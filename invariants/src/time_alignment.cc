@@ -325,13 +325,34 @@ Peak find_peak(const std::vector<double>& c, long lag_min, const SampledSignal& 
     if (std::isfinite(c[i]) && (p == c.size() || c[i] > c[p])) p = i;
   }
   if (p == c.size()) return pk;
-  pk.lag = lag_min + static_cast<long>(p);
   pk.second = second_peak(c, p, lobe_drop);
-  const double y0 = zncc_direct(a, b, pk.lag, min_overlap, &pk.overlap);
-  const double ym = zncc_direct(a, b, pk.lag - 1, min_overlap);
-  const double yp = zncc_direct(a, b, pk.lag + 1, min_overlap);
+  // The curve may come from the FFT (or from a linearly resampled signal during the drift
+  // search): climb to the local maximum of the exact direct sums, a few lags at most, so that a
+  // near-tie at a flat top is not mistaken for a peak at the edge.
+  const long lag_max = lag_min + static_cast<long>(c.size()) - 1;
+  long L = lag_min + static_cast<long>(p);
+  double y0 = zncc_direct(a, b, L, min_overlap, &pk.overlap);
+  double ym = zncc_direct(a, b, L - 1, min_overlap);
+  double yp = zncc_direct(a, b, L + 1, min_overlap);
+  for (int step = 0; step < 4; ++step) {
+    if (yp > y0 && L + 1 <= lag_max) {
+      ym = y0;
+      y0 = yp;
+      ++L;
+      yp = zncc_direct(a, b, L + 1, min_overlap);
+    } else if (ym > y0 && L - 1 >= lag_min) {
+      yp = y0;
+      y0 = ym;
+      --L;
+      ym = zncc_direct(a, b, L - 1, min_overlap);
+    } else {
+      break;
+    }
+  }
+  zncc_direct(a, b, L, min_overlap, &pk.overlap);
+  pk.lag = L;
   pk.value = y0;
-  if (!std::isfinite(ym) || !std::isfinite(yp) || p == 0 || p + 1 == c.size() ||
+  if (!std::isfinite(ym) || !std::isfinite(yp) || L <= lag_min || L >= lag_max ||
       !(y0 >= ym && y0 >= yp)) {
     pk.at_edge = true;
     return pk;
@@ -458,9 +479,9 @@ void segment_offsets(const SampledSignal& a, const SampledSignal& b, long lag_hi
 
 // Continuous refinement: ZNCC(tau) with the hand signal recomputed from the poses at each eye grid
 // time + tau, maximized by golden-section search on [tau0 - h, tau0 + h].
-double continuous_refine(const Context& ctx, const SampledSignal& b, double tau0, double stretch) {
+double continuous_refine(const Context& ctx, const SampledSignal& b, double tau0) {
   const TimeAlignmentOptions& o = ctx.o;
-  (void)stretch;  // the stretch is already in b's grid: eye index j maps to hand b0 + tau + j h
+  // b may be on a stretched grid; either way eye index j maps to hand time b0 + tau + j h.
   auto score = [&](double tau) {
     InvariantSampler hs(ctx.hand, ctx.signal, o.window, o.max_gap, o.max_gap_factor);
     std::vector<double> x, y;
@@ -675,7 +696,7 @@ Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream
   }
   r.offset = a.origin - b.origin + (static_cast<double>(pk.lag) + pk.delta) * o.step;
   if (o.refinement == PeakRefinement::kContinuous) {
-    r.offset = continuous_refine(ctx, b, r.offset, drift);
+    r.offset = continuous_refine(ctx, b, r.offset);
   }
   return r;
 }

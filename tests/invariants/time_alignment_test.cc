@@ -177,6 +177,16 @@ TEST(TimeAlignment, ConstantSpeedIsFlatAndAmbiguous) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::kAmbiguous);
   EXPECT_NE(r.error().message.find("flat"), std::string::npos) << r.error().message;
+  // With pose noise the signal is noise only: no clear peak, still refused.
+  std::mt19937 rng2(6);
+  const PoseStream hn = make_stream(
+      f, invtest::stamps({0, 30, 100, 0}), [](double t) { return t; }, {}, {}, 1e-3, rng2);
+  const PoseStream en = make_stream(
+      f, invtest::stamps({0, 30, 30, 0.0037}), [](double t) { return t + 0.5; }, test_W(), test_X(),
+      1e-3, rng2);
+  const Result<TimeAlignment> rn = estimate_time_offset(hn, en);
+  ASSERT_FALSE(rn.ok());
+  EXPECT_EQ(rn.error().code, ErrorCode::kAmbiguous) << rn.error().message;
 }
 
 // Pure translation: the rotation signal is flat, kAuto falls back to |t| and finds the offset.

@@ -125,25 +125,39 @@ struct TimeAlignment {
 };
 
 /// Estimates the time offset (and, with options.estimate_drift, a linear drift) between the hand
-/// stream (reference clock) and the eye stream (MATH.md 7 (ii), steps above).
+/// stream (reference clock) and the eye stream (MATH.md 7 (ii), steps above). Frames and X, W do
+/// not matter (conjugacy invariants); units are seconds on each stream's own clock.
 ///
 /// Uncertainty (documented method): the overlap is cut into K segments (options.segments, each
 /// at least min_segment_duration long); in each, a local ZNCC around the global peak with the
 /// parabola gives a local offset tau_k at the segment's centre c_k. Without drift,
 /// offset_sigma = std(tau_k) / sqrt(K). With drift, the least-squares line
-/// tau_k = tau + drift (c_k - s0) gives drift and both standard errors from its residuals; the
-/// reported offset then comes from a whole-overlap ZNCC on the grid stretched by that drift.
-/// Drift search: coarse grid over drift (ZNCC of the eye signal resampled linearly on the
-/// stretched grid, each with an FFT search over every lag), best peak, then the segment fit.
+/// tau_k = tau + drift (c_k - s0) gives drift and both standard errors from its residuals
+/// (offset_sigma is the intercept's, at s0); the reported offset then comes from a whole-overlap
+/// ZNCC on the grid stretched by that drift. Measured on the MATH.md setup (10 trials), the
+/// reported sigma is 1.3-1.8 times the RMS error: conservative.
+/// Drift search: a coarse grid over drift (the eye signal resampled linearly on each stretched
+/// grid, an FFT search over every lag), the best peak, then two passes of the segment fit on the
+/// exactly resampled stretched grid (the second pass runs where the residual stretch is tiny).
+/// With drift d the eye window is D / (1 + d) eye-seconds, so both windows span the same hand
+/// time.
+///
+/// Measured (MATH.md 7 (ii) setup, 10 trials, parabola): RMS offset error 0.0035 / 0.0038 /
+/// 0.029 / 0.29 ms at s_p = 0 / 1e-4 / 1e-3 / 5e-3 (MATH.md: 0.002 / 0.004 / 0.046 / 0.27);
+/// kContinuous gave 0.0034 / 0.0045 / 0.11 / 0.34 ms, so the parabola stays the default. Drift
+/// 200 ppm over 120 s: RMS drift error 0.04 ppm noise-free, 0.8 ppm at s_p = 1e-3.
 ///
 /// Throws InvalidArgument: invalid stream (PoseStream::validate), window, step, max_offset,
-/// max_drift, fractions or segment count not positive / finite where required, step > window.
+/// max_drift, fractions, thresholds or segment count not positive / finite where required,
+/// step > window.
 /// Returns Error:
 ///  * kTooFewSamples: no lag with the required overlap (logs too short or not overlapping in
 ///    the searched range), or a signal with fewer than min_overlap_samples valid samples;
-///  * kAmbiguous: flat signal (std below min_signal_std), weak peak (below min_peak), or
-///    periodic motion (peak_ratio above max_peak_ratio); the message has the numbers;
-///  * kDegenerateMotion: with drift, fewer than 3 segments to fit it.
+///  * kAmbiguous: flat signal (std below min_signal_std), weak peak (below min_peak), periodic
+///    motion (peak_ratio above max_peak_ratio), or the peak at the edge of the searched offsets
+///    (widen max_offset); the message has the numbers. With kAuto both signals' messages;
+///  * kDegenerateMotion: with drift, fewer than 3 segments with a clear peak to fit it;
+///  * kNotConverged: with drift, the refined peak left its search window.
 [[nodiscard]] Result<TimeAlignment> estimate_time_offset(const PoseStream& hand,
                                                          const PoseStream& eye,
                                                          const TimeAlignmentOptions& options = {});
