@@ -1,6 +1,8 @@
 # axxb::stats: probability on SE(3): group mean and covariance, Gaussians, sampling, propagation.
 add_library(axxb_stats
+  src/gaussian.cc
   src/mean.cc
+  src/propagation.cc
 )
 add_library(axxb::stats ALIAS axxb_stats)
 set_target_properties(axxb_stats PROPERTIES EXPORT_NAME stats)
