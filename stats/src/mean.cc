@@ -84,12 +84,6 @@ Result<MeanResult> mean_and_covariance(const std::vector<Se3d>& poses, const Mea
     R = R * So3d::exp(delta);
     ++out.iterations;
   }
-  if (!out.converged && out.last_step >= options.accept_tolerance) {
-    std::ostringstream msg;
-    msg << "rotation mean did not converge in " << options.max_iterations
-        << " iterations (last step " << out.last_step << " rad)";
-    return Error{ErrorCode::kNotConverged, msg.str()};
-  }
   // After the loop, w[] and wt[] hold the residuals at the returned R.
 
   // 3. Spread diagnostics and the uniqueness gate.
@@ -105,6 +99,28 @@ Result<MeanResult> mean_and_covariance(const std::vector<Se3d>& poses, const Mea
   out.concentration = Eigen::JacobiSVD<Eigen::Matrix3d>(Sw / total).singularValues()(2);
   out.unique = out.max_residual_angle < 0.5 * kPi;
   const double gate = std::max(options.min_concentration, 2.0 / std::sqrt(out.effective_count));
+  if (!out.converged && out.last_step >= options.accept_tolerance) {
+    std::ostringstream msg;
+    msg << "rotation mean did not converge in " << options.max_iterations
+        << " iterations (last step " << out.last_step << " rad)";
+    // With smooth weights, uniform-like data make the iteration wander instead of settling on
+    // a meaningless point: report the cause (too spread) rather than the symptom. The
+    // concentration is taken with the caller's weights, because the smooth weights at a
+    // wandering R select a cap of samples that looks concentrated even for uniform data.
+    double base_total = 0, base_sq = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      base_total += base_weight(i);
+      base_sq += base_weight(i) * base_weight(i);
+    }
+    const double base_concentration = svd.singularValues()(2) / base_total;
+    const double base_gate =
+        std::max(options.min_concentration, 2.0 / std::sqrt(base_total * base_total / base_sq));
+    if (!out.unique && base_concentration < base_gate) {
+      msg << "; rotations too spread: concentration " << base_concentration << " < " << base_gate;
+      return too_spread(msg.str());
+    }
+    return Error{ErrorCode::kNotConverged, msg.str()};
+  }
   if (!out.unique && out.concentration < gate) {
     std::ostringstream msg;
     msg << "rotations too spread: concentration " << out.concentration << " < " << gate

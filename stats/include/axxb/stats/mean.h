@@ -51,7 +51,9 @@ struct MeanResult {
 /// Sigma' = Ad(G^-1) Sigma Ad(G^-1)^T (MATH.md 3).
 /// weights: empty (all 1) or one non-negative finite weight per pose, not all zero.
 /// Throws InvalidArgument on an empty set, a weight count mismatch or a bad weight.
-/// Returns kTooSpread (spread gate above, or a rank < 2 rotation sum), kNotConverged.
+/// Returns kTooSpread (spread gate above, or a rank < 2 rotation sum), kNotConverged (kTooSpread
+/// instead when the unconverged data also fail the spread gate, e.g. uniform rotations with
+/// smooth weights).
 [[nodiscard]] Result<MeanResult> mean_and_covariance(const std::vector<lie::Se3d>& poses,
                                                      const MeanOptions& options = {},
                                                      const std::vector<double>& weights = {});
