@@ -1,6 +1,11 @@
 // axxb/axxb.h: the public API of axxb (every module that is built).
 #pragma once
 #include "axxb/lie/lie.h"
+#include "axxb/stats/gaussian.h"
+#include "axxb/stats/mean.h"
+#include "axxb/stats/propagation.h"
+#include "axxb/stats/random.h"
+#include "axxb/stats/sampling.h"
 #include "axxb/io/io.h"
 #include "axxb/invariants/matching.h"
 #include "axxb/invariants/screw_invariants.h"
