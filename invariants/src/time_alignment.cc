@@ -61,6 +61,7 @@ void validate_options(const TimeAlignmentOptions& o) {
   }
   if (o.estimate_drift) {
     require_positive(o.max_drift, "max_drift");
+    require_positive(o.drift_search_duration, "drift_search_duration");
     if (o.max_drift >= 0.1) throw InvalidArgument("time alignment: max_drift must be < 0.1");
   }
   if (o.segments < 1) throw InvalidArgument("time alignment: segments must be >= 1");
@@ -432,8 +433,8 @@ SampledSignal sample(const Context& ctx, const PoseStream& s, double stretch) {
 // b is sampled on the grid stretched by `stretch`, so eye index j is at eye time
 // b0 + j h / (1 + stretch).
 void segment_offsets(const SampledSignal& a, const SampledSignal& b, long lag_hint,
-                     const TimeAlignmentOptions& o, double stretch, std::vector<double>* times,
-                     std::vector<double>* offsets) {
+                     const TimeAlignmentOptions& o, double stretch, double residual_drift,
+                     std::vector<double>* times, std::vector<double>* offsets) {
   times->clear();
   offsets->clear();
   const long na = static_cast<long>(a.value.size()), nb = static_cast<long>(b.value.size());
@@ -443,7 +444,9 @@ void segment_offsets(const SampledSignal& a, const SampledSignal& b, long lag_hi
   const int k =
       std::max(1, std::min(o.segments, static_cast<int>(duration / o.min_segment_duration)));
   const long len = (j1 - j0) / k;
-  constexpr long kHalfWidth = 3;  // lags searched either side of the prediction
+  // Lags searched either side of the prediction: 3, plus what a residual drift can move the
+  // offset over the overlap.
+  const long kHalfWidth = 3 + static_cast<long>(std::ceil(residual_drift * duration / o.step));
   for (int s = 0; s < k; ++s) {
     SampledSignal seg;
     seg.origin = b.origin;
@@ -565,16 +568,35 @@ Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream
   double drift = 0;
   SampledSignal b = b0;
   std::vector<double> c = zncc_search(a, b, lag_min, lag_max, min_overlap, o.fft_threshold);
+  // Largest residual drift after the coarse search (half its step); sets the segment windows.
+  double residual_drift = 0;
   if (o.estimate_drift) {
-    const double duration = sb.count * o.step;
-    const double dstep = o.step / (2 * duration);
+    // The grid step h / (2 T) moves the offset by at most h/2 over the T seconds searched. For
+    // long logs only the central drift_search_duration seconds of the eye signal take part, so
+    // the number of candidates stays bounded; the segment fit then covers the whole overlap.
+    SampledSignal bc = b0;
+    const double duration = static_cast<double>(b0.value.size()) * o.step;
+    double searched = duration;
+    if (duration > o.drift_search_duration) {
+      const double mid = 0.5 * duration, half = 0.5 * o.drift_search_duration;
+      for (std::size_t j = 0; j < bc.valid.size(); ++j) {
+        const double x = static_cast<double>(j) * o.step;
+        if (x < mid - half || x > mid + half) bc.valid[j] = 0;
+      }
+      searched = o.drift_search_duration;
+    }
+    const SignalStats sc = signal_stats(bc);
+    const std::size_t min_overlap_c = std::max<std::size_t>(
+        o.min_overlap_samples,
+        static_cast<std::size_t>(std::ceil(o.min_overlap_fraction * std::min(sa.count, sc.count))));
+    const double dstep = o.step / (2 * searched);
+    residual_drift = 0.5 * dstep;
     const int nd = static_cast<int>(std::ceil(o.max_drift / dstep));
-    double best = *std::max_element(c.begin(), c.end());
+    double best = -kInf;
     for (int i = -nd; i <= nd; ++i) {
-      if (i == 0) continue;
       const double d = i * dstep;
-      const SampledSignal bs = stretch_signal(b0, d);
-      std::vector<double> cd = zncc_search(a, bs, lag_min, lag_max, min_overlap, o.fft_threshold);
+      const SampledSignal bs = stretch_signal(bc, d);
+      std::vector<double> cd = zncc_search(a, bs, lag_min, lag_max, min_overlap_c, o.fft_threshold);
       const double top = *std::max_element(cd.begin(), cd.end());
       if (top > best) {
         best = top;
@@ -635,7 +657,7 @@ Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream
     long pred = pk.lag;
     for (int pass = 0; pass < 2; ++pass) {
       std::vector<double> ts, taus;
-      segment_offsets(a, b, pred, o, drift, &ts, &taus);
+      segment_offsets(a, b, pred, o, drift, residual_drift, &ts, &taus);
       const std::size_t k = ts.size();
       if (k < 3) {
         std::ostringstream msg;
@@ -660,6 +682,7 @@ Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream
       drift += slope;
       r.drift = drift;
       r.drift_sigma = std::sqrt(s2 / sxx);
+      residual_drift = 3 * r.drift_sigma;  // the second pass searches +-3 sigma of the fit
       r.offset_sigma = std::sqrt(s2 * (1.0 / k + (s0 - mt) * (s0 - mt) / sxx));
       r.segments_used = static_cast<int>(k);
       r.segment_times = ts;
@@ -679,7 +702,7 @@ Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream
     r.overlap_samples = pk.overlap;
   } else {
     std::vector<double> ts, taus;
-    segment_offsets(a, b, pk.lag, o, 0.0, &ts, &taus);
+    segment_offsets(a, b, pk.lag, o, 0.0, 0.0, &ts, &taus);
     const std::size_t k = ts.size();
     r.segments_used = static_cast<int>(k);
     if (k >= 3) {

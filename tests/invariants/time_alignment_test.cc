@@ -322,6 +322,27 @@ TEST(TimeAlignment, DriftRecovered) {
   }
 }
 
+// The coarse drift grid on only the central 30 s of a 120 s log (the path long logs take), with
+// a negative drift: the segment fit over the whole overlap still recovers it.
+TEST(TimeAlignment, DriftWithShortCoarseSearchWindow) {
+  Scenario st;
+  st.drift = -150e-6;
+  st.noise = 1e-3;
+  st.seed = 5;
+  st.hand = {-1, 121, 100, 0};
+  st.eye = {0, 120, 30, 0.0037};
+  const Streams s = make(st);
+  TimeAlignmentOptions o = rotation_options();
+  o.estimate_drift = true;
+  o.drift_search_duration = 30;
+  const Result<TimeAlignment> r = estimate_time_offset(s.hand, s.eye, o);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  std::printf("drift -150 ppm, 30 s coarse window: drift %.3f ppm, offset error %.3g ms\n",
+              r->drift * 1e6, (r->offset - st.tau) * 1e3);
+  EXPECT_LT(std::abs(r->drift + 150e-6), 10e-6);
+  EXPECT_LT(std::abs(r->offset - st.tau), 2e-4);
+}
+
 // Without drift in the data the drift search returns ~0.
 TEST(TimeAlignment, NoDriftGivesZeroDrift) {
   Scenario st;

@@ -90,6 +90,10 @@ struct TimeAlignmentOptions {
   /// Coarse drift grid: [-max_drift, max_drift] (dimensionless; 1e-6 = 1 ppm) in steps that move
   /// the offset by at most step/2 over the overlap.
   double max_drift = 500e-6;
+  /// The coarse drift grid runs on at most this many seconds (the middle) of the eye signal, so a
+  /// long log needs no finer grid (step h / (2 T) with T this long: 21 ppm, 49 candidates for
+  /// +-500 ppm at the defaults); the segment fit over the whole overlap refines the drift.
+  double drift_search_duration = 120.0;
   /// Segments of the overlap for the uncertainty (offset only) and for the drift fit. Fewer are
   /// used when a segment would hold less than min_segment_duration (s) of signal.
   int segments = 8;
