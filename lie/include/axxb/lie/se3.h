@@ -123,7 +123,8 @@ namespace detail {
 ///       + c3 (W V W W + W W V W),
 /// c1 = (th - sin th)/th^3, c2 = (th^2 + 2 cos th - 2)/(2 th^4), c3 = (2 th - 3 sin th +
 /// th cos th)/(2 th^5). c2 and c3 cancel badly near 0, so below kSeriesThetaSq all three come
-/// from their Taylor series to th^6 (derived term by term; STYLE.md measured <= 1e-13).
+/// from their Taylor series to th^6 (derived term by term). Measured in tests/lie/sweep_test.cc:
+/// |J_l - reference|_F <= 1e-14 per unit |v|, worst just above the switch (docs/numerics.md).
 template <typename T>
 Matrix3<T> se3_q_block(const Vector3<T>& w, const Vector3<T>& v) {
   using std::cos;

@@ -42,7 +42,8 @@ namespace detail {
 inline constexpr double kTinyThetaSq = 1e-16;
 // Below this theta^2 (theta ~ 0.14) the coefficients that cancel, (theta - sin)/theta^3 and
 // (1 - (theta/2) cot(theta/2))/theta^2, come from series to theta^6. Worst relative error in
-// the sweep of tests/lie: 3e-14 (STYLE.md measured the same switch).
+// tests/lie/sweep_test.cc: 2.4e-14 for the first (series side; 2.1e-14 closed form), 4.0e-14 /
+// 8.9e-14 for the second; J_l and J_l^-1 themselves stay <= 6e-16 (docs/numerics.md).
 inline constexpr double kSeriesThetaSq = 2e-2;
 
 /// Coefficients of R = I + a W + b W^2 and J_l = I + b W + c W^2, W = hat(w), t2 = |w|^2.
