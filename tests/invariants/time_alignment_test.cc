@@ -319,6 +319,11 @@ TEST(TimeAlignment, DriftRecovered) {
     EXPECT_TRUE(std::isfinite(r->drift_sigma));
     EXPECT_LT(r->drift_sigma, 10e-6);
     EXPECT_DOUBLE_EQ(r->reference_time, s.eye.t.front());
+    // The clock model maps the last eye stamp to its true hand time.
+    const double s_last = s.eye.t.back();
+    EXPECT_LT(std::abs(to_hand_time(*r, s_last) -
+                       (s_last + st.tau + st.drift * (s_last - s.eye.t.front()))),
+              5e-4);
   }
 }
 

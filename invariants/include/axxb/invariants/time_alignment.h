@@ -128,6 +128,12 @@ struct TimeAlignment {
   std::size_t eye_outliers = 0;         ///< eye poses removed as outliers
 };
 
+/// The hand-clock time of an eye stamp s under an estimated clock model:
+/// s + offset + drift (s - reference_time). Used to re-stamp an eye log onto the hand clock.
+inline double to_hand_time(const TimeAlignment& a, double s) {
+  return s + a.offset + a.drift * (s - a.reference_time);
+}
+
 /// Estimates the time offset (and, with options.estimate_drift, a linear drift) between the hand
 /// stream (reference clock) and the eye stream (MATH.md 7 (ii), steps above). Frames and X, W do
 /// not matter (conjugacy invariants); units are seconds on each stream's own clock.
