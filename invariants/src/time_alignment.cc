@@ -567,7 +567,8 @@ Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream
   // Coarse search: drift = 0, or the best of a drift grid.
   double drift = 0;
   SampledSignal b = b0;
-  std::vector<double> c = zncc_search(a, b, lag_min, lag_max, min_overlap, o.fft_threshold);
+  std::vector<double> c;
+  if (!o.estimate_drift) c = zncc_search(a, b, lag_min, lag_max, min_overlap, o.fft_threshold);
   // Largest residual drift after the coarse search (half its step); sets the segment windows.
   double residual_drift = 0;
   if (o.estimate_drift) {
