@@ -77,7 +77,7 @@ RC_GTEST_PROP(QuaternionProperty, So3QuaternionRoundTrip, ()) {
   // The vector part is sin(theta/2) n, with theta n = log(R) (away from pi, where n flips).
   if (R.angle() < kPi - 1e-6) {
     const Vector3d w = R.log();
-    RC_ASSERT((q.vec() - std::sin(w.norm() / 2) * w.normalized()).norm() <= 1e-15 + 1e-15);
+    RC_ASSERT((q.vec() - std::sin(w.norm() / 2) * w.normalized()).norm() <= 2e-15);
   }
 }
 

@@ -11,6 +11,7 @@
 #include <rapidcheck.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <ostream>
 
