@@ -89,6 +89,22 @@ RC_GTEST_PROP(PropagationProperty, CorrectionIsBilinearAndMatchesEnumeration, ()
   RC_ASSERT((expected_ad_squared(A) - Ead2).norm() <= 1e-13 * Ead2.norm());
 }
 
+// MATH.md 6: under isotropic rotational noise B = diag(s^2 I, 0) the rotation block of the
+// correction is -(5/12) s^2 A_rr + (s^2/12) tr(A_rr) I (so it keeps A_rr's eigenvectors). By
+// hand: sum_ij A_ij hat(e_i) hat(e_j)^T = tr(A) I - A, A'' = A - tr(A) I, B'' = -2 s^2 I.
+RC_GTEST_PROP(PropagationProperty, IsotropicRotationNoiseKeepsEigenvectors, ()) {
+  std::mt19937_64 rng(*gen_seed());
+  const Matrix6d A = random_spd<6>(rng, 1e-4, 1.0);
+  const double s = *gen_log_real(1e-3, 1.0);
+  Matrix6d B = Matrix6d::Zero();
+  B.topLeftCorner<3, 3>() = s * s * Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d Arr = A.topLeftCorner<3, 3>();
+  const Eigen::Matrix3d expected =
+      s * s * (-5.0 / 12.0 * Arr + Arr.trace() / 12.0 * Eigen::Matrix3d::Identity());
+  const Eigen::Matrix3d got = second_order_correction(A, B).topLeftCorner<3, 3>();
+  RC_ASSERT((got - expected).norm() <= 1e-14 * s * s * A.norm());
+}
+
 // The bilinear part of E[z z^T], z = log^v(exp(a) exp(b)), is exactly the MATH.md 5 formula:
 // with symmetric discrete laws for a and b (covariances s^2 A, s^2 B), enumerated exactly, the
 // first-order residual falls as s^4 and the second-order residual as s^6 (the odd moments
