@@ -334,6 +334,14 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
       !(options.min_relative_gap >= 0) || !std::isfinite(options.length_scale)) {
     throw InvalidArgument("solve_batch: invalid options (thresholds must be finite and >= 0)");
   }
+  for (const std::vector<Se3d>* set : {&A, &B}) {
+    for (const Se3d& H : *set) {
+      if (!H.translation().allFinite() || !H.rotation().allFinite()) {
+        throw InvalidArgument(std::string("solve_batch: a motion in ") + (set == &A ? "A" : "B") +
+                              " has a NaN or infinite entry");
+      }
+    }
+  }
   if (A.size() < options.min_motions || B.size() < options.min_motions) {
     std::ostringstream msg;
     msg << "too few motions: " << A.size() << " in A and " << B.size() << " in B, need at least "
@@ -379,6 +387,20 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
     msg << "the rotations do not vary: largest rotation-covariance eigenvalue " << a.lam(2)
         << " (A), " << b.lam(2) << " (B) (after subtracting the noise covariances); excite "
         << "rotation about more than one axis";
+    return Error{ErrorCode::kDegenerateMotion, msg.str()};
+  }
+
+  // Rotation about (nearly) one axis only: S1 has rank < 2, so Eq. 63b cannot determine t_X
+  // along that axis and R_X is not determined either; no option can answer this. The limit
+  // 1e-6 keeps solve_skew_equation's matrix (eigenvalues lambda_j^2 + lambda_k^2) far from
+  // singular.
+  constexpr double kRankTwoLimit = 1e-6;
+  if (!(a.lam(1) > kRankTwoLimit * a.lam(2)) || !(b.lam(1) > kRankTwoLimit * b.lam(2))) {
+    std::ostringstream msg;
+    msg << "the rotations vary about a single axis only: rotation-covariance eigenvalues "
+        << fmt(a.lam) << " (A), " << fmt(b.lam)
+        << " (B) rad^2; the translation along that axis and the rotation about it are not "
+           "determined; excite rotation about more than one axis";
     return Error{ErrorCode::kDegenerateMotion, msg.str()};
   }
 

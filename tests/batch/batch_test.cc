@@ -116,6 +116,22 @@ TEST(ExactData, MeanAxisMethodRecoversX) {
   EXPECT_LT(tra_err(d.X, r->X), 1e-10);
 }
 
+// Smooth angle weights depend only on the conjugation-invariant residual angle, so exact data
+// stay exact (MATH.md 2); wide spread (stds up to 1.8 rad) puts samples in the weight ramp.
+TEST(ExactData, SmoothWeightsKeepExactness) {
+  BatchDataSpec spec;
+  spec.n = 2000;
+  spec.k = 0.6;
+  const auto d = make_batch_data(spec, 16);
+  BatchOptions o;
+  o.mean.smooth_weights = true;
+  o.mean.max_iterations = 300;
+  const auto r = solve_batch(d.A, d.B, o);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_LT(rot_err(d.X, r->X), 1e-10);
+  EXPECT_LT(tra_err(d.X, r->X), 1e-10);
+}
+
 TEST(ExactData, BothTranslationFramesAgree) {
   BatchDataSpec spec;
   spec.n = 100;
@@ -207,6 +223,33 @@ TEST(Refusals, PureTranslationHasNoRotationSpread) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::kDegenerateMotion);
   EXPECT_NE(r.error().message.find("more than one axis"), std::string::npos);
+}
+
+TEST(Refusals, SingleAxisRotationRefusedEvenWhenForced) {
+  std::mt19937_64 rng(14);
+  std::normal_distribution<double> g(0, 1);
+  const Se3d X(testing::random_rotation(rng), Eigen::Vector3d(0.1, 0.2, -0.3));
+  std::vector<Se3d> A, B;
+  for (int i = 0; i < 50; ++i) {
+    Vector6d x;
+    x << 0, 0, 0.3 + 0.2 * g(rng), g(rng), g(rng), g(rng);
+    A.push_back(Se3d::exp(x));
+    B.push_back(X.inverse() * A.back() * X);
+  }
+  BatchOptions o;
+  o.force = true;
+  const auto r = solve_batch(A, B, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::kDegenerateMotion);
+  EXPECT_NE(r.error().message.find("single axis"), std::string::npos) << r.error().message;
+}
+
+TEST(Refusals, NanTranslationThrows) {
+  BatchDataSpec spec;
+  spec.n = 20;
+  auto d = make_batch_data(spec, 15);
+  d.B[3] = Se3d(d.B[3].so3(), Eigen::Vector3d(0, std::nan(""), 0));
+  EXPECT_THROW((void)solve_batch(d.A, d.B), InvalidArgument);
 }
 
 /// Exactly isotropic rotation spread: the samples +-a e_k about the mean (and their
