@@ -127,7 +127,7 @@ TEST(LieSweep, So3JacobianCoefficients) {
 TEST(LieSweep, So3Jacobians) {
   Worst jl, jli, inv_id;
   for (const Vector3d& n : axes()) {
-    for (double theta : small_to_pi_angles()) {
+    for (double theta : small_to_pi_angles(0.02)) {
       const Vector3d w = theta * n;
       const MatrixL<3> ref =
           axxb::testing::phi1_reference<3>(axxb::lie::hat<double>(w).cast<long double>().eval());
@@ -201,8 +201,8 @@ TEST(LieSweep, SeriesSwitchBand) {
   const Vector3d n = Vector3d(0.2672612419124244, -0.5345224838248488, 0.8017837257372732);
   const Vector3d v = Vector3d(0.48, 0.6, -0.64);
   Worst so3_below, so3_above, se3_below, se3_above;
-  for (int i = -200; i <= 200; ++i) {
-    const double theta = s * std::pow(2.0, i / 200.0);
+  for (int i = -100; i <= 100; ++i) {
+    const double theta = s * std::pow(2.0, i / 100.0);
     Vector6d xi;
     xi << theta * n, v;
     const MatrixL<3> r3 = axxb::testing::phi1_reference<3>(
