@@ -2,9 +2,11 @@
 #include "common.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <new>
 
 #include "commands.h"
@@ -95,7 +97,8 @@ std::function<int()> runner_for(const CLI::App* sub) {
 
 void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string& prefix,
                              const std::string& what) {
-  const std::string fmt_flag = prefix.empty() ? "--format" : "--" + prefix + "-format";
+  // Without a prefix the flag is --input-format: --format names the result format.
+  const std::string fmt_flag = prefix.empty() ? "--input-format" : "--" + prefix + "-format";
   const std::string inv_flag = prefix.empty() ? "--invert" : "--invert-" + prefix;
   sub->add_option(fmt_flag, input->format,
                   "Layout of " + what +
@@ -121,10 +124,45 @@ io::PoseLog read_poses(const PoseInput& input, int min_poses) {
   return log;
 }
 
+namespace {
+
+struct OutputFormat {
+  std::string format = "json";
+  std::string parent = "hand";
+  std::string child = "eye";
+};
+
+// Keyed by the address of the --out string (see add_out_option); the shared_ptrs keep the
+// storage CLI11 writes into alive for the program's life.
+std::map<const std::string*, std::shared_ptr<OutputFormat>>& output_formats() {
+  static std::map<const std::string*, std::shared_ptr<OutputFormat>> map;
+  return map;
+}
+
+}  // namespace
+
 CLI::Option* add_out_option(CLI::App* sub, std::string* out) {
-  return sub->add_option("-o,--out", *out,
-                         "Write the JSON result to this file (atomically: a temporary file, "
-                         "then rename) instead of stdout");
+  auto f = std::make_shared<OutputFormat>();
+  output_formats()[out] = f;
+  CLI::Option* opt = sub->add_option("-o,--out", *out,
+                                     "Write the result to this file (atomically: a temporary "
+                                     "file, then rename) instead of stdout");
+  if (sub->get_option_no_throw("--format") == nullptr) {
+    sub->add_option("--format", f->format,
+                    "Result format: json; yaml (as easy_handeye stores a calibration); ros (the "
+                    "tf2 static_transform_publisher line 'x y z qx qy qz qw parent child' from X)")
+        ->check(CLI::IsMember({"json", "yaml", "ros"}))
+        ->default_val("json");
+  }
+  if (sub->get_option_no_throw("--parent-frame") == nullptr) {
+    sub->add_option("--parent-frame", f->parent,
+                    "Parent frame for --format ros (X = T_parent_child)")
+        ->default_val("hand");
+  }
+  if (sub->get_option_no_throw("--child-frame") == nullptr) {
+    sub->add_option("--child-frame", f->child, "Child frame for --format ros")->default_val("eye");
+  }
+  return opt;
 }
 
 void check_output(const std::string& out) {
@@ -185,8 +223,90 @@ std::string json_text(const Json& j) {
   return text;
 }
 
+namespace {
+
+std::string yaml_scalar(const Json& j) {
+  // JSON scalars are valid YAML flow scalars (double-quoted strings, true/false, null, numbers).
+  return j.dump();
+}
+
+// Plain identifiers stay bare (easy_handeye style); anything else is double-quoted.
+std::string yaml_key(const std::string& key) {
+  bool plain = !key.empty() && (std::isalpha(static_cast<unsigned char>(key[0])) || key[0] == '_');
+  for (const char c : key)
+    plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+  return plain ? key : Json(key).dump();
+}
+
+void dump_yaml(const Json& j, int indent, std::string* out);
+
+void dump_yaml_value(const Json& v, int indent, std::string* out) {
+  if (v.is_object() && !v.empty()) {
+    *out += "\n";
+    dump_yaml(v, indent + 2, out);
+  } else if (v.is_array() && !v.empty() && !is_scalar_array(v)) {
+    *out += "\n";
+    const std::string pad(static_cast<size_t>(indent + 2), ' ');
+    for (const Json& e : v) {
+      *out += pad + "-";
+      if (e.is_object() && !e.empty()) {
+        // "- key: value" with the following keys aligned under the first.
+        std::string sub;
+        dump_yaml(e, indent + 4, &sub);
+        *out += " " + sub.substr(static_cast<size_t>(indent + 4));
+      } else {
+        *out += " ";
+        dump_yaml_value(e, indent + 2, out);
+        if (out->back() != '\n') *out += "\n";
+      }
+    }
+  } else if (v.is_array()) {
+    *out += "[";
+    for (size_t k = 0; k < v.size(); ++k) *out += (k ? ", " : "") + yaml_scalar(v[k]);
+    *out += "]\n";
+  } else if (v.is_object()) {
+    *out += "{}\n";
+  } else {
+    *out += yaml_scalar(v) + "\n";
+  }
+}
+
+void dump_yaml(const Json& j, int indent, std::string* out) {
+  const std::string pad(static_cast<size_t>(indent), ' ');
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    *out += pad + yaml_key(it.key()) + ":";
+    const Json& v = it.value();
+    if (!v.is_structured() || (v.is_array() && is_scalar_array(v)) || v.empty()) *out += " ";
+    dump_yaml_value(v, indent, out);
+  }
+}
+
+}  // namespace
+
+std::string yaml_text(const Json& j) {
+  if (!j.is_object()) return yaml_scalar(j) + "\n";
+  std::string out;
+  dump_yaml(j, 0, &out);
+  return out;
+}
+
+std::string ros_line(const Json& j, const std::string& parent, const std::string& child) {
+  if (!j.is_object() || !j.contains("X") || !j["X"].contains("translation") ||
+      !j["X"].contains("quaternion_xyzw")) {
+    throw InvalidArgument("--format ros needs a result with an \"X\" pose; this one has none");
+  }
+  std::string line;
+  for (const Json& x : j["X"]["translation"]) line += x.dump() + " ";
+  for (const Json& x : j["X"]["quaternion_xyzw"]) line += x.dump() + " ";
+  return line + parent + " " + child + "\n";
+}
+
 void write_json_output(const Json& j, const std::string& out) {
-  const std::string text = json_text(j);
+  const auto it = output_formats().find(&out);
+  const OutputFormat f = it == output_formats().end() ? OutputFormat{} : *it->second;
+  const std::string text = f.format == "yaml"  ? yaml_text(j)
+                           : f.format == "ros" ? ros_line(j, f.parent, f.child)
+                                               : json_text(j);
   if (out.empty() || out == "-") {
     std::fwrite(text.data(), 1, text.size(), stdout);
     std::fflush(stdout);

@@ -74,8 +74,8 @@ void set_quiet(bool quiet);
 bool quiet();
 
 /// Pose-file options shared by the subcommands. add_pose_format_options adds
-/// `--<prefix>format NAME` and `--invert<-prefix>` (prefix "" gives --format / --invert;
-/// prefix "hand" gives --hand-format / --invert-hand).
+/// `--<prefix>-format NAME` and `--invert-<prefix>` (prefix "hand" gives --hand-format /
+/// --invert-hand; prefix "" gives --input-format / --invert, since --format is the result format).
 struct PoseInput {
   std::string path;
   std::string format = "auto";
@@ -90,15 +90,34 @@ void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string&
 /// InvalidArgument (unknown format name): exit 2.
 io::PoseLog read_poses(const PoseInput& input, int min_poses = 1);
 
-/// Adds `--out FILE` ("write the JSON result to FILE atomically instead of stdout").
+/// Adds `-o,--out FILE` (write the result to FILE atomically instead of stdout) and, unless the
+/// subcommand already has them, `--format json|yaml|ros` with `--parent-frame` (default "hand")
+/// and `--child-frame` (default "eye"). write_json_output(j, *out) then writes the result in the
+/// chosen format: the settings are tied to the address of `out`, so pass the same string object
+/// (the options struct's member) to both.
+///   json  the result object (default)
+///   yaml  the same object as block YAML (as easy_handeye users store a calibration)
+///   ros   one tf2 static_transform_publisher argument line from the result's "X":
+///         "x y z qx qy qz qw parent child" (X = T_hand_eye: parent = hand frame, child = eye)
 CLI::Option* add_out_option(CLI::App* sub, std::string* out);
 
 /// Throws io::IoError (exit 2) unless `out` is empty, "-", or can be written. Call before work.
 void check_output(const std::string& out);
 
 /// Writes `j` (indented, numbers in shortest round-trip form, i.e. up to 17 significant digits)
-/// to stdout when `out` is empty or "-", else atomically to `out` (io::write_file_atomic).
+/// to stdout when `out` is empty or "-", else atomically to `out` (io::write_file_atomic), in the
+/// --format chosen for `out` (add_out_option; JSON when `out` was not registered). Throws
+/// InvalidArgument for --format ros when `j` has no "X" pose object.
 void write_json_output(const Json& j, const std::string& out);
+
+/// The YAML text of a JSON object (block style; arrays of scalars in flow style, so a matrix is
+/// one row per line; strings double-quoted, numbers in shortest round-trip form).
+std::string yaml_text(const Json& j);
+
+/// "x y z qx qy qz qw parent child" from j["X"]["translation"] and j["X"]["quaternion_xyzw"],
+/// the argument line of `ros2 run tf2_ros static_transform_publisher`. Throws InvalidArgument
+/// when j has no such "X".
+std::string ros_line(const Json& j, const std::string& parent, const std::string& child);
 
 /// The text write_json_output writes: indented objects, each array of numbers on one line
 /// (so a matrix prints one row per line), a final newline.

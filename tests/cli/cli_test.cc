@@ -54,7 +54,7 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(bad_opt.code, 2);
   EXPECT_THAT(bad_opt.err, StartsWith("axxb: error: "));
   spit(s.path("p.tum"), kSmallTum);
-  const CliRun bad_format = s.run("stats " + s.path("p.tum") + " --format yaml");
+  const CliRun bad_format = s.run("stats " + s.path("p.tum") + " --input-format yaml");
   EXPECT_EQ(bad_format.code, 2);
   EXPECT_EQ(bad_format.err,
             "axxb: error: unknown pose format 'yaml': use auto, tum (or csv), xyzquat, kitti or "
@@ -228,12 +228,12 @@ TEST(Cli, TooSpreadDataExitsOne) {
 TEST(Cli, FormatOverrideAndInvert) {
   Scratch s;
   spit(s.path("p.txt"), "1 2 3 0 0 0 1\n");
-  const CliRun ok = s.run("stats " + s.path("p.txt") + " --format xyzquat --invert");
+  const CliRun ok = s.run("stats " + s.path("p.txt") + " --input-format xyzquat --invert");
   ASSERT_EQ(ok.code, 0) << ok.err;
   const nlohmann::json j = nlohmann::json::parse(ok.out);
   EXPECT_EQ(j["mean"][0][3], -1.0);
   EXPECT_EQ(j["mean"][1][3], -2.0);
-  const CliRun wrong = s.run("stats " + s.path("p.txt") + " --format tum");
+  const CliRun wrong = s.run("stats " + s.path("p.txt") + " --input-format tum");
   EXPECT_EQ(wrong.code, 2);
   EXPECT_EQ(wrong.err, "axxb: error: " + s.path("p.txt") + ":1: 7 columns, but format tum has 8\n");
 }
@@ -296,6 +296,25 @@ TEST(Cli, StatsReadsStandardInput) {
   const CliRun bad = s.run("stats - < " + s.path("bad.tum"));
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.err, StartsWith("axxb: error: <stdin>:2: 2 columns"));
+}
+
+TEST(Cli, ResultFormats) {
+  Scratch s;
+  spit(s.path("p.tum"), kSmallTum);
+  const CliRun y = s.run("stats " + s.path("p.tum") + " --format yaml");
+  ASSERT_EQ(y.code, 0) << y.err;
+  EXPECT_THAT(y.out, HasSubstr("\nn: 5\n"));
+  EXPECT_THAT(y.out, HasSubstr("\nmean:\n  - [1.0, "));
+  EXPECT_THAT(y.out, HasSubstr("\nmean_pose:\n  matrix:\n    - ["));
+  EXPECT_THAT(y.out, HasSubstr("\nwarnings: []\n"));
+  const CliRun yf = s.run("stats " + s.path("p.tum") + " --format yaml --out " + s.path("r.yaml"));
+  ASSERT_EQ(yf.code, 0);
+  EXPECT_EQ(slurp(s.path("r.yaml")), y.out);
+  // stats has no X: ros output is refused, and a bad format name is a usage error.
+  const CliRun ros = s.run("stats " + s.path("p.tum") + " --format ros");
+  EXPECT_EQ(ros.code, 2);
+  EXPECT_THAT(ros.err, HasSubstr("--format ros needs a result with an \"X\" pose"));
+  EXPECT_EQ(s.run("stats " + s.path("p.tum") + " --format xml").code, 2);
 }
 
 }  // namespace
