@@ -30,7 +30,12 @@
 //        AXXB_CLI_COMMAND(solve, 30, setup_solve)
 //        }  // namespace axxb::cli
 //
-//   3. Throw, do not print-and-exit: run_guarded (called by main.cc around the chosen
+//   3. Shared option helpers (cli/common.h): add_pose_format_options(sub, &input, "hand", ...)
+//      gives --hand-format / --invert-hand; add_out_option(sub, &o->out) gives -o,--out and also
+//      --format json|yaml|ros, --parent-frame, --child-frame (unless the subcommand already has
+//      options of those names), which write_json_output(j, o->out) honours. So do not add
+//      --format yourself after add_out_option (CLI11 would refuse the duplicate at start-up).
+//   4. Throw, do not print-and-exit: run_guarded (called by main.cc around the chosen
 //      subcommand's runner) maps axxb::InvalidArgument / io::ParseError / io::IoError to exit 2,
 //      DataError (from unwrap of a failed Result) and BadResultAccess to exit 1, and prints
 //      `axxb: error: ...` once. CLI11 parse errors also exit 2.
