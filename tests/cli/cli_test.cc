@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "cli_run.h"
@@ -315,6 +316,28 @@ TEST(Cli, ResultFormats) {
   EXPECT_EQ(ros.code, 2);
   EXPECT_THAT(ros.err, HasSubstr("--format ros needs a result with an \"X\" pose"));
   EXPECT_EQ(s.run("stats " + s.path("p.tum") + " --format xml").code, 2);
+}
+
+// Every registered subcommand (whoever added it) answers --help with exit 0.
+TEST(Cli, EverySubcommandHasHelp) {
+  Scratch s;
+  const CliRun r = s.run("--help");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string::size_type at = r.out.find("Subcommands:\n");
+  ASSERT_NE(at, std::string::npos);
+  std::istringstream lines(r.out.substr(at + 13));
+  std::string line;
+  int count = 0;
+  while (std::getline(lines, line)) {
+    std::istringstream words(line);
+    std::string name;
+    if (!(words >> name) || line.rfind("  ", 0) != 0 || line.rfind("   ", 0) == 0) continue;
+    const CliRun h = s.run(name + " --help");
+    EXPECT_EQ(h.code, 0) << name << ": " << h.err;
+    EXPECT_THAT(h.out, HasSubstr("Usage: axxb " + name)) << name;
+    ++count;
+  }
+  EXPECT_GE(count, 2);  // at least stats and convert
 }
 
 }  // namespace
