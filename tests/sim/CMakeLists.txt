@@ -6,3 +6,13 @@ if(TARGET axxb::io)
   target_link_libraries(sim_test PRIVATE axxb::io)
   target_compile_definitions(sim_test PRIVATE AXXB_SIM_TEST_HAVE_IO=1)
 endif()
+
+# `axxb simulate` end to end: a short log is written, and bad input exits with code 2.
+if(TARGET axxb)
+  add_test(NAME sim_cli_simulate
+           COMMAND axxb simulate --out ${CMAKE_CURRENT_BINARY_DIR}/cli_sim --duration 5 --seed 3
+                   --eye-jitter 0.001 --eye-outliers 0.02 --gap eye:1:2 --drift-ppm 100)
+  add_test(NAME sim_cli_simulate_bad_gap
+           COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:axxb> -DEXPECT=2
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_bad -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
+endif()
