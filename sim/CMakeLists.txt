@@ -15,6 +15,11 @@ target_include_directories(axxb_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOU
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(axxb_sim PUBLIC axxb::lie
                       PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense
-                              SUNDIALS::sunmatrixdense nlohmann_json::nlohmann_json axxb_warnings)
+                              SUNDIALS::sunmatrixdense axxb_warnings)
+# nlohmann-json is header-only and used by writer.cc alone: BUILD_INTERFACE keeps it out of the
+# exported link interface, so consumers of the installed package need not find it. SUNDIALS
+# must be found by them (static library): cmake/axxbConfig.cmake.in needs
+# find_dependency(SUNDIALS COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense).
+target_link_libraries(axxb_sim PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 install(TARGETS axxb_sim EXPORT axxbTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
