@@ -1,0 +1,14 @@
+# axxb::calibrate: the end-to-end pipeline from two unsynchronized pose logs to X, the time
+# offset and W (issue 4, MATH.md 7). Ceres is used only in src/calibrate.cc.
+find_package(Ceres 2.1 REQUIRED)
+add_library(axxb_calibrate
+  src/calibrate.cc
+)
+add_library(axxb::calibrate ALIAS axxb_calibrate)
+set_target_properties(axxb_calibrate PROPERTIES EXPORT_NAME calibrate)
+target_include_directories(axxb_calibrate PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(axxb_calibrate PUBLIC axxb::lie axxb::stats axxb::batch axxb::invariants
+                      PRIVATE axxb::solvers Ceres::ceres axxb_warnings)
+install(TARGETS axxb_calibrate EXPORT axxbTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,0 +1,236 @@
+// axxb/calibrate/calibrate.h: the end-to-end pipeline from two unsynchronized pose logs to the
+// hand-eye transform X, the time offset tau and the world-base transform W (issue 4; MATH.md 7).
+//
+// Model (docs/conventions.md): hand log P(t) = T_base_hand on the hand clock, eye log
+// Q(s) = T_world_eye on the eye clock, and an eye pose stamped s was taken at hand time s + tau:
+//   Q(s) = W P(s + tau) X,   X = T_hand_eye, W = T_world_base.
+// Relative motions over a window D are conjugate: Q(s)^-1 Q(s+D) = X^-1 [P(s+tau)^-1 P(s+tau+D)] X
+// (A X = X B with A from the hand stream and B from the eye stream).
+//
+// Pipeline (calibrate()):
+//  1. time offset tau0 from the invariant signals of both streams (invariants::
+//     estimate_time_offset; needs neither X nor W, MATH.md 7 (ii));
+//  2. initial X: the Batch method (batch::solve_batch) on the UNORDERED sets of windowed
+//     relative motions A (hand clock) and B (eye clock), each sampled on its own clock over the
+//     time span the two logs share at tau0 (unordered sets of motions that cover the same part
+//     of the trajectory, which the Batch equations need; no correspondence is used); and
+//     Park-Martin on the motion pairs given by the correspondence at tau0. The candidate with the
+//     smaller absolute residual seeds step 4; if Batch refuses, the correspondence route is used
+//     and the refusal is recorded in the diagnostics;
+//  3. correspondence: every eye sample s_k whose hand time s_k + tau0 lies inside the hand log
+//     and not inside a hand gap gets P(s_k + tau0) by piecewise-geodesic interpolation on SE(3)
+//     (invariants/stream.h); W0 = chordal mean of Q_k X^-1 P(s_k + tau)^-1 (rotation: SVD
+//     projection of the summed matrices; translation: the mean);
+//  4. joint refinement with Ceres of (X, W, tau) on right-perturbation SE(3) manifolds: residual
+//     of eye sample k, with E_k = Q_k^-1 W P(s_k + tau) X,
+//       r_k = (log(R_{E_k}) / sigma_r, t_{E_k} / sigma_t),
+//     P(s_k + tau) interpolated inside the cost so that tau has a derivative. Three stages: a
+//     Cauchy loss with sigmas from the residual MAD; inliers = whitened |r_k| <= inlier_threshold
+//     with re-estimated sigmas; a final least-squares solve on the inliers with the sigmas the RMS
+//     of the inlier residuals. Covariances from ceres::Covariance, scaled by the a-posteriori
+//     variance factor.
+//  5. residual RMS (rotation deg, translation in the input length unit) and inlier counts.
+//
+// The pipeline is for the logs as given. Inverting both logs fits equally well (the dual
+// problem Q^-1 = X^-1 P^-1 W^-1) but then returns W^-1 as "X" (see
+// data/robot_arm_real/README.md); that cannot be detected from residuals.
+#pragma once
+
+#include <cstddef>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "axxb/batch/batch.h"
+#include "axxb/invariants/stream.h"
+#include "axxb/invariants/time_alignment.h"
+#include "axxb/lie/core.h"
+#include "axxb/lie/se3.h"
+
+namespace axxb::calibrate {
+
+using invariants::PoseStream;
+
+/// Robust loss of the first refinement stage, on the squared whitened residual norm |r_k|^2.
+enum class RobustLoss { kNone, kHuber, kCauchy };
+
+/// "none", "huber" or "cauchy".
+const char* to_string(RobustLoss loss);
+
+struct CalibrateOptions {
+  /// Window D (s) of the relative motions used for the initial X (Batch and Park-Martin).
+  /// Must be positive; typically 0.2-1 s (larger motions, fewer of them).
+  double window = 0.5;
+  /// Spacing (s) of the motion grid on each clock (overlapping windows are fine: the Batch
+  /// method uses the statistics of the sets).
+  double motion_step = 0.1;
+  /// Time alignment options (window, step, max_offset, ...). Its max_offset is the CLI's
+  /// --max-offset.
+  invariants::TimeAlignmentOptions alignment{};
+  /// Batch options for the initial X (force is never set by the pipeline).
+  batch::BatchOptions batch{};
+  /// A hand stamp interval longer than this (s) is a gap: eye samples falling in it get no
+  /// correspondence. 0: gap_factor times the hand log's median period.
+  double max_gap = 0;
+  double gap_factor = 3.0;
+  /// Refine tau jointly with X and W (false: tau stays at the alignment's value).
+  bool refine_time_offset = true;
+  RobustLoss loss = RobustLoss::kCauchy;
+  /// Scale of the robust loss in whitened units (residual norm where it departs from L2). With
+  /// per-component unit variance a clean residual block has norm ~ sqrt(6) = 2.45.
+  double loss_scale = 4.0;
+  /// Inlier gate on the whitened residual norm (5.0: chi-square with 6 dof exceeds 25 with
+  /// probability 3.4e-4).
+  double inlier_threshold = 5.0;
+  int max_iterations = 100;
+  /// Compute the covariances of X and tau (ceres::Covariance).
+  bool compute_covariance = true;
+  /// Fewer correspondences than this (or inliers in the final stage): kTooFewSamples.
+  std::size_t min_correspondences = 20;
+  /// Lower bounds (rad, length unit) of the estimated noise sigmas used for whitening, so
+  /// that exact data keep finite weights.
+  double min_sigma_rotation = 1e-12;
+  double min_sigma_translation = 1e-12;
+};
+
+/// Residual statistics of a fit, with E_k = Q_k^-1 W P(s_k + tau) X.
+struct ResidualStats {
+  std::size_t count = 0;        ///< samples scored
+  double rotation_rms_deg = 0;  ///< sqrt(mean angle(R_E)^2), degrees
+  double translation_rms = 0;   ///< sqrt(mean |t_E|^2), input length unit (|t_E| = |t_Q - t_WPX|)
+  double rotation_median_deg = 0;  ///< median angle(R_E)
+  double translation_median = 0;   ///< median |t_E|
+  double rotation_max_deg = 0;
+  double translation_max = 0;
+};
+
+/// What the Batch stage saw.
+struct BatchStage {
+  bool attempted = false;
+  bool ok = false;
+  std::string error;  ///< "code: message" when Batch refused
+  std::size_t n_A = 0, n_B = 0;
+  std::optional<lie::Se3d> X;  ///< Batch's X when ok
+  std::optional<batch::BatchDiagnostics> diagnostics;
+  double median_rotation_deg = -1;  ///< absolute residual medians at tau0 with W averaged
+  double median_translation = -1;
+};
+
+/// What the correspondence (Park-Martin) initial estimate saw.
+struct CorrespondenceStage {
+  bool ok = false;
+  std::string error;
+  std::size_t pairs = 0;
+  std::optional<lie::Se3d> X;
+  double median_rotation_deg = -1;
+  double median_translation = -1;
+};
+
+/// One Ceres stage.
+struct RefineStage {
+  std::string name;  ///< "robust", "inliers"
+  std::string loss;
+  std::size_t residual_blocks = 0;
+  int iterations = 0;
+  double initial_cost = 0, final_cost = 0;
+  bool converged = false;
+  std::string termination;       ///< Ceres' message
+  double sigma_rotation = 0;     ///< whitening used (rad)
+  double sigma_translation = 0;  ///< whitening used (length unit)
+};
+
+struct CalibrationDiagnostics {
+  invariants::TimeAlignment alignment;  ///< stage 1
+  BatchStage batch;                     ///< stage 2 (no correspondence)
+  CorrespondenceStage correspondence;   ///< stage 2 fallback / cross-check
+  std::string initial_route;            ///< "batch" or "correspondence"
+  std::size_t eye_samples = 0;          ///< eye log size
+  std::size_t correspondences = 0;      ///< eye samples with a hand pose at tau0
+  std::size_t dropped_outside = 0;      ///< eye samples outside the hand log at tau0
+  std::size_t dropped_gap = 0;          ///< eye samples inside a hand gap at tau0
+  double initial_time_offset = 0;       ///< tau0 (s)
+  std::vector<RefineStage> stages;
+  double total_seconds = 0;  ///< wall time of calibrate()
+  std::vector<std::string> warnings;
+};
+
+/// The answer of calibrate().
+struct Calibration {
+  lie::Se3d X;             ///< T_hand_eye
+  lie::Se3d W;             ///< T_world_base
+  double time_offset = 0;  ///< tau (s): eye stamp s was taken at hand time s + tau
+  double time_offset_std = std::numeric_limits<double>::quiet_NaN();  ///< from the covariance
+  /// Covariance of delta in X_true = X exp(delta), (omega, v), rad and length unit.
+  std::optional<Matrix6d> covariance;
+  std::optional<Matrix6d> covariance_W;  ///< the same for W
+  double sigma_rotation = 0;             ///< estimated per-component residual noise (rad)
+  double sigma_translation = 0;          ///< estimated per-component residual noise (length unit)
+  std::size_t inliers = 0;               ///< correspondences kept by the inlier gate
+  std::size_t correspondences = 0;
+  double inlier_fraction = 0;   ///< inliers / correspondences
+  ResidualStats residuals;      ///< over the inliers
+  ResidualStats residuals_all;  ///< over every correspondence
+  CalibrationDiagnostics diagnostics;
+};
+
+/// Runs the pipeline above on a hand stream (P = T_base_hand, hand clock) and an eye stream
+/// (Q = T_world_eye, eye clock). Units: seconds, radians, the logs' length unit.
+/// Throws InvalidArgument: invalid stream (PoseStream::validate), non-positive window or
+/// motion_step, a non-finite or negative option, and what estimate_time_offset throws.
+/// Returns Error: the alignment's errors (kAmbiguous for flat or periodic motion,
+/// kTooFewSamples for too little overlap); kTooFewSamples when fewer than min_correspondences
+/// eye samples have a hand pose (or survive the inlier gate); kDegenerateMotion when both
+/// initial routes refuse (the message holds both reasons); kSolverFailure when Ceres fails.
+[[nodiscard]] Result<Calibration> calibrate(const PoseStream& hand, const PoseStream& eye,
+                                            const CalibrateOptions& options = {});
+
+/// An initial guess for refine().
+struct InitialGuess {
+  lie::Se3d X;
+  double time_offset = 0;
+  /// W; when empty it is averaged from the correspondences (step 3).
+  std::optional<lie::Se3d> W;
+};
+
+/// Steps 3-5 alone: correspondences at initial.time_offset, W averaged unless given, and the
+/// joint refinement. The returned diagnostics hold no alignment, Batch or correspondence
+/// stage. Throws and returns as calibrate() (except the alignment and initial-X errors).
+[[nodiscard]] Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
+                                         const InitialGuess& initial,
+                                         const CalibrateOptions& options = {});
+
+/// Eye samples with a hand pose at tau: indices k into eye with eye.t[k] + tau in
+/// [hand.front(), hand.back()] and the hand segment containing it no longer than max_gap
+/// (0: gap_factor times the hand's median period).
+struct Correspondences {
+  std::vector<std::size_t> eye_index;
+  std::vector<lie::Se3d> hand_pose;  ///< P(eye.t[k] + tau)
+  std::size_t dropped_outside = 0;
+  std::size_t dropped_gap = 0;
+};
+Correspondences correspond(const PoseStream& hand, const PoseStream& eye, double tau,
+                           double max_gap = 0, double gap_factor = 3.0);
+
+/// W = chordal mean of Q_k X^-1 P_k^-1 over the correspondences (rotation: SVD projection of
+/// the summed rotation matrices; translation: mean). Throws InvalidArgument when c is empty.
+lie::Se3d average_world(const PoseStream& eye, const Correspondences& c, const lie::Se3d& X);
+
+/// Residual statistics of Q_k against W P(s_k + tau) X over every correspondence at tau (the
+/// score used to compare calibrations, e.g. with the ETH tool's X on the same logs). When W is
+/// empty it is averaged (average_world). Returns kTooFewSamples when no eye sample has a hand
+/// pose.
+[[nodiscard]] Result<ResidualStats> score(const PoseStream& hand, const PoseStream& eye,
+                                          const lie::Se3d& X, double tau,
+                                          const std::optional<lie::Se3d>& W = std::nullopt,
+                                          double max_gap = 0, double gap_factor = 3.0);
+
+/// Windowed relative motions of one stream on its own clock: H(t)^-1 H(t + window) at
+/// t = start, start + step, ... while t + window <= end, skipping windows that touch a gap
+/// (a stamp interval longer than max_gap; 0: gap_factor times the median period). start/end
+/// are clipped to the stream. Throws InvalidArgument for window or step <= 0.
+std::vector<lie::Se3d> windowed_motions(const PoseStream& stream, double window, double step,
+                                        double start, double end, double max_gap = 0,
+                                        double gap_factor = 3.0);
+
+}  // namespace axxb::calibrate

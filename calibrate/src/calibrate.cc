@@ -1,0 +1,675 @@
+// The calibrate pipeline (calibrate.h): alignment, initial X, correspondence, joint refinement.
+#include "axxb/calibrate/calibrate.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include "axxb/solvers/solvers.h"
+
+namespace axxb::calibrate {
+
+using lie::Se3;
+using lie::Se3d;
+using lie::So3;
+using lie::So3d;
+
+const char* to_string(RobustLoss loss) {
+  switch (loss) {
+    case RobustLoss::kNone:
+      return "none";
+    case RobustLoss::kHuber:
+      return "huber";
+    case RobustLoss::kCauchy:
+      return "cauchy";
+  }
+  return "unknown";
+}
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / kPi;
+// 1.4826 MAD is the standard deviation of a zero-mean normal distribution.
+constexpr double kMadToSigma = 1.482602218505602;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const std::size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  return v[mid];
+}
+
+double gap_threshold(const PoseStream& s, double max_gap, double gap_factor) {
+  return max_gap > 0 ? max_gap : gap_factor * invariants::median_period(s);
+}
+
+void require(bool ok, const std::string& what, double value) {
+  if (!ok) {
+    std::ostringstream msg;
+    msg << "calibrate: " << what << " (got " << value << ")";
+    throw InvalidArgument(msg.str());
+  }
+}
+
+void check_options(const CalibrateOptions& o) {
+  require(std::isfinite(o.window) && o.window > 0, "window must be positive and finite", o.window);
+  require(std::isfinite(o.motion_step) && o.motion_step > 0,
+          "motion_step must be positive and finite", o.motion_step);
+  require(std::isfinite(o.max_gap) && o.max_gap >= 0, "max_gap must be >= 0", o.max_gap);
+  require(std::isfinite(o.gap_factor) && o.gap_factor > 1, "gap_factor must be > 1", o.gap_factor);
+  require(std::isfinite(o.loss_scale) && o.loss_scale > 0, "loss_scale must be positive",
+          o.loss_scale);
+  require(std::isfinite(o.inlier_threshold) && o.inlier_threshold > 0,
+          "inlier_threshold must be positive", o.inlier_threshold);
+  require(o.max_iterations > 0, "max_iterations must be positive", o.max_iterations);
+  require(o.min_correspondences >= 2, "min_correspondences must be >= 2",
+          static_cast<double>(o.min_correspondences));
+  require(o.min_sigma_rotation > 0 && o.min_sigma_translation > 0,
+          "min_sigma_rotation and min_sigma_translation must be positive",
+          std::min(o.min_sigma_rotation, o.min_sigma_translation));
+}
+
+// ---------------------------------------------------------------------------------------------
+// SE(3) parameter block: 7 doubles (qx, qy, qz, qw, tx, ty, tz), right perturbation
+// X (+) delta = X exp(delta), delta = (omega, v). Ceres 2.1's EigenQuaternionManifold perturbs on
+// the left, which would put the covariance in the wrong frame; this one matches the axxb
+// convention so GetCovarianceBlockInTangentSpace returns the covariance of delta directly.
+
+Se3d pose_from_params(const double* p) {
+  const Eigen::Quaterniond q(p[3], p[0], p[1], p[2]);
+  return Se3d(So3d::unchecked(q.normalized().toRotationMatrix()),
+              Eigen::Vector3d(p[4], p[5], p[6]));
+}
+
+void params_from_pose(const Se3d& H, double* p) {
+  const Eigen::Quaterniond q = H.so3().quaternion();
+  p[0] = q.x();
+  p[1] = q.y();
+  p[2] = q.z();
+  p[3] = q.w();
+  for (int k = 0; k < 3; ++k) p[4 + k] = H.translation()(k);
+}
+
+template <typename T>
+Se3<T> pose_from_params_t(const T* p) {
+  const Eigen::Quaternion<T> q(p[3], p[0], p[1], p[2]);
+  // The manifold keeps |q| = 1 and its Jacobian is tangent to the unit sphere, where the
+  // unit-quaternion formula of toRotationMatrix has the right derivative.
+  return Se3<T>(So3<T>::unchecked(q.toRotationMatrix()), Vector3<T>(p[4], p[5], p[6]));
+}
+
+class Se3RightManifold : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 7; }
+  int TangentSize() const override { return 6; }
+  bool Plus(const double* x, const double* delta, double* out) const override {
+    const Vector6d d = Eigen::Map<const Vector6d>(delta);
+    params_from_pose(pose_from_params(x) * Se3d::exp(d), out);
+    // Keep the quaternion on the side of x so that finite differences of parameters stay small.
+    const double dot = out[0] * x[0] + out[1] * x[1] + out[2] * x[2] + out[3] * x[3];
+    if (dot < 0) {
+      for (int k = 0; k < 4; ++k) out[k] = -out[k];
+    }
+    return true;
+  }
+  // d(x exp(delta))/d delta at 0: quaternion q (x) (omega/2, 1) gives
+  // 0.5 [qw I + hat(qv); -qv^T]; translation t + R v gives R.
+  bool PlusJacobian(const double* x, double* jac) const override {
+    Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> J(jac);
+    J.setZero();
+    const Eigen::Vector3d qv(x[0], x[1], x[2]);
+    const double qw = x[3];
+    J.block<3, 3>(0, 0) = 0.5 * (qw * Eigen::Matrix3d::Identity() + lie::hat<double>(qv));
+    J.block<1, 3>(3, 0) = -0.5 * qv.transpose();
+    J.block<3, 3>(4, 3) = pose_from_params(x).rotation();
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* out) const override {
+    Eigen::Map<Vector6d> d(out);
+    d = (pose_from_params(x).inverse() * pose_from_params(y)).log();
+    return true;
+  }
+  // Left inverse of PlusJacobian: 2 [qw I - hat(qv), -qv] and R^T (the 4x3 block M above has
+  // orthonormal columns, M^T M = I).
+  bool MinusJacobian(const double* x, double* jac) const override {
+    Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> J(jac);
+    J.setZero();
+    const Eigen::Vector3d qv(x[0], x[1], x[2]);
+    const double qw = x[3];
+    J.block<3, 3>(0, 0) = 2.0 * (qw * Eigen::Matrix3d::Identity() - lie::hat<double>(qv));
+    J.block<3, 1>(0, 3) = -2.0 * qv;
+    J.block<3, 3>(3, 4) = pose_from_params(x).rotation().transpose();
+    return true;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// The hand stream with each segment's log^v(H_k^-1 H_{k+1}) precomputed: the same
+// piecewise-geodesic interpolation as invariants::interpolate, evaluated on Jets.
+struct HandModel {
+  const PoseStream* stream = nullptr;
+  std::vector<Vector6d> segment_log;
+
+  explicit HandModel(const PoseStream& s) : stream(&s), segment_log(s.size() - 1) {
+    for (std::size_t k = 0; k + 1 < s.size(); ++k) {
+      segment_log[k] = (s.pose[k].inverse() * s.pose[k + 1]).log();
+    }
+  }
+
+  template <typename T>
+  Se3<T> at(const T& time) const {
+    const std::size_t k = invariants::segment_index(*stream, lie::detail::scalar_value(time));
+    const T u = (time - T(stream->t[k])) / T(stream->t[k + 1] - stream->t[k]);
+    const Vector6<T> xi = segment_log[k].cast<T>() * u;
+    return stream->pose[k].cast<T>() * Se3<T>::exp(xi);
+  }
+};
+
+// Residual of one eye sample: E = Q^-1 W P(s + tau) X, r = (log R_E / sigma_r, t_E / sigma_t).
+struct EyeCost {
+  const HandModel* hand;
+  Se3d Q_inv;
+  double s;
+  double w_r, w_t;
+
+  template <typename T>
+  bool operator()(const T* x, const T* w, const T* tau, T* r) const {
+    const Se3<T> X = pose_from_params_t(x);
+    const Se3<T> W = pose_from_params_t(w);
+    const Se3<T> P = hand->at(T(s) + tau[0]);
+    const Se3<T> E = Q_inv.cast<T>() * W * P * X;
+    const Vector3<T> wr = E.so3().log();
+    for (int k = 0; k < 3; ++k) {
+      r[k] = T(w_r) * wr(k);
+      r[3 + k] = T(w_t) * E.translation()(k);
+    }
+    return true;
+  }
+};
+
+// Unweighted residual (omega, t) of every correspondence at (X, W, tau).
+std::vector<Vector6d> residuals(const HandModel& hand, const PoseStream& eye,
+                                const std::vector<std::size_t>& idx, const Se3d& X, const Se3d& W,
+                                double tau) {
+  std::vector<Vector6d> out(idx.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) {
+    const std::size_t k = idx[i];
+    const Se3d E = eye.pose[k].inverse() * W * hand.at(eye.t[k] + tau) * X;
+    out[i] << E.so3().log(), E.translation();
+  }
+  return out;
+}
+
+ResidualStats stats_of(const std::vector<Vector6d>& r) {
+  ResidualStats s;
+  s.count = r.size();
+  if (r.empty()) return s;
+  std::vector<double> a(r.size()), t(r.size());
+  double sa = 0, st = 0;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    a[i] = r[i].head<3>().norm();
+    t[i] = r[i].tail<3>().norm();
+    sa += a[i] * a[i];
+    st += t[i] * t[i];
+  }
+  const double n = static_cast<double>(r.size());
+  s.rotation_rms_deg = std::sqrt(sa / n) * kRadToDeg;
+  s.translation_rms = std::sqrt(st / n);
+  s.rotation_max_deg = *std::max_element(a.begin(), a.end()) * kRadToDeg;
+  s.translation_max = *std::max_element(t.begin(), t.end());
+  s.rotation_median_deg = median(a) * kRadToDeg;
+  s.translation_median = median(t);
+  return s;
+}
+
+// Per-component robust sigma (MAD of the pooled components about zero) of rotation and
+// translation residuals.
+std::pair<double, double> mad_sigmas(const std::vector<Vector6d>& r) {
+  std::vector<double> a, t;
+  a.reserve(3 * r.size());
+  t.reserve(3 * r.size());
+  for (const Vector6d& x : r) {
+    for (int k = 0; k < 3; ++k) {
+      a.push_back(std::abs(x(k)));
+      t.push_back(std::abs(x(3 + k)));
+    }
+  }
+  return {kMadToSigma * median(a), kMadToSigma * median(t)};
+}
+
+struct Params {
+  double x[7], w[7], tau[1];
+};
+
+struct StageOutput {
+  RefineStage info;
+  bool solver_ok = false;
+  std::optional<Matrix6d> cov_X, cov_W;
+  double var_tau = std::numeric_limits<double>::quiet_NaN();
+};
+
+StageOutput run_stage(const std::string& name, const HandModel& hand, const PoseStream& eye,
+                      const std::vector<std::size_t>& idx, RobustLoss loss, double loss_scale,
+                      double sigma_r, double sigma_t, const CalibrateOptions& o, Params* p,
+                      bool covariance) {
+  StageOutput out;
+  out.info.name = name;
+  out.info.loss = to_string(loss);
+  out.info.residual_blocks = idx.size();
+  out.info.sigma_rotation = sigma_r;
+  out.info.sigma_translation = sigma_t;
+
+  ceres::Problem problem;
+  ceres::LossFunction* lf = nullptr;
+  // Ceres applies the loss to the squared norm s = |r|^2; both losses are quadratic below
+  // s = loss_scale^2.
+  if (loss == RobustLoss::kHuber) lf = new ceres::HuberLoss(loss_scale);
+  if (loss == RobustLoss::kCauchy) lf = new ceres::CauchyLoss(loss_scale);
+  for (std::size_t k : idx) {
+    auto* f = new EyeCost{&hand, eye.pose[k].inverse(), eye.t[k], 1 / sigma_r, 1 / sigma_t};
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<EyeCost, 6, 7, 7, 1>(f), lf, p->x,
+                             p->w, p->tau);
+  }
+  problem.SetManifold(p->x, new Se3RightManifold);
+  problem.SetManifold(p->w, new Se3RightManifold);
+  if (!o.refine_time_offset) problem.SetParameterBlockConstant(p->tau);
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = 1;
+  // Tight tolerances: exact data must come back to ~1e-9; each iteration is cheap.
+  so.function_tolerance = 1e-14;
+  so.gradient_tolerance = 1e-16;
+  so.parameter_tolerance = 1e-12;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  out.info.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  out.info.initial_cost = summary.initial_cost;
+  out.info.final_cost = summary.final_cost;
+  out.info.converged = summary.termination_type == ceres::CONVERGENCE;
+  out.info.termination = summary.message;
+  out.solver_ok = summary.IsSolutionUsable();
+  if (!out.solver_ok || !covariance) return out;
+
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.num_threads = 1;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> blocks = {{p->x, p->x}, {p->w, p->w}};
+  if (o.refine_time_offset) blocks.emplace_back(p->tau, p->tau);
+  if (!cov.Compute(blocks, &problem)) return out;
+  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C;
+  if (cov.GetCovarianceBlockInTangentSpace(p->x, p->x, C.data())) out.cov_X = Matrix6d(C);
+  if (cov.GetCovarianceBlockInTangentSpace(p->w, p->w, C.data())) out.cov_W = Matrix6d(C);
+  if (o.refine_time_offset) {
+    double v = 0;
+    if (cov.GetCovarianceBlock(p->tau, p->tau, &v)) out.var_tau = v;
+  }
+  return out;
+}
+
+// Motion-consistency gate for the correspondence route: a true pair has equal rotation
+// angles and equal screw slides (MATH.md 7), so pairs whose invariants disagree by more than
+// 5 robust sigmas (outliers in either log) are dropped before Park-Martin.
+void gate_pairs(std::vector<Se3d>* A, std::vector<Se3d>* B) {
+  const std::size_t n = A->size();
+  std::vector<double> dth(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    dth[i] = std::abs((*A)[i].so3().angle() - (*B)[i].so3().angle());
+  }
+  const double s = kMadToSigma * median(dth);
+  std::vector<Se3d> A2, B2;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (dth[i] <= 5 * s + 1e-12) {
+      A2.push_back((*A)[i]);
+      B2.push_back((*B)[i]);
+    }
+  }
+  *A = std::move(A2);
+  *B = std::move(B2);
+}
+
+// Per-set gate for the Batch sets (no pairing is available): drop motions whose angle or
+// translation norm lies more than 6 robust sigmas above the set's median. The same rule on
+// both sets keeps them comparable; random outlier poses make large spurious motions.
+std::vector<Se3d> gate_set(const std::vector<Se3d>& M) {
+  std::vector<double> a(M.size()), t(M.size());
+  for (std::size_t i = 0; i < M.size(); ++i) {
+    a[i] = M[i].so3().angle();
+    t[i] = M[i].translation().norm();
+  }
+  const double ma = median(a), mt = median(t);
+  std::vector<double> da(M.size()), dt(M.size());
+  for (std::size_t i = 0; i < M.size(); ++i) {
+    da[i] = std::abs(a[i] - ma);
+    dt[i] = std::abs(t[i] - mt);
+  }
+  const double sa = kMadToSigma * median(da), st = kMadToSigma * median(dt);
+  std::vector<Se3d> out;
+  for (std::size_t i = 0; i < M.size(); ++i) {
+    if (a[i] <= ma + 6 * sa + 1e-12 && t[i] <= mt + 6 * st + 1e-12) out.push_back(M[i]);
+  }
+  return out;
+}
+
+}  // namespace
+
+Correspondences correspond(const PoseStream& hand, const PoseStream& eye, double tau,
+                           double max_gap, double gap_factor) {
+  hand.validate();
+  eye.validate();
+  const double gap = gap_threshold(hand, max_gap, gap_factor);
+  Correspondences c;
+  invariants::StreamCursor cursor(hand);
+  for (std::size_t k = 0; k < eye.size(); ++k) {
+    const double th = eye.t[k] + tau;
+    if (!invariants::contains(hand, th)) {
+      ++c.dropped_outside;
+      continue;
+    }
+    const lie::Se3d P = cursor.at(th);
+    const std::size_t seg = cursor.segment();
+    if (hand.t[seg + 1] - hand.t[seg] > gap) {
+      ++c.dropped_gap;
+      continue;
+    }
+    c.eye_index.push_back(k);
+    c.hand_pose.push_back(P);
+  }
+  return c;
+}
+
+lie::Se3d average_world(const PoseStream& eye, const Correspondences& c, const lie::Se3d& X) {
+  if (c.eye_index.empty()) throw InvalidArgument("average_world: no correspondences");
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  const Se3d Xi = X.inverse();
+  for (std::size_t i = 0; i < c.eye_index.size(); ++i) {
+    const Se3d Wi = eye.pose[c.eye_index[i]] * Xi * c.hand_pose[i].inverse();
+    S += Wi.rotation();
+    t += Wi.translation();
+  }
+  return Se3d(So3d::project(S), t / static_cast<double>(c.eye_index.size()));
+}
+
+Result<ResidualStats> score(const PoseStream& hand, const PoseStream& eye, const lie::Se3d& X,
+                            double tau, const std::optional<lie::Se3d>& W, double max_gap,
+                            double gap_factor) {
+  const Correspondences c = correspond(hand, eye, tau, max_gap, gap_factor);
+  if (c.eye_index.empty()) {
+    std::ostringstream msg;
+    msg << "no eye sample has a hand pose at tau = " << tau << " s";
+    return Error{ErrorCode::kTooFewSamples, msg.str()};
+  }
+  const Se3d Wu = W ? *W : average_world(eye, c, X);
+  std::vector<Vector6d> r(c.eye_index.size());
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const Se3d E = eye.pose[c.eye_index[i]].inverse() * Wu * c.hand_pose[i] * X;
+    r[i] << E.so3().log(), E.translation();
+  }
+  return stats_of(r);
+}
+
+std::vector<lie::Se3d> windowed_motions(const PoseStream& stream, double window, double step,
+                                        double start, double end, double max_gap,
+                                        double gap_factor) {
+  stream.validate();
+  require(std::isfinite(window) && window > 0, "window must be positive and finite", window);
+  require(std::isfinite(step) && step > 0, "motion step must be positive and finite", step);
+  const double gap = gap_threshold(stream, max_gap, gap_factor);
+  start = std::max(start, stream.front());
+  end = std::min(end, stream.back());
+  std::vector<Se3d> out;
+  for (long i = 0;; ++i) {
+    const double s = start + static_cast<double>(i) * step;
+    if (s + window > end) break;
+    const std::size_t k0 = invariants::segment_index(stream, s);
+    const std::size_t k1 = invariants::segment_index(stream, s + window);
+    bool gap_hit = false;
+    for (std::size_t k = k0; k <= k1 && !gap_hit; ++k) {
+      gap_hit = stream.t[k + 1] - stream.t[k] > gap;
+    }
+    if (gap_hit) continue;
+    out.push_back(invariants::interpolate(stream, s).inverse() *
+                  invariants::interpolate(stream, s + window));
+  }
+  return out;
+}
+
+Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
+                           const InitialGuess& initial, const CalibrateOptions& o) {
+  check_options(o);
+  hand.validate();
+  eye.validate();
+  require(std::isfinite(initial.time_offset), "initial time offset must be finite",
+          initial.time_offset);
+  const auto t0 = std::chrono::steady_clock::now();
+
+  const Correspondences c = correspond(hand, eye, initial.time_offset, o.max_gap, o.gap_factor);
+  Calibration cal;
+  cal.diagnostics.eye_samples = eye.size();
+  cal.diagnostics.correspondences = c.eye_index.size();
+  cal.diagnostics.dropped_outside = c.dropped_outside;
+  cal.diagnostics.dropped_gap = c.dropped_gap;
+  cal.diagnostics.initial_time_offset = initial.time_offset;
+  cal.correspondences = c.eye_index.size();
+  if (c.eye_index.size() < o.min_correspondences) {
+    std::ostringstream msg;
+    msg << "only " << c.eye_index.size()
+        << " eye samples have a hand pose at tau = " << initial.time_offset << " s ("
+        << c.dropped_outside << " outside the hand log, " << c.dropped_gap
+        << " in hand gaps); need " << o.min_correspondences;
+    return Error{ErrorCode::kTooFewSamples, msg.str()};
+  }
+
+  const HandModel model(hand);
+  Params p;
+  params_from_pose(initial.X, p.x);
+  params_from_pose(initial.W ? *initial.W : average_world(eye, c, initial.X), p.w);
+  p.tau[0] = initial.time_offset;
+  auto current = [&](const std::vector<std::size_t>& idx) {
+    return residuals(model, eye, idx, pose_from_params(p.x), pose_from_params(p.w), p.tau[0]);
+  };
+  auto floored = [&](std::pair<double, double> s) {
+    return std::make_pair(std::max(s.first, o.min_sigma_rotation),
+                          std::max(s.second, o.min_sigma_translation));
+  };
+
+  // Stage 1: robust loss over every correspondence, whitening from the initial residual MAD.
+  auto [sr, st] = floored(mad_sigmas(current(c.eye_index)));
+  StageOutput s1 =
+      run_stage("robust", model, eye, c.eye_index, o.loss, o.loss_scale, sr, st, o, &p, false);
+  cal.diagnostics.stages.push_back(s1.info);
+  if (!s1.solver_ok) {
+    return Error{ErrorCode::kSolverFailure, "refinement (robust stage): " + s1.info.termination};
+  }
+
+  // Inlier gate with sigmas re-estimated at the robust solution.
+  std::vector<Vector6d> r_all = current(c.eye_index);
+  std::tie(sr, st) = floored(mad_sigmas(r_all));
+  std::vector<std::size_t> inl;
+  for (std::size_t i = 0; i < r_all.size(); ++i) {
+    Vector6d z;
+    z << r_all[i].head<3>() / sr, r_all[i].tail<3>() / st;
+    if (z.norm() <= o.inlier_threshold) inl.push_back(c.eye_index[i]);
+  }
+  if (inl.size() < o.min_correspondences) {
+    std::ostringstream msg;
+    msg << "only " << inl.size() << " of " << c.eye_index.size()
+        << " correspondences pass the inlier gate (whitened residual <= " << o.inlier_threshold
+        << "); need " << o.min_correspondences;
+    return Error{ErrorCode::kTooFewSamples, msg.str()};
+  }
+
+  // Stage 2: least squares on the inliers (maximum likelihood for Gaussian noise), then the
+  // covariance scaled by the a-posteriori variance factor 2 F / (m - p).
+  StageOutput s2 = run_stage("inliers", model, eye, inl, RobustLoss::kNone, o.loss_scale, sr, st, o,
+                             &p, o.compute_covariance);
+  cal.diagnostics.stages.push_back(s2.info);
+  if (!s2.solver_ok) {
+    return Error{ErrorCode::kSolverFailure, "refinement (inlier stage): " + s2.info.termination};
+  }
+  const double m = 6.0 * static_cast<double>(inl.size());
+  const double n_par = o.refine_time_offset ? 13.0 : 12.0;
+  const double factor = m > n_par ? 2 * s2.info.final_cost / (m - n_par) : 1.0;
+
+  cal.X = pose_from_params(p.x);
+  cal.W = pose_from_params(p.w);
+  cal.time_offset = p.tau[0];
+  if (s2.cov_X) cal.covariance = *s2.cov_X * factor;
+  if (s2.cov_W) cal.covariance_W = *s2.cov_W * factor;
+  if (std::isfinite(s2.var_tau)) cal.time_offset_std = std::sqrt(s2.var_tau * factor);
+  if (o.compute_covariance && !cal.covariance) {
+    cal.diagnostics.warnings.push_back("ceres::Covariance failed: no covariance for X");
+  }
+
+  const std::vector<Vector6d> r_in = current(inl);
+  double ssr = 0, sst = 0;
+  for (const Vector6d& x : r_in) {
+    ssr += x.head<3>().squaredNorm();
+    sst += x.tail<3>().squaredNorm();
+  }
+  cal.sigma_rotation = std::sqrt(ssr / (3.0 * static_cast<double>(r_in.size())));
+  cal.sigma_translation = std::sqrt(sst / (3.0 * static_cast<double>(r_in.size())));
+  cal.inliers = inl.size();
+  cal.inlier_fraction = static_cast<double>(inl.size()) / static_cast<double>(c.eye_index.size());
+  cal.residuals = stats_of(r_in);
+  cal.residuals_all = stats_of(current(c.eye_index));
+  cal.diagnostics.total_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return cal;
+}
+
+Result<Calibration> calibrate(const PoseStream& hand, const PoseStream& eye,
+                              const CalibrateOptions& o) {
+  check_options(o);
+  hand.validate();
+  eye.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+
+  // 1. Time offset (no X needed). The pipeline's model has no drift.
+  invariants::TimeAlignmentOptions ao = o.alignment;
+  ao.estimate_drift = false;
+  Result<invariants::TimeAlignment> al = invariants::estimate_time_offset(hand, eye, ao);
+  if (!al.ok()) {
+    return Error{al.error().code, "time alignment: " + al.error().message};
+  }
+  const double tau0 = al->offset;
+
+  // 2a. Batch on the unordered motion sets of the shared time span.
+  BatchStage bs;
+  bs.attempted = true;
+  const double lo = std::max(hand.front(), eye.front() + tau0);
+  const double hi = std::min(hand.back(), eye.back() + tau0);
+  const std::vector<Se3d> A =
+      gate_set(windowed_motions(hand, o.window, o.motion_step, lo, hi, o.max_gap, o.gap_factor));
+  const std::vector<Se3d> B = gate_set(
+      windowed_motions(eye, o.window, o.motion_step, lo - tau0, hi - tau0, 0, o.gap_factor));
+  bs.n_A = A.size();
+  bs.n_B = B.size();
+  if (!A.empty() && !B.empty()) {
+    batch::BatchOptions bo = o.batch;
+    bo.force = false;
+    Result<batch::BatchSolution> b = batch::solve_batch(A, B, bo);
+    if (b.ok()) {
+      bs.ok = true;
+      bs.X = b->X;
+      bs.diagnostics = b->diagnostics;
+    } else {
+      bs.error = std::string(to_string(b.error().code)) + ": " + b.error().message;
+    }
+  } else {
+    bs.error = "no windowed motions in the shared time span";
+  }
+
+  // 2b. Correspondence route: eye pairs about one window apart and the hand poses at tau0.
+  const Correspondences c = correspond(hand, eye, tau0, o.max_gap, o.gap_factor);
+  CorrespondenceStage cs;
+  {
+    std::vector<Se3d> PA, PB;
+    std::size_t j = 0;
+    for (std::size_t i = 0; i < c.eye_index.size(); ++i) {
+      const double si = eye.t[c.eye_index[i]];
+      if (j < i + 1) j = i + 1;
+      while (j < c.eye_index.size() && eye.t[c.eye_index[j]] < si + o.window) ++j;
+      if (j >= c.eye_index.size()) break;
+      // Skip pairs across an eye gap: their motion is much longer than the window.
+      if (eye.t[c.eye_index[j]] - si > 2 * o.window) continue;
+      PA.push_back(c.hand_pose[i].inverse() * c.hand_pose[j]);
+      PB.push_back(eye.pose[c.eye_index[i]].inverse() * eye.pose[c.eye_index[j]]);
+    }
+    if (PA.size() >= 2) gate_pairs(&PA, &PB);
+    cs.pairs = PA.size();
+    if (PA.size() >= 2) {
+      Result<solvers::HandEyeSolution> pm = solvers::solve("park-martin", PA, PB);
+      if (pm.ok()) {
+        cs.ok = true;
+        cs.X = pm->X;
+      } else {
+        cs.error = std::string(to_string(pm.error().code)) + ": " + pm.error().message;
+      }
+    } else {
+      cs.error = "fewer than 2 motion pairs from the correspondences";
+    }
+  }
+
+  if (c.eye_index.size() < o.min_correspondences) {
+    std::ostringstream msg;
+    msg << "only " << c.eye_index.size() << " eye samples have a hand pose at tau = " << tau0
+        << " s (" << c.dropped_outside << " outside the hand log, " << c.dropped_gap
+        << " in hand gaps); need " << o.min_correspondences;
+    return Error{ErrorCode::kTooFewSamples, msg.str()};
+  }
+  if (!bs.ok && !cs.ok) {
+    return Error{ErrorCode::kDegenerateMotion,
+                 "no initial X: Batch: " + bs.error + "; Park-Martin: " + cs.error};
+  }
+
+  // Pick the seed with the smaller absolute residual (medians, robust to outliers), each
+  // median normalized by the smaller of the two.
+  auto medians = [&](const Se3d& X, double* mr, double* mt) {
+    const Se3d W = average_world(eye, c, X);
+    std::vector<double> a(c.eye_index.size()), t(c.eye_index.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const Se3d E = eye.pose[c.eye_index[i]].inverse() * W * c.hand_pose[i] * X;
+      a[i] = E.so3().angle();
+      t[i] = E.translation().norm();
+    }
+    *mr = median(a) * kRadToDeg;
+    *mt = median(t);
+  };
+  if (bs.ok) medians(*bs.X, &bs.median_rotation_deg, &bs.median_translation);
+  if (cs.ok) medians(*cs.X, &cs.median_rotation_deg, &cs.median_translation);
+  std::string route = bs.ok ? "batch" : "correspondence";
+  if (bs.ok && cs.ok) {
+    const double r0 = std::max(std::min(bs.median_rotation_deg, cs.median_rotation_deg), 1e-300);
+    const double t0m = std::max(std::min(bs.median_translation, cs.median_translation), 1e-300);
+    const double jb = bs.median_rotation_deg / r0 + bs.median_translation / t0m;
+    const double jc = cs.median_rotation_deg / r0 + cs.median_translation / t0m;
+    if (jc < jb) route = "correspondence";
+  }
+  InitialGuess g;
+  g.X = route == "batch" ? *bs.X : *cs.X;
+  g.time_offset = tau0;
+
+  Result<Calibration> r = refine(hand, eye, g, o);
+  if (!r.ok()) return r;
+  Calibration cal = std::move(r).value();
+  CalibrationDiagnostics& d = cal.diagnostics;
+  d.alignment = *al;
+  d.batch = bs;
+  d.correspondence = cs;
+  d.initial_route = route;
+  if (!bs.ok) d.warnings.push_back("Batch refused (" + bs.error + "); seeded by Park-Martin");
+  d.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return cal;
+}
+
+}  // namespace axxb::calibrate
