@@ -146,6 +146,29 @@ TEST(Trajectory, ReanchoringScheduleDoesNotChangeTheAnswer) {
   EXPECT_LT(worst, kIntegratorTolerance);
 }
 
+// Global accuracy on a general profile: the default tolerances against a reference integrated
+// with tolerances 100 times tighter and another anchor schedule, over the 60 s of a log.
+TEST(Trajectory, DefaultTolerancesAreConvergedOnAGeneralProfile) {
+  std::mt19937_64 rng(2024);
+  const VelocityProfile p = random_profile(ProfileOptions{}, rng);
+  IntegratorOptions reference;
+  reference.relative_tolerance = 1e-14;
+  reference.absolute_tolerance = 1e-16;
+  reference.reanchor_angle = 0.3;
+  std::vector<double> times;
+  for (double t = 0; t <= 60; t += 0.25) times.push_back(t);
+  const auto a = Trajectory(p, some_pose(), 0.0).evaluate(times);
+  const auto b = Trajectory(p, some_pose(), 0.0, reference).evaluate(times);
+  ASSERT_TRUE(a.ok() && b.ok());
+  double worst = 0;
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    worst = std::max(worst, pose_distance((*a)[i], (*b)[i]));
+  }
+  std::cout << "[ measured ] general profile, 60 s: default vs 100x tighter tolerances: " << worst
+            << "\n";
+  EXPECT_LT(worst, kIntegratorTolerance);
+}
+
 // Flow property: starting again from P(t1) at t1 gives the same P(t2); order of the requested
 // times and single evaluations do not matter.
 TEST(Trajectory, FlowPropertyAndEvaluationOrder) {
