@@ -15,3 +15,4 @@
 #include "axxb/solvers/solvers.h"
 #include "axxb/batch/batch.h"
 #include "axxb/sim/sim.h"
+#include "axxb/calibrate/calibrate.h"
