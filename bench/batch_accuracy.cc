@@ -87,7 +87,8 @@ int main(int argc, char** argv) {
 
   std::printf("### Method (c), noise on B only (%d trials per cell)\n\n", trials);
   std::printf(
-      "Rotation error (rad) and translation error (relative): RMS / median over trials; "
+      "Rotation error (rad) and translation error (relative): RMS / median over the answered "
+      "trials; "
       "law = 1.1 s / (k sqrt n) (MATH.md 6); wrong = rotation error > 0.5 rad.\n\n");
   std::printf(
       "| n | s | dispersion | rot RMS | rot median | law | RMS/law | tran RMS | tran median | "
@@ -112,8 +113,10 @@ int main(int argc, char** argv) {
 
   std::printf("\n### Method (c) vs (d) vs auto, n = 1000, s = 0.01 (%d trials)\n\n", trials);
   std::printf(
-      "| spectrum | dispersion | (c) rot RMS | (d) rot RMS | auto rot RMS | auto chose (d) | "
-      "auto refused |\n|---|---|---|---|---|---|---|\n");
+      "| spectrum | dispersion | (c) rot RMS | (d) rot RMS | auto rot RMS | auto + refine rot RMS "
+      "| "
+      "auto + refine tran RMS | auto chose (d) | auto refused |\n"
+      "|---|---|---|---|---|---|---|---|---|\n");
   const Eigen::Vector3d shapes[] = {{1, 2, 3}, {1, 1.1, 3}, {1, 1, 3}};
   const char* sname[] = {"(1, 2, 3)", "(1, 1.1, 3)", "(1, 1, 3)"};
   for (int si = 0; si < 3; ++si) {
@@ -131,9 +134,13 @@ int main(int argc, char** argv) {
       const Cell cc = run_cell(spec, trials, oc, 777);
       const Cell cd = run_cell(spec, trials, od, 777);
       const Cell ca = run_cell(spec, trials, oa, 777);
-      std::printf("| %s | %s | %.2e | %.2e | %.2e | %d/%d | %d |\n", sname[si], kname[ki],
-                  rms_or_nan(cc.rot), rms_or_nan(cd.rot), rms_or_nan(ca.rot), ca.used_d,
-                  trials - ca.refused, ca.refused);
+      BatchOptions orf;
+      orf.refine = true;
+      const Cell cr = run_cell(spec, trials, orf, 777);
+      std::printf("| %s | %s | %.2e | %.2e | %.2e | %.2e | %.2e | %d/%d | %d |\n", sname[si],
+                  kname[ki], rms_or_nan(cc.rot), rms_or_nan(cd.rot), rms_or_nan(ca.rot),
+                  rms_or_nan(cr.rot), rms_or_nan(cr.tra), ca.used_d, trials - ca.refused,
+                  ca.refused);
     }
   }
 

@@ -310,6 +310,34 @@ TEST(Refusals, SymmetricDataRefused) {
   }
 }
 
+/// MATH.md 6, second symmetric case: a screw mean along z and a sample closed under
+/// conjugation by G = Rz(pi), so X and G X explain the data equally (mean angle 0.8 rad, so (d)
+/// runs too). Both routes must refuse.
+TEST(Refusals, SampleClosedUnderConjugationRefused) {
+  std::mt19937_64 rng(26);
+  std::normal_distribution<double> g(0, 1);
+  const Se3d X(testing::random_rotation(rng), 0.5 * testing::random_unit(rng));
+  const Se3d G(So3d::exp(Eigen::Vector3d(0, 0, kPi)), Eigen::Vector3d::Zero());
+  const Se3d M = Se3d::exp((Vector6d() << 0, 0, 0.8, 0, 0, 0.3).finished());
+  std::vector<Se3d> A;
+  for (int i = 0; i < 100; ++i) {
+    Vector6d x;
+    x << 0.05 * g(rng), 0.1 * g(rng), 0.15 * g(rng), 0.02 * g(rng), 0.03 * g(rng), 0.05 * g(rng);
+    A.push_back(M * Se3d::exp(x));
+    A.push_back(G * A.back() * G.inverse());
+  }
+  std::vector<Se3d> B;
+  for (const Se3d& a : A) B.push_back(X.inverse() * a * X);
+  std::shuffle(B.begin(), B.end(), rng);
+  for (BatchMethod m : {BatchMethod::kAuto, BatchMethod::kEigen, BatchMethod::kMeanAxis}) {
+    BatchOptions o;
+    o.method = m;
+    const auto r = solve_batch(A, B, o);
+    ASSERT_FALSE(r.ok()) << to_string(m);
+    EXPECT_EQ(r.error().code, ErrorCode::kAmbiguous) << to_string(m) << ": " << r.error().message;
+  }
+}
+
 TEST(Refine, KeepsExactSolutionAndGivesCovariance) {
   BatchDataSpec spec;
   spec.n = 200;

@@ -91,7 +91,8 @@ struct BatchOptions {
   /// (d) needs the mean screw axis: mean angle in (min_mean_angle, pi - min_mean_angle) rad.
   double min_mean_angle = 0.05;
   /// Return the best candidate even when a degeneracy test fails (the failed test is recorded
-  /// in diagnostics.forced_reason). Too few motions and failed means are still errors.
+  /// in diagnostics.forced_reason). Too few motions, failed means and rotation about a single
+  /// axis (t_X undetermined) are still errors.
   bool force = false;
   /// Refine X on the group with Ceres against both Batch equations and return its covariance.
   bool refine = false;
@@ -135,7 +136,8 @@ struct BatchDiagnostics {
   double candidate_margin = 0;
   std::vector<BatchCandidate> candidates;  ///< of the method used, best first
   /// Per-axis rotational noise variance of the means, s_A^2/n_A + s_B^2/n_B (rad^2), from the
-  /// known noise covariances plus (estimate_noise) the data-based estimate.
+  /// known noise covariances, or (estimate_noise) the data-based estimate when that is larger
+  /// (it also captures mismatch the noise model lacks, e.g. motions missing from one set).
   double mean_noise_variance = 0;
   /// Estimated s_B^2 - s_A^2 (rad^2) from the eigenvalue shift (0 when not estimated).
   double noise_variance_difference = 0;
@@ -181,14 +183,14 @@ struct BatchSolution {
 ///     exactly), t = s n_A + c x n_A with hat(n_A) t = c = (R v_B - v_A)/th_A (Eq. 60) and s from
 ///     Eq. 63b by least squares.
 ///  3. Optional refinement (options.refine) on the group with Ceres.
-/// Preconditions (throws InvalidArgument): both sets non-empty; finite options; noise
-/// covariances symmetric PSD.
+/// Preconditions (throws InvalidArgument): both sets non-empty; no NaN/inf motion; finite
+/// options; noise covariances symmetric PSD.
 /// Returns (Error): kTooFewSamples (n < min_motions), the means' kTooSpread / kNotConverged,
-/// kDegenerateMotion (eigenvalues repeated or too close for the noise; mean angle near 0 or pi
-/// where (d) would be needed), kAmbiguous (margin < min_margin: symmetric data), kSolverFailure
-/// (refinement). With options.force the degeneracy and ambiguity refusals return the best
-/// candidate with diagnostics.forced set instead. The answer does not depend on the order of
-/// either set (up to rounding).
+/// kDegenerateMotion (no rotation, or rotation about one axis only; eigenvalues repeated or too
+/// close for the noise; mean angle near 0 or pi where (d) would be needed), kAmbiguous
+/// (margin < min_margin: symmetric data), kSolverFailure (refinement). With options.force the
+/// eigenvalue and ambiguity refusals return the best candidate with diagnostics.forced set. The
+/// answer does not depend on the order of either set (up to rounding).
 [[nodiscard]] Result<BatchSolution> solve_batch(const std::vector<lie::Se3d>& A,
                                                 const std::vector<lie::Se3d>& B,
                                                 const BatchOptions& options = {});
