@@ -26,10 +26,9 @@
 
 namespace axxb::cli {
 
-/// JSON objects keep their keys in insertion order, so results print in a readable order
-/// ("n", "mean", "covariance", ... rather than alphabetically). Json values convert
-/// to and from it implicitly.
-using Json = nlohmann::ordered_json;
+/// The JSON type of every result (nlohmann::json itself, so code written with either name mixes
+/// freely, e.g. in `cond ? matrix_json(M) : nlohmann::json()`). Keys print in sorted order.
+using Json = nlohmann::json;
 
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitData = 1;
