@@ -13,7 +13,7 @@ function(axxb_add_test name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main GTest::gmock rapidcheck_gtest rapidcheck
                         axxb_warnings)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_PREFIX "${name}."
                        PROPERTIES ENVIRONMENT "RC_PARAMS=${AXXB_RC_PARAMS}")
 endfunction()
 
