@@ -1,6 +1,8 @@
 # axxb::solvers: hand-eye solvers with known correspondence (review Sections 3.1-3.6).
-# Ceres is a private dependency (used in horaud_nonlinear.cc and ml.cc only).
+# Ceres (horaud_nonlinear.cc, ml.cc, se3_manifold.cc) and SUNDIALS CVODE (gradient.cc) are
+# private dependencies, never in public headers.
 find_package(Ceres 2.1 REQUIRED)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
 add_library(axxb_solvers
   src/common.cc
   src/registry.cc
@@ -13,12 +15,14 @@ add_library(axxb_solvers
   src/andreff.cc
   src/horaud_nonlinear.cc
   src/ml.cc
+  src/gradient.cc
   src/se3_manifold.cc
 )
 add_library(axxb::solvers ALIAS axxb_solvers)
 set_target_properties(axxb_solvers PROPERTIES EXPORT_NAME solvers)
 target_include_directories(axxb_solvers PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(axxb_solvers PUBLIC axxb::lie axxb::stats PRIVATE Ceres::ceres axxb_warnings)
+target_link_libraries(axxb_solvers PUBLIC axxb::lie axxb::stats PRIVATE Ceres::ceres SUNDIALS::cvode SUNDIALS::nvecserial
+                      SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense axxb_warnings)
 install(TARGETS axxb_solvers EXPORT axxbTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

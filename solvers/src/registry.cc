@@ -43,6 +43,9 @@ const std::vector<Entry>& entries() {
       {{"ml", "maximum likelihood on SE(3) with robust loss and covariance (Ceres)",
         "axxb (residual log(B^-1 X^-1 A X), right perturbations); cf. review Eq. 4", "3.6, Eq. 4"},
        &ml},
+      {{"gradient", "online gradient flow on SE(3), integrated with CVODE, pair by pair",
+        "Ackerman, Cheng, Boctor and Chirikjian 2014, ICRA, pp. 4900-4905", "3.7, Eqs. 42-46"},
+       &gradient},
   };
   return table;
 }
@@ -64,11 +67,11 @@ Result<HandEyeSolution> solve(const std::string& method, const std::vector<lie::
   for (const Entry& e : entries()) {
     if (e.info.name == method) return e.fn(A, B, options);
   }
-  if (method == "heller-global" || method == "zhao-linf" || method == "gradient") {
+  if (method == "heller-global" || method == "zhao-linf") {
     return Error{ErrorCode::kNotImplemented,
                  "method '" + method +
-                     "' (review 3.6.2, 3.6.3, 3.7) is not built in this version of axxb; "
-                     "use ml for a refined estimate"};
+                     "' (review 3.6.2, 3.6.3) is not built in this version of axxb; use ml for "
+                     "a refined estimate"};
   }
   std::string names;
   for (const Entry& e : entries()) names += (names.empty() ? "" : ", ") + e.info.name;

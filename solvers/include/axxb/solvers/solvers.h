@@ -20,9 +20,9 @@
 //  * kNotConverged / kSolverFailure from the Ceres-based methods.
 //
 // Methods (see methods() for the list a CLI prints): shiu-ahmad, park-martin, chou-kamel,
-// horaud-dornaika, tsai-lenz, daniilidis, andreff, horaud-nonlinear, ml. The global methods of
-// review Sections 3.6.2-3.7 (heller-global, zhao-linf, gradient) are not built:
-// solve() returns kNotImplemented for them and methods() does not list them.
+// horaud-dornaika, tsai-lenz, daniilidis, andreff, horaud-nonlinear, ml, gradient. The global
+// methods of review Sections 3.6.2-3.6.3 (heller-global, zhao-linf) are not built: solve()
+// returns kNotImplemented for them and methods() does not list them.
 #pragma once
 
 #include <map>
@@ -84,6 +84,20 @@ struct SolveOptions {
   /// translation term is divided by the mean |t_A|^2 so that the default 1:1 is unit-free.
   double lambda_translation = 1.0;
   double lambda_rotation = 1.0;
+
+  // --- gradient (review 3.7) ---
+  /// alpha of the flow dX/dt = -X hat(alpha grad C(X)) (1 / pseudo-time).
+  double gradient_rate = 1.0;
+  /// Pseudo-time integrated after each arriving pair (OnlineCalibrator::add).
+  double gradient_horizon = 1.0;
+  /// converge() stops when, over one integration segment, X moved less than this (rad and
+  /// input units) and |grad C| is below it.
+  double gradient_tolerance = 1e-12;
+  /// converge() gives up (kNotConverged) after this much pseudo-time.
+  double gradient_max_time = 1e7;
+  /// Start of the flow; identity when empty. The flow converges to the X nearest in its basin:
+  /// give a rough guess when X's rotation is large.
+  std::optional<lie::Se3d> initial_guess;
 
   // --- andreff ---
   /// Threshold, relative to their largest possible value 2, on the singular values of the
@@ -279,5 +293,63 @@ Observability observability(const std::vector<lie::Se3d>& A, const std::vector<l
 [[nodiscard]] Result<HandEyeSolution> ml(const std::vector<lie::Se3d>& A,
                                          const std::vector<lie::Se3d>& B,
                                          const SolveOptions& options = {});
+
+/// Ackerman et al.'s online gradient descent on SE(3) (review 3.7, Eqs. 42-46) as a gradient
+/// flow integrated with SUNDIALS CVODE. Cost C(X) = (1/n) sum_i |A_i X - X B_i|_F^2 (4x4
+/// Frobenius; the review's Eq. 46 writes the unsquared norm, which is not differentiable at the
+/// solution, so the squared form of the paper's implementation is used). Its right Lie
+/// gradient (Eq. 43) is grad_omega = 4 vee(skew(G_3x3)), grad_v = 2 G_(0:3, 3) with
+/// G = (1/n) sum_i [(A_i X)^T D_i - X^T D_i B_i^T], D_i = A_i X - X B_i. The flow
+/// dX/dt = -X hat(alpha grad C(X)) (Eq. 45, the continuous limit of the update Eq. 44) is
+/// integrated in the chart X = X_0 exp(xi), dxi/dt = J_r^-1(xi) (-alpha grad C), with X_0
+/// re-anchored after every segment. C is a quadratic form in vec(X), so the pairs are kept as
+/// one 16x16 matrix and each add() costs O(1) memory and time. Pairs are used one at a time in
+/// order: after pair k arrives the flow runs for gradient_horizon over pairs 1..k (the online
+/// behaviour). Not convex: the result is the minimum in the basin of the start. Measured from the
+/// identity: exact (<= 1e-15) for 30 of 30 random X (angles up to 2.95 rad) with 12 motions
+/// spanning 0.01-3 rad; wrong minima for minimal 2-motion sets and for sets whose every rotation
+/// exceeds 120 deg, so give initial_guess there (e.g. a closed-form answer). Rotations of ~1e-3 rad
+/// make the flow slow (curvature ~ theta^2): converge() may then report kNotConverged.
+class OnlineCalibrator {
+ public:
+  /// Starts at options.initial_guess (identity when empty). Throws InvalidArgument for a
+  /// non-positive gradient_rate, gradient_horizon or gradient_max_time.
+  explicit OnlineCalibrator(const SolveOptions& options = {});
+
+  /// Appends the pair (A, B), then integrates the flow for gradient_horizon with the cost of
+  /// all pairs so far. Returns the new X, or kSolverFailure when CVODE fails.
+  [[nodiscard]] Result<lie::Se3d> add(const lie::Se3d& A, const lie::Se3d& B);
+
+  /// Integrates with the current pairs in segments of doubling length until the convergence
+  /// test of SolveOptions::gradient_tolerance holds. kNotConverged after gradient_max_time,
+  /// kTooFewSamples with no pairs, kSolverFailure when CVODE fails.
+  [[nodiscard]] Result<lie::Se3d> converge();
+
+  const lie::Se3d& X() const { return X_; }
+  /// Number of pairs received.
+  std::size_t size() const { return n_; }
+  /// Pseudo-time integrated so far.
+  double time() const { return time_; }
+  /// |grad C(X)| at the current X (0 with no pairs).
+  double gradient_norm() const;
+  /// C(X) at the current X (0 with no pairs).
+  double cost() const;
+
+ private:
+  Result<double> integrate(double duration);  // returns |log(X_before^-1 X_after)|
+
+  SolveOptions options_;
+  lie::Se3d X_;
+  /// C(X) = vec(X)^T Q vec(X) / n: the pairs enter only through this 16x16 matrix.
+  Eigen::Matrix<double, 16, 16> Q_;
+  std::size_t n_ = 0;
+  double time_ = 0;
+};
+
+/// The gradient method in batch form: check_motions, then OnlineCalibrator::add for every pair
+/// in order, then converge(). Diagnostics "pseudo_time", "gradient_norm", "cost".
+[[nodiscard]] Result<HandEyeSolution> gradient(const std::vector<lie::Se3d>& A,
+                                               const std::vector<lie::Se3d>& B,
+                                               const SolveOptions& options = {});
 
 }  // namespace axxb::solvers
