@@ -17,7 +17,7 @@
 //    then determined only by the translations and t_X not at all), a single dominant direction
 //    (all rotation axes parallel: R_X about the common axis and t_X along it are unobservable),
 //    or too little rotation overall. The message says which part of X is unobservable.
-//  * kNotConverged / kSolverFailure from the Ceres-based methods.
+//  * kNotConverged / kSolverFailure from the iterative methods (Ceres, CVODE).
 //
 // Methods (see methods() for the list a CLI prints): shiu-ahmad, park-martin, chou-kamel,
 // horaud-dornaika, tsai-lenz, daniilidis, andreff, horaud-nonlinear, ml, gradient. The global
@@ -119,8 +119,8 @@ struct MethodInfo {
 const std::vector<MethodInfo>& methods();
 
 /// Runs the named method (a name from methods()). Throws InvalidArgument for an unknown name or
-/// A.size() != B.size(); returns kNotImplemented for heller-global, zhao-linf and gradient
-/// (review 3.6.2, 3.6.3, 3.7), which axxb does not build.
+/// A.size() != B.size(); returns kNotImplemented for heller-global and zhao-linf (review 3.6.2,
+/// 3.6.3), which axxb does not build.
 [[nodiscard]] Result<HandEyeSolution> solve(const std::string& method,
                                             const std::vector<lie::Se3d>& A,
                                             const std::vector<lie::Se3d>& B,
