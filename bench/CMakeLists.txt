@@ -10,3 +10,11 @@ if(TARGET axxb::io)
   target_include_directories(batch_speed PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_libraries(batch_speed PRIVATE axxb::batch axxb::io axxb_warnings)
 endif()
+
+# Every axxb solver with correspondence vs OpenCV's calibrateHandEye (issue 5). OpenCV is linked
+# only here, never by the library or the CLI.
+find_package(OpenCV REQUIRED COMPONENTS core calib3d)
+add_executable(solvers_vs_opencv solvers_vs_opencv.cc)
+target_compile_definitions(solvers_vs_opencv PRIVATE AXXB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(solvers_vs_opencv PRIVATE axxb::solvers axxb::io ${OpenCV_LIBS} axxb_warnings)
+target_include_directories(solvers_vs_opencv SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
