@@ -1,0 +1,390 @@
+// The Python module `axxb`: numpy front end to the axxb solvers, the group statistics and the
+// calibrate pipeline. Conventions as in docs/conventions.md: X = T_hand_eye, A X = X B with
+// A = P_i^-1 P_j (hand, P = T_base_hand) and B = Q_i^-1 Q_j (eye, Q = T_world_eye); tangent
+// vectors and covariances in (omega, v) order for right perturbations H exp(xi).
+//
+// Error channels map onto Python's: axxb::InvalidArgument (and io::ParseError, a bad file or
+// array) -> ValueError; an axxb::Error (data that cannot be answered) -> axxb.DataError, a
+// subclass of RuntimeError whose message is "code: message" with the library's numbers.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "axxb/batch/batch.h"
+#include "axxb/io/io.h"
+#include "axxb/lie/core.h"
+#include "axxb/lie/se3.h"
+#include "axxb/solvers/solvers.h"
+#include "axxb/stats/mean.h"
+#ifdef AXXB_PYTHON_HAS_CALIBRATE
+#include "axxb/calibrate/calibrate.h"
+#endif
+
+namespace py = pybind11;
+
+namespace axxb::python {
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// Raised for an axxb::Error; registered in the module init below.
+class DataError : public std::runtime_error {
+ public:
+  explicit DataError(const Error& e)
+      : std::runtime_error(std::string(to_string(e.code)) + ": " + e.message) {}
+};
+
+template <typename T>
+T unwrap(Result<T> r) {
+  if (!r.ok()) throw DataError(r.error());
+  return std::move(r).value();
+}
+
+// (n, 4, 4) array -> rigid motions. Each matrix must be rigid to within Se3::from_matrix's
+// tolerance (it then is projected onto SE(3)); anything else is the caller's bug: ValueError.
+std::vector<lie::Se3d> poses_from_array(const py::handle& obj, const char* name) {
+  Array a;
+  try {
+    a = py::cast<Array>(obj);
+  } catch (const py::cast_error&) {
+    throw InvalidArgument(std::string(name) + ": expected a float array of shape (n, 4, 4)");
+  }
+  if (a.ndim() != 3 || a.shape(1) != 4 || a.shape(2) != 4) {
+    std::string shape = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) {
+      shape += (i ? ", " : "") + std::to_string(a.shape(i));
+    }
+    throw InvalidArgument(std::string(name) + ": expected shape (n, 4, 4), got " + shape + ")");
+  }
+  const auto v = a.unchecked<3>();
+  std::vector<lie::Se3d> out;
+  out.reserve(static_cast<std::size_t>(a.shape(0)));
+  for (py::ssize_t k = 0; k < a.shape(0); ++k) {
+    Eigen::Matrix4d M;
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 4; ++c) M(r, c) = v(k, r, c);
+    }
+    try {
+      out.push_back(lie::Se3d::from_matrix(M));
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(std::string(name) + "[" + std::to_string(k) + "]: " + e.what());
+    }
+  }
+  return out;
+}
+
+py::array_t<double> to_array(const Eigen::MatrixXd& M) {
+  py::array_t<double> a({M.rows(), M.cols()});
+  auto w = a.mutable_unchecked<2>();
+  for (Eigen::Index r = 0; r < M.rows(); ++r) {
+    for (Eigen::Index c = 0; c < M.cols(); ++c) w(r, c) = M(r, c);
+  }
+  return a;
+}
+
+py::array_t<double> to_vector(const Eigen::VectorXd& v) {
+  py::array_t<double> a(v.size());
+  auto w = a.mutable_unchecked<1>();
+  for (Eigen::Index i = 0; i < v.size(); ++i) w(i) = v(i);
+  return a;
+}
+
+py::object nan_to_none(double x) {
+  return std::isfinite(x) ? py::object(py::float_(x)) : py::none();
+}
+
+// The CLI's pose JSON object {"matrix", "translation", "quaternion_xyzw"} as numpy arrays.
+py::dict pose_dict(const lie::Se3d& H) {
+  const Eigen::Quaterniond q = H.so3().quaternion();
+  py::dict d;
+  d["matrix"] = to_array(H.matrix());
+  d["translation"] = to_vector(H.translation());
+  d["quaternion_xyzw"] = to_vector(Eigen::Vector4d(q.x(), q.y(), q.z(), q.w()));
+  return d;
+}
+
+/// axxb.solve: X from motion pairs (paired methods) or from unordered sets (method "batch").
+py::array_t<double> solve(const py::handle& A_obj, const py::handle& B_obj,
+                          const std::optional<std::string>& method_arg, bool unordered) {
+  const std::string method = method_arg ? *method_arg : (unordered ? "batch" : "park-martin");
+  if (unordered != (method == "batch")) {
+    throw InvalidArgument(unordered
+                              ? "unordered sets have no correspondence: only method='batch' applies"
+                              : "method='batch' solves unordered sets: pass unordered=True");
+  }
+  const std::vector<lie::Se3d> A = poses_from_array(A_obj, "A");
+  const std::vector<lie::Se3d> B = poses_from_array(B_obj, "B");
+  if (method == "batch") {
+    if (A.empty() || B.empty()) throw InvalidArgument("A and B must each hold at least one motion");
+    lie::Se3d X;
+    {
+      py::gil_scoped_release release;  // numpy objects are created only after it is re-taken
+      X = unwrap(batch::solve_batch(A, B)).X;
+    }
+    return to_array(X.matrix());
+  }
+  if (A.size() != B.size()) {
+    throw InvalidArgument("paired methods need as many A as B motions: got " +
+                          std::to_string(A.size()) + " and " + std::to_string(B.size()));
+  }
+  solvers::HandEyeSolution s;
+  {
+    py::gil_scoped_release release;
+    s = unwrap(solvers::solve(method, A, B));
+  }
+  return to_array(s.X.matrix());
+}
+
+/// axxb.mean_cov: group mean M and covariance Sigma (6x6, (omega, v)) of (n, 4, 4) poses.
+py::tuple mean_cov(const py::handle& H_obj, const std::optional<std::vector<double>>& weights) {
+  const std::vector<lie::Se3d> H = poses_from_array(H_obj, "H");
+  if (H.empty()) throw InvalidArgument("H must hold at least one pose");
+  stats::MeanResult r;
+  {
+    py::gil_scoped_release release;
+    r = unwrap(stats::mean_and_covariance(H, {}, weights ? *weights : std::vector<double>{}));
+  }
+  return py::make_tuple(to_array(r.mean.matrix()), to_array(r.covariance));
+}
+
+py::list methods() {
+  py::list out;
+  out.append("batch");
+  for (const solvers::MethodInfo& m : solvers::methods()) out.append(m.name);
+  return out;
+}
+
+#ifdef AXXB_PYTHON_HAS_CALIBRATE
+// A stamped pose log from a path (any format io reads; it must carry stamps) or an (n, 8) array
+// of TUM rows t x y z qx qy qz qw.
+invariants::PoseStream stream_from(const py::handle& obj, const char* name,
+                                   const std::string& format, bool invert,
+                                   std::vector<std::string>* warnings) {
+  invariants::PoseStream s;
+  if (py::isinstance<py::str>(obj) || py::hasattr(obj, "__fspath__")) {
+    const std::string path = py::str(py::module_::import("os").attr("fspath")(obj));
+    io::ReadOptions ro;
+    ro.format = io::parse_format_name(format);
+    ro.invert = invert;
+    ro.min_poses = 2;
+    const io::PoseLog log = io::read_pose_file(path, ro);
+    if (!log.has_stamps) {
+      throw InvalidArgument(path +
+                            ": the log has no timestamps (use the TUM layout t tx ty tz qx "
+                            "qy qz qw, or CSV with the same 8 columns)");
+    }
+    s.t = log.stamps;
+    s.pose = log.poses;
+    warnings->insert(warnings->end(), log.warnings.begin(), log.warnings.end());
+  } else {
+    Array a;
+    try {
+      a = py::cast<Array>(obj);
+    } catch (const py::cast_error&) {
+      throw InvalidArgument(std::string(name) + ": expected a path or an (n, 8) float array");
+    }
+    if (a.ndim() != 2 || a.shape(1) != 8) {
+      throw InvalidArgument(std::string(name) +
+                            ": expected an (n, 8) array of TUM rows t x y z qx qy qz qw");
+    }
+    const auto v = a.unchecked<2>();
+    for (py::ssize_t k = 0; k < a.shape(0); ++k) {
+      const Eigen::Quaterniond q(v(k, 7), v(k, 4), v(k, 5), v(k, 6));
+      try {
+        // The io readers' tolerance: normalize quaternions off 1 by less than 10%.
+        const lie::Se3d H(lie::So3d::from_quaternion(q, 0.1),
+                          Eigen::Vector3d(v(k, 1), v(k, 2), v(k, 3)));
+        s.t.push_back(v(k, 0));
+        s.pose.push_back(invert ? H.inverse() : H);
+      } catch (const InvalidArgument& e) {
+        throw InvalidArgument(std::string(name) + " row " + std::to_string(k) + ": " + e.what());
+      }
+    }
+  }
+  try {
+    s.validate();
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string(name) + ": " + e.what());
+  }
+  return s;
+}
+
+py::dict residual_dict(const calibrate::ResidualStats& r) {
+  py::dict d;
+  d["count"] = r.count;
+  d["rotation_rms_deg"] = r.rotation_rms_deg;
+  d["translation_rms_mm"] = r.translation_rms * 1000;
+  d["rotation_median_deg"] = r.rotation_median_deg;
+  d["translation_median_mm"] = r.translation_median * 1000;
+  d["rotation_max_deg"] = r.rotation_max_deg;
+  d["translation_max_mm"] = r.translation_max * 1000;
+  return d;
+}
+
+/// axxb.calibrate: the `axxb calibrate` pipeline; returns the CLI's JSON as a dict.
+py::dict calibrate_logs(const py::handle& hand_obj, const py::handle& eye_obj,
+                        std::optional<double> max_offset, double window, double alignment_window,
+                        const std::string& loss, bool fixed_offset, const std::string& hand_format,
+                        const std::string& eye_format, bool invert_hand, bool invert_eye) {
+  calibrate::CalibrateOptions co;
+  co.window = window;
+  co.alignment.window = alignment_window;
+  if (max_offset) {
+    if (!(*max_offset > 0)) throw InvalidArgument("max_offset must be positive");
+    co.alignment.max_offset = *max_offset;
+  }
+  if (loss == "cauchy") {
+    co.loss = calibrate::RobustLoss::kCauchy;
+  } else if (loss == "huber") {
+    co.loss = calibrate::RobustLoss::kHuber;
+  } else if (loss == "none") {
+    co.loss = calibrate::RobustLoss::kNone;
+  } else {
+    throw InvalidArgument("loss must be 'cauchy', 'huber' or 'none', got '" + loss + "'");
+  }
+  co.refine_time_offset = !fixed_offset;
+  std::vector<std::string> warnings;
+  const invariants::PoseStream hand =
+      stream_from(hand_obj, "hand", hand_format, invert_hand, &warnings);
+  const invariants::PoseStream eye = stream_from(eye_obj, "eye", eye_format, invert_eye, &warnings);
+  std::optional<calibrate::Calibration> cal;
+  {
+    py::gil_scoped_release release;
+    cal = unwrap(calibrate::calibrate(hand, eye, co));
+  }
+  const calibrate::Calibration& c = *cal;
+
+  py::dict j;
+  j["X"] = pose_dict(c.X);
+  j["method"] = "calibrate";
+  j["time_offset"] = c.time_offset;
+  j["time_offset_std"] = nan_to_none(c.time_offset_std);
+  j["time_offset_convention"] = "an eye pose stamped s was taken at hand-log time s + time_offset";
+  j["W"] = pose_dict(c.W);
+  j["covariance"] = c.covariance ? py::object(to_array(*c.covariance)) : py::none();
+  j["covariance_W"] = c.covariance_W ? py::object(to_array(*c.covariance_W)) : py::none();
+  j["covariance_order"] = "omega_x omega_y omega_z v_x v_y v_z (right perturbation X exp(delta))";
+  py::dict r = residual_dict(c.residuals);
+  r["inliers"] = c.inliers;
+  r["correspondences"] = c.correspondences;
+  r["inlier_fraction"] = c.inlier_fraction;
+  r["sigma_rotation_deg"] = c.sigma_rotation * 180 / kPi;
+  r["sigma_translation_mm"] = c.sigma_translation * 1000;
+  r["all_correspondences"] = residual_dict(c.residuals_all);
+  j["residuals"] = r;
+
+  const calibrate::CalibrationDiagnostics& d = c.diagnostics;
+  py::dict dj;
+  py::dict a;
+  a["time_offset"] = d.alignment.offset;
+  a["time_offset_std"] = nan_to_none(d.alignment.offset_sigma);
+  a["peak"] = d.alignment.peak;
+  a["second_peak"] = d.alignment.second_peak;
+  a["peak_ratio"] = d.alignment.peak_ratio;
+  dj["alignment"] = a;
+  py::dict b;
+  b["ok"] = d.batch.ok;
+  b["error"] = d.batch.error;
+  b["motions_hand"] = d.batch.n_A;
+  b["motions_eye"] = d.batch.n_B;
+  if (d.batch.X) b["X"] = pose_dict(*d.batch.X);
+  dj["batch"] = b;
+  py::dict cj;
+  cj["ok"] = d.correspondence.ok;
+  cj["error"] = d.correspondence.error;
+  cj["pairs"] = d.correspondence.pairs;
+  if (d.correspondence.X) cj["X"] = pose_dict(*d.correspondence.X);
+  dj["correspondence"] = cj;
+  dj["initial_route"] = d.initial_route;
+  dj["initial_time_offset"] = d.initial_time_offset;
+  dj["eye_samples"] = d.eye_samples;
+  dj["dropped_outside_hand_log"] = d.dropped_outside;
+  dj["dropped_in_hand_gaps"] = d.dropped_gap;
+  dj["seconds"] = d.total_seconds;
+  warnings.insert(warnings.end(), d.warnings.begin(), d.warnings.end());
+  dj["warnings"] = warnings;
+  j["diagnostics"] = dj;
+  if (py::isinstance<py::str>(hand_obj) || py::hasattr(hand_obj, "__fspath__")) {
+    j["hand"] = py::str(hand_obj);
+  }
+  if (py::isinstance<py::str>(eye_obj) || py::hasattr(eye_obj, "__fspath__")) {
+    j["eye"] = py::str(eye_obj);
+  }
+  return j;
+}
+#endif
+
+}  // namespace
+}  // namespace axxb::python
+
+PYBIND11_MODULE(axxb, m) {
+  using namespace axxb::python;
+  m.doc() =
+      "axxb: hand-eye calibration AX = XB (X = T_hand_eye), with and without correspondence.\n"
+      "Poses are numpy float arrays of shape (n, 4, 4); covariances are 6x6 in (omega, v) order\n"
+      "for right perturbations X exp(delta). Bad input raises ValueError; data that cannot be\n"
+      "answered (degenerate, too spread, not converged) raises axxb.DataError (a RuntimeError).";
+
+  static py::exception<DataError> data_error(m, "DataError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const DataError& e) {
+      data_error(e.what());
+    } catch (const axxb::InvalidArgument& e) {
+      // io::ParseError (a bad pose file) derives from InvalidArgument.
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  m.def("solve", &solve, py::arg("A"), py::arg("B"), py::arg("method") = py::none(),
+        py::arg("unordered") = false,
+        R"doc(Solves A_i X = X B_i for X = T_hand_eye; returns a 4x4 numpy array.
+
+A, B: (n, 4, 4) rigid motions, A_i = P_i^-1 P_j (hand), B_i = Q_i^-1 Q_j (eye).
+method: a name from axxb.methods(); default "park-martin" (review 3.2), or "batch" when
+unordered=True. unordered=True: A and B are unordered sets (sizes may differ, at least 10 each)
+solved by the Batch method (review 3.8, MATH.md 4); it requires method="batch" or None.
+Raises ValueError for bad shapes, non-rigid matrices, unknown methods or unequal paired sizes;
+axxb.DataError (RuntimeError) when the data cannot be answered (degenerate motion, ambiguity).)doc");
+  m.def("mean_cov", &mean_cov, py::arg("H"), py::arg("weights") = py::none(),
+        R"doc(Group mean and covariance of (n, 4, 4) poses (review Eqs. 50-51, MATH.md 2).
+
+Returns (M, Sigma): M the 4x4 mean solving sum_i w_i log^v(M^-1 H_i) = 0, Sigma the 6x6
+covariance sum_i w_i x_i x_i^T / sum_i w_i of x_i = log^v(M^-1 H_i), (omega, v) order.
+weights: optional, one non-negative weight per pose. Raises ValueError for bad input and
+axxb.DataError for data too spread for a unique mean.)doc");
+  m.def("methods", &methods, "Names accepted by solve(method=...).");
+#ifdef AXXB_PYTHON_HAS_CALIBRATE
+  m.def("calibrate", &calibrate_logs, py::arg("hand"), py::arg("eye"), py::kw_only(),
+        py::arg("max_offset") = py::none(), py::arg("window") = 0.5,
+        py::arg("alignment_window") = 0.1, py::arg("loss") = "cauchy",
+        py::arg("fixed_offset") = false, py::arg("hand_format") = "auto",
+        py::arg("eye_format") = "auto", py::arg("invert_hand") = false,
+        py::arg("invert_eye") = false,
+        R"doc(X, the time offset and W from two unsynchronized stamped pose logs (`axxb calibrate`).
+
+hand: P(t) = T_base_hand, eye: Q(s) = T_world_eye; each a path to a pose log with stamps (TUM,
+8-column CSV) or an (n, 8) array of rows t x y z qx qy qz qw. Model Q(s) = W P(s + tau) X.
+Returns a dict with the CLI's JSON keys: "X" and "W" as {"matrix", "translation",
+"quaternion_xyzw"} (numpy arrays), "time_offset" (tau, s), "time_offset_std", "covariance"
+(6x6 or None), "covariance_W", "residuals", "diagnostics", ...
+Raises ValueError for bad input and axxb.DataError when the logs cannot be calibrated.)doc");
+#else
+  m.def(
+      "calibrate",
+      [](const py::args&, const py::kwargs&) -> py::dict {
+        PyErr_SetString(PyExc_NotImplementedError,
+                        "axxb.calibrate: this build has no axxb::calibrate module (calibrate/)");
+        throw py::error_already_set();
+      },
+      "Not available: this build has no axxb::calibrate module.");
+#endif
+  m.attr("__version__") = "0.1.0";
+}

@@ -1,0 +1,330 @@
+"""Tests of the Python module axxb (python/axxb_module.cc), run by ctest with PYTHONPATH set to
+the build tree's python/ folder. Plain unittest; every reference value is computed with numpy
+only (SE(3) exp/log written out below), so the checks do not reuse the library's own math.
+
+Conventions: X = T_hand_eye, A_i X = X B_i; tangent vectors (omega, v), right perturbations.
+"""
+
+import os
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+import axxb
+
+
+def hat(w):
+    return np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+
+
+def so3_left_jacobian(w):
+    th = np.linalg.norm(w)
+    K = hat(w)
+    if th < 1e-8:
+        return np.eye(3) + 0.5 * K
+    return (np.eye(3) + (1 - np.cos(th)) / th**2 * K + (th - np.sin(th)) / th**3 * K @ K)
+
+
+def se3_exp(xi):
+    """exp of xi = (omega, v): R = Rodrigues(omega), t = J_l(omega) v."""
+    w, v = np.asarray(xi[:3], float), np.asarray(xi[3:], float)
+    th = np.linalg.norm(w)
+    K = hat(w)
+    if th < 1e-12:
+        R = np.eye(3) + K
+    else:
+        R = np.eye(3) + np.sin(th) / th * K + (1 - np.cos(th)) / th**2 * K @ K
+    H = np.eye(4)
+    H[:3, :3] = R
+    H[:3, 3] = so3_left_jacobian(w) @ v
+    return H
+
+
+def se3_log(H):
+    """log^v of a rigid motion (angle below pi): omega from the rotation, v = J_l^-1 t."""
+    R, t = H[:3, :3], H[:3, 3]
+    c = np.clip((np.trace(R) - 1) / 2, -1, 1)
+    th = np.arccos(c)
+    if th < 1e-10:
+        w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2
+    else:
+        w = th / (2 * np.sin(th)) * np.array(
+            [R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    return np.concatenate([w, np.linalg.solve(so3_left_jacobian(w), t)])
+
+
+def inv(H):
+    out = np.eye(4)
+    out[:3, :3] = H[:3, :3].T
+    out[:3, 3] = -H[:3, :3].T @ H[:3, 3]
+    return out
+
+
+def rotation_error(R_true, R_est):
+    c = np.clip((np.trace(R_true.T @ R_est) - 1) / 2, -1, 1)
+    return float(np.arccos(c))
+
+
+TRUE_X = se3_exp([0.4, -0.9, 1.3, 0.05, -0.12, 0.08])
+
+
+def exact_motions(n, seed):
+    """A_i = exp(xi_i), xi_i Gaussian with distinct rotation spreads (the Batch method needs
+    distinct eigenvalues of the rotation covariance), B_i = X^-1 A_i X exactly."""
+    rng = np.random.default_rng(seed)
+    mean = np.array([0.3, 0.2, -0.1, 0.1, 0.0, 0.05])
+    std = np.array([0.25, 0.45, 0.7, 0.1, 0.2, 0.3])
+    A = np.stack([se3_exp(mean + std * rng.standard_normal(6)) for _ in range(n)])
+    Xi = inv(TRUE_X)
+    B = np.stack([Xi @ a @ TRUE_X for a in A])
+    return A, B
+
+
+class ImportTest(unittest.TestCase):
+    def test_module_has_api(self):
+        for name in ("solve", "mean_cov", "calibrate", "methods", "DataError"):
+            self.assertTrue(hasattr(axxb, name), name)
+        self.assertTrue(issubclass(axxb.DataError, RuntimeError))
+        self.assertIn("park-martin", axxb.methods())
+        self.assertIn("batch", axxb.methods())
+
+
+class SolveTest(unittest.TestCase):
+    def check_x(self, X, tol):
+        self.assertEqual(X.shape, (4, 4))
+        self.assertLess(rotation_error(TRUE_X[:3, :3], X[:3, :3]), tol)
+        self.assertLess(np.linalg.norm(X[:3, 3] - TRUE_X[:3, 3]) / np.linalg.norm(TRUE_X[:3, 3]),
+                        tol)
+        np.testing.assert_array_equal(X[3], [0, 0, 0, 1])
+
+    def test_park_martin_exact_pairs(self):
+        A, B = exact_motions(20, seed=1)
+        self.check_x(axxb.solve(A, B), 1e-10)
+        self.check_x(axxb.solve(A, B, method="park-martin"), 1e-10)
+
+    def test_other_paired_method(self):
+        A, B = exact_motions(20, seed=2)
+        self.check_x(axxb.solve(A, B, method="daniilidis"), 1e-8)
+
+    def test_batch_exact_shuffled_sets(self):
+        # The issue's "must show": exact shuffled sets solved to 1e-8 without correspondence.
+        for seed in range(3):
+            A, B = exact_motions(200, seed=10 + seed)
+            B = B[np.random.default_rng(seed).permutation(len(B))]
+            self.check_x(axxb.solve(A, B, method="batch", unordered=True), 1e-8)
+            self.check_x(axxb.solve(A, B, unordered=True), 1e-8)
+
+    def test_batch_ignores_order(self):
+        A, B = exact_motions(100, seed=5)
+        rng = np.random.default_rng(0)
+        X1 = axxb.solve(A, B, method="batch", unordered=True)
+        X2 = axxb.solve(A[rng.permutation(100)], B[rng.permutation(100)], method="batch",
+                        unordered=True)
+        np.testing.assert_allclose(X1, X2, atol=1e-9)
+
+    def test_accepts_lists_and_float32(self):
+        A, B = exact_motions(10, seed=3)
+        self.check_x(axxb.solve(A.tolist(), B.tolist()), 1e-10)
+        self.check_x(axxb.solve(A.astype(np.float32), B.astype(np.float32)), 1e-4)
+
+
+class ErrorTest(unittest.TestCase):
+    def test_bad_shapes(self):
+        A, B = exact_motions(10, seed=4)
+        with self.assertRaises(ValueError):
+            axxb.solve(A[:, :3, :], B)
+        with self.assertRaises(ValueError):
+            axxb.solve(A[0], B[0])
+        with self.assertRaises(ValueError):
+            axxb.solve("not an array", B)
+        with self.assertRaises(ValueError):
+            axxb.solve(A, B[:9])  # paired methods need equal sizes
+
+    def test_not_rigid(self):
+        A, B = exact_motions(10, seed=4)
+        A[3, :3, :3] *= 2
+        with self.assertRaisesRegex(ValueError, r"A\[3\]"):
+            axxb.solve(A, B)
+        A, B = exact_motions(10, seed=4)
+        A[2, 0, 0] = np.nan
+        with self.assertRaises(ValueError):
+            axxb.solve(A, B)
+
+    def test_bad_method_and_mode(self):
+        A, B = exact_motions(10, seed=4)
+        with self.assertRaises(ValueError):
+            axxb.solve(A, B, method="no-such-method")
+        with self.assertRaises(ValueError):
+            axxb.solve(A, B, method="batch")  # batch needs unordered=True
+        with self.assertRaises(ValueError):
+            axxb.solve(A, B, method="park-martin", unordered=True)
+
+    def test_degenerate_data_raise_data_error(self):
+        # Every rotation about the same axis: X is not observable (parallel axes).
+        rng = np.random.default_rng(0)
+        A = np.stack([se3_exp([0, 0, rng.uniform(0.3, 1.0), *rng.standard_normal(3)])
+                      for _ in range(12)])
+        B = np.stack([inv(TRUE_X) @ a @ TRUE_X for a in A])
+        with self.assertRaises(axxb.DataError) as ctx:
+            axxb.solve(A, B)
+        self.assertIn("degenerate", str(ctx.exception))
+        with self.assertRaises(RuntimeError):
+            axxb.solve(A, B, method="batch", unordered=True)
+
+    def test_too_few_for_batch(self):
+        A, B = exact_motions(5, seed=6)
+        with self.assertRaisesRegex(RuntimeError, "too_few_samples"):
+            axxb.solve(A, B, method="batch", unordered=True)
+
+
+class MeanCovTest(unittest.TestCase):
+    def test_matches_numpy_definition(self):
+        rng = np.random.default_rng(3)
+        M_true = se3_exp([0.5, -0.2, 0.9, 1.0, 2.0, -0.5])
+        H = np.stack([M_true @ se3_exp(np.array([0.2, 0.3, 0.1, 0.05, 0.1, 0.2]) *
+                                       rng.standard_normal(6)) for _ in range(300)])
+        M, Sigma = axxb.mean_cov(H)
+        self.assertEqual(M.shape, (4, 4))
+        self.assertEqual(Sigma.shape, (6, 6))
+        # The mean solves sum_i log^v(M^-1 H_i) = 0 and Sigma = mean of x_i x_i^T (Eqs. 50-51).
+        x = np.stack([se3_log(inv(M) @ h) for h in H])
+        np.testing.assert_allclose(x.mean(axis=0), np.zeros(6), atol=1e-10)
+        np.testing.assert_allclose(Sigma, x.T @ x / len(x), atol=1e-10)
+        np.testing.assert_allclose(Sigma, Sigma.T, atol=1e-15)
+
+    def test_weights(self):
+        H = np.stack([se3_exp([0.1 * k, 0, 0, 0, 0, 0]) for k in range(3)])
+        M, Sigma = axxb.mean_cov(H, weights=[1.0, 0.0, 1.0])
+        np.testing.assert_allclose(M, se3_exp([0.1, 0, 0, 0, 0, 0]), atol=1e-12)
+        np.testing.assert_allclose(Sigma[0, 0], 0.01, atol=1e-12)
+
+    def test_identical_poses(self):
+        H = np.stack([TRUE_X] * 5)
+        M, Sigma = axxb.mean_cov(H)
+        np.testing.assert_allclose(M, TRUE_X, atol=1e-12)
+        np.testing.assert_allclose(Sigma, np.zeros((6, 6)), atol=1e-20)
+
+    def test_bad_input(self):
+        with self.assertRaises(ValueError):
+            axxb.mean_cov(np.zeros((0, 4, 4)))
+        with self.assertRaises(ValueError):
+            axxb.mean_cov(np.zeros((3, 3, 3)))
+        with self.assertRaises(ValueError):
+            axxb.mean_cov(np.stack([np.eye(4)] * 3), weights=[1.0, 2.0])
+
+
+def quaternion_xyzw(R):
+    """Unit quaternion (x, y, z, w), w >= 0, by Shepperd's largest-pivot method."""
+    tr = np.trace(R)
+    k = int(np.argmax([tr, R[0, 0], R[1, 1], R[2, 2]]))
+    if k == 0:
+        w = np.sqrt(1 + tr) / 2
+        q = np.array([(R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w),
+                      (R[1, 0] - R[0, 1]) / (4 * w), w])
+    else:
+        i = k - 1
+        j, m = (i + 1) % 3, (i + 2) % 3
+        v = np.zeros(3)
+        v[i] = np.sqrt(1 + 2 * R[i, i] - tr) / 2
+        v[j] = (R[j, i] + R[i, j]) / (4 * v[i])
+        v[m] = (R[m, i] + R[i, m]) / (4 * v[i])
+        w = (R[m, j] - R[j, m]) / (4 * v[i])
+        q = np.array([*v, w])
+    return q if q[3] >= 0 else -q
+
+
+def tum_rows(stamps, poses):
+    """(n, 8) TUM rows t x y z qx qy qz qw."""
+    return np.array([[t, *H[:3, 3], *quaternion_xyzw(H[:3, :3])] for t, H in zip(stamps, poses)])
+
+
+class QuaternionHelperTest(unittest.TestCase):
+    def test_round_trip(self):
+        rng = np.random.default_rng(9)
+        for _ in range(50):
+            w = rng.standard_normal(3)
+            w *= rng.uniform(0, np.pi) / np.linalg.norm(w)
+            R = se3_exp([*w, 0, 0, 0])[:3, :3]
+            x, y, z, qw = quaternion_xyzw(R)
+            R2 = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * qw), 2 * (x * z + y * qw)],
+                           [2 * (x * y + z * qw), 1 - 2 * (x * x + z * z), 2 * (y * z - x * qw)],
+                           [2 * (x * z - y * qw), 2 * (y * z + x * qw), 1 - 2 * (x * x + y * y)]])
+            np.testing.assert_allclose(R, R2, atol=1e-12)
+
+
+def hand_pose(t):
+    """A smooth, non-periodic hand trajectory P(t) = T_base_hand (angles stay below ~1.3 rad)."""
+    xi = np.array([
+        0.5 * np.sin(0.31 * t) + 0.2 * np.sin(1.13 * t + 0.4),
+        0.6 * np.sin(0.47 * t + 1.0) + 0.15 * np.cos(1.71 * t),
+        0.4 * np.cos(0.23 * t) + 0.25 * np.sin(0.83 * t + 2.0),
+        0.3 * np.sin(0.37 * t) + 0.1 * np.sin(1.9 * t),
+        0.25 * np.cos(0.53 * t + 0.3) + 0.08 * np.sin(1.3 * t),
+        0.2 * np.sin(0.29 * t + 1.7) + 0.1 * np.cos(0.97 * t),
+    ])
+    return se3_exp(xi)
+
+
+class CalibrateTest(unittest.TestCase):
+    TAU = 0.137
+    W = se3_exp([-0.3, 0.6, 0.2, 1.0, -0.4, 0.7])
+
+    @classmethod
+    def setUpClass(cls):
+        th = np.arange(0.0, 40.0, 0.01)  # hand 100 Hz
+        te = np.arange(1.0, 38.0, 1 / 30)  # eye 30 Hz, stamps on the eye clock
+        cls.hand = tum_rows(th, [hand_pose(t) for t in th])
+        cls.eye = tum_rows(te, [cls.W @ hand_pose(s + cls.TAU) @ TRUE_X for s in te])
+
+    def logs(self):
+        return self.hand.copy(), self.eye.copy()
+
+    def check(self, res):
+        X = res["X"]["matrix"]
+        self.assertLess(rotation_error(TRUE_X[:3, :3], X[:3, :3]), 1e-3)
+        self.assertLess(np.linalg.norm(X[:3, 3] - TRUE_X[:3, 3]) / np.linalg.norm(TRUE_X[:3, 3]),
+                        1e-2)
+        self.assertAlmostEqual(res["time_offset"], self.TAU, delta=2e-3)
+        np.testing.assert_allclose(res["X"]["translation"], X[:3, 3])
+        self.assertEqual(res["X"]["quaternion_xyzw"].shape, (4,))
+        for key in ("W", "time_offset_std", "covariance", "residuals", "diagnostics"):
+            self.assertIn(key, res)
+
+    def test_arrays(self):
+        hand, eye = self.logs()
+        try:
+            res = axxb.calibrate(hand, eye)
+        except NotImplementedError as e:
+            self.skipTest(str(e))
+        self.check(res)
+
+    def test_paths(self):
+        hand, eye = self.logs()
+        with tempfile.TemporaryDirectory() as d:
+            for name, rows in (("hand.tum", hand), ("eye.tum", eye)):
+                np.savetxt(os.path.join(d, name), rows, fmt="%.17g")
+            try:
+                res = axxb.calibrate(os.path.join(d, "hand.tum"), os.path.join(d, "eye.tum"))
+            except NotImplementedError as e:
+                self.skipTest(str(e))
+        self.check(res)
+        self.assertTrue(res["hand"].endswith("hand.tum"))
+
+    def test_bad_input(self):
+        hand, eye = self.logs()
+        if "no axxb::calibrate" in (axxb.calibrate.__doc__ or ""):
+            self.skipTest("no calibrate module")
+        with self.assertRaises(ValueError):
+            axxb.calibrate(hand[:, :7], eye)
+        with self.assertRaises(ValueError):
+            axxb.calibrate("/nonexistent/hand.tum", eye)
+        with self.assertRaises(ValueError):
+            axxb.calibrate(hand[::-1], eye)  # stamps must increase
+        with self.assertRaises(ValueError):
+            axxb.calibrate(hand, eye, loss="square")
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv, verbosity=2)
