@@ -1,0 +1,145 @@
+// `axxb align --hand H --eye E`: the time offset (and with --drift a linear clock drift) between
+// two stamped pose logs from invariant signals alone (no X needed; MATH.md 7 (ii),
+// axxb/invariants/time_alignment.h).
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "axxb/invariants/time_alignment.h"
+#include "commands.h"
+#include "common.h"
+
+namespace axxb::cli {
+namespace {
+
+struct AlignCliOptions {
+  PoseInput hand, eye;
+  std::string out, write_aligned;
+  bool drift = false;
+  double max_offset = std::numeric_limits<double>::infinity();
+  double window = 0.1;
+  double step = 0.005;
+};
+
+invariants::PoseStream stamped(const io::PoseLog& log, const std::string& path) {
+  if (!log.has_stamps) {
+    throw InvalidArgument(path +
+                          ": the log has no timestamps (use the TUM layout t tx ty tz qx "
+                          "qy qz qw, or CSV with the same 8 columns)");
+  }
+  if (log.poses.size() < 2) throw InvalidArgument(path + ": need at least 2 stamped poses");
+  invariants::PoseStream s;
+  s.t = log.stamps;
+  s.pose = log.poses;
+  return s;
+}
+
+nlohmann::json finite_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
+}
+
+int run_align(const AlignCliOptions& o) {
+  check_output(o.out);
+  if (!o.write_aligned.empty()) check_output(o.write_aligned);
+  invariants::TimeAlignmentOptions ao;
+  ao.window = o.window;
+  ao.step = o.step;
+  ao.estimate_drift = o.drift;
+  if (std::isfinite(o.max_offset)) {
+    if (!(o.max_offset > 0)) throw InvalidArgument("--max-offset must be positive");
+    ao.max_offset = o.max_offset;
+  }
+  const io::PoseLog hl = read_poses(o.hand, 2);
+  const io::PoseLog el = read_poses(o.eye, 2);
+  const invariants::PoseStream hand = stamped(hl, o.hand.path);
+  const invariants::PoseStream eye = stamped(el, o.eye.path);
+  const invariants::TimeAlignment a =
+      unwrap(invariants::estimate_time_offset(hand, eye, ao), "align");
+
+  nlohmann::json j;
+  j["time_offset"] = a.offset;
+  j["time_offset_std"] = finite_or_null(a.offset_sigma);
+  j["drift"] = a.drift;
+  j["drift_std"] = o.drift ? finite_or_null(a.drift_sigma) : nlohmann::json();
+  j["drift_ppm"] = a.drift * 1e6;
+  j["drift_estimated"] = o.drift;
+  j["reference_time"] = a.reference_time;
+  j["model"] =
+      "an eye pose stamped s was taken at hand-log time s + time_offset + drift (s - "
+      "reference_time)";
+  nlohmann::json conf;
+  conf["peak"] = a.peak;
+  conf["second_peak"] = a.second_peak;
+  conf["peak_ratio"] = a.peak_ratio;
+  conf["peak_curvature"] = a.peak_curvature;
+  conf["overlap_samples"] = a.overlap_samples;
+  conf["segments_used"] = a.segments_used;
+  j["confidence"] = conf;
+  j["signal"] = a.signal == invariants::InvariantSignal::kTranslation ? "translation" : "rotation";
+  nlohmann::json seg = nlohmann::json::array();
+  for (std::size_t k = 0; k < a.segment_times.size() && k < a.segment_offsets.size(); ++k) {
+    seg.push_back({{"time", a.segment_times[k]}, {"offset", a.segment_offsets[k]}});
+  }
+  j["segments"] = seg;
+  j["window"] = o.window;
+  j["step"] = o.step;
+  j["hand"] = o.hand.path;
+  j["eye"] = o.eye.path;
+  nlohmann::json warnings = nlohmann::json::array();
+  for (const std::string& w : hl.warnings) warnings.push_back(w);
+  for (const std::string& w : el.warnings) warnings.push_back(w);
+  j["warnings"] = warnings;
+
+  if (!o.write_aligned.empty()) {
+    // Eye stamps mapped onto the hand clock; the poses are unchanged. A drift of a few hundred
+    // ppm cannot reorder stamps, but check rather than write an unsorted log.
+    std::vector<double> t(eye.size());
+    for (std::size_t k = 0; k < eye.size(); ++k) {
+      t[k] = eye.t[k] + a.offset + a.drift * (eye.t[k] - a.reference_time);
+      if (k > 0 && !(t[k] > t[k - 1])) {
+        throw DataError(Error{ErrorCode::kInconsistent, "re-stamped eye log is not increasing"},
+                        "align");
+      }
+    }
+    std::ostringstream c1, c2;
+    c1.precision(17);
+    c2.precision(17);
+    c1 << "eye log " << o.eye.path << " re-stamped on the hand clock of " << o.hand.path;
+    c2 << "t_hand = s + " << a.offset << " + " << a.drift << " (s - " << a.reference_time << ")";
+    io::write_tum_file(o.write_aligned, t, eye.pose, {c1.str(), c2.str()});
+    j["aligned_eye_log"] = o.write_aligned;
+  }
+  write_json_output(j, o.out);
+  return kExitOk;
+}
+
+void setup_align(CLI::App& app) {
+  CLI::App* sub = app.add_subcommand(
+      "align",
+      "Time offset (and with --drift a linear clock drift) between a hand and an eye log from "
+      "invariant signals; needs no X (MATH.md 7 (ii))");
+  auto o = std::make_shared<AlignCliOptions>();
+  sub->add_option("--hand", o->hand.path, "Hand log (reference clock), TUM or CSV")->required();
+  sub->add_option("--eye", o->eye.path, "Eye log, TUM or CSV")->required();
+  add_pose_format_options(sub, &o->hand, "hand", "the hand log");
+  add_pose_format_options(sub, &o->eye, "eye", "the eye log");
+  add_out_option(sub, &o->out);
+  sub->add_option("--write-aligned", o->write_aligned,
+                  "Write the eye log re-stamped on the hand clock (TUM, atomically)");
+  sub->add_flag("--drift", o->drift,
+                "Estimate a linear clock drift too: hand time = s + offset + drift (s - s0)");
+  sub->add_option("--max-offset", o->max_offset,
+                  "Search only offsets |time_offset| <= S seconds (default: every offset with "
+                  "enough overlap)");
+  sub->add_option("--window", o->window, "Window D (s) of the invariant signals")->default_val(0.1);
+  sub->add_option("--step", o->step, "Grid step h (s) of the invariant signals")
+      ->default_val(0.005);
+  on_run(sub, [o] { return run_align(*o); });
+}
+
+}  // namespace
+
+AXXB_CLI_COMMAND(align, 20, setup_align)
+
+}  // namespace axxb::cli
