@@ -24,6 +24,15 @@ Error too_spread(const std::string& why) {
                    "motions, e.g. a shorter window, or enable smooth weights)"};
 }
 
+// log^v of the rotation of a unit quaternion, theta in [0, pi] (as So3::log, MATH.md 1).
+Eigen::Vector3d quaternion_log(Eigen::Quaterniond r) {
+  if (r.w() < 0) r.coeffs() = -r.coeffs();
+  const double n2 = r.vec().squaredNorm(), w = r.w();
+  if (n2 < lie::detail::kTinyThetaSq * w * w) return (2.0 / w) * r.vec();
+  const double nv = std::sqrt(n2);
+  return (2.0 * std::atan2(nv, w) / nv) * r.vec();
+}
+
 }  // namespace
 
 Result<MeanResult> mean_and_covariance(const std::vector<Se3d>& poses, const MeanOptions& options,
@@ -57,12 +66,17 @@ Result<MeanResult> mean_and_covariance(const std::vector<Se3d>& poses, const Mea
   MeanResult out;
   std::vector<Eigen::Vector3d> w(n);
   std::vector<double> wt(n);
+  // The residual rotations R^T R_i are formed as quaternion products q_R^* q_i, with each q_i
+  // converted once: Shepperd's conversion of a 3x3 product per sample and iteration was most of
+  // the cost of a mean over 1e6 motions. The log is So3::log's formula (atan2, w >= 0).
+  std::vector<Eigen::Quaterniond> q(n);
+  for (std::size_t i = 0; i < n; ++i) q[i] = poses[i].so3().quaternion();
   const auto evaluate = [&]() {
-    const So3d Rt = R.inverse();
+    const Eigen::Quaterniond qRt = R.quaternion().conjugate();
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     double total = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      w[i] = (Rt * poses[i].so3()).log();
+      w[i] = quaternion_log(qRt * q[i]);
       wt[i] = base_weight(i);
       if (options.smooth_weights) {
         wt[i] *= smooth_angle_weight(w[i].norm(), options.weight_start, options.weight_end);
