@@ -1,10 +1,11 @@
 # examples/: one small program per workflow, each run as a ctest smoke test (example.<name>).
-# Online calibration (solvers' gradient flow / OnlineCalibrator) has no example: it is not built.
-set(AXXB_EXAMPLES shuffled_sets classical_vs_batch mean_and_covariance unsynchronized_streams)
+set(AXXB_EXAMPLES shuffled_sets classical_vs_batch mean_and_covariance unsynchronized_streams
+                  online_calibration)
 set(deps_shuffled_sets axxb::batch axxb::stats)
 set(deps_classical_vs_batch axxb::solvers axxb::batch axxb::stats)
 set(deps_mean_and_covariance axxb::stats)
 set(deps_unsynchronized_streams axxb::sim axxb::invariants)
+set(deps_online_calibration axxb::solvers)
 foreach(ex IN LISTS AXXB_EXAMPLES)
   add_executable(example_${ex} ${ex}.cc)
   # axxb.h includes every built module's headers, so the umbrella target carries the include paths.
