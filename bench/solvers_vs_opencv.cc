@@ -62,8 +62,8 @@
 // |t_true| (Eq. 71). Time per call: std::chrono::steady_clock around the solver call only (for
 // axxb: the given motion set; for OpenCV: calibrateHandEye, which forms its own pairs from the
 // poses), repeated r times per trial (r = 20 for N = 10, 1 for N >= 100), median over
-// trials of time / r. The park-martin speed goal is also reported including
-// relative_motions(kAll), i.e. from the same poses OpenCV gets.
+// trials of time / r. The park-martin speed table re-times axxb (median of 7 calls) and
+// also reports it including relative_motions(kAll), i.e. from the same poses OpenCV gets.
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
@@ -339,7 +339,6 @@ struct CellResult {
   double s_r = 0, s_t = 0;
   std::vector<MethodCell> m;
   double crb_rot = NAN, crb_tra = NAN;
-  double pm_with_pairs_us = NAN;  // park-martin incl. relative_motions(kAll), median
 };
 
 CellResult run_cell(int n, double s_r, double s_t, int trials, std::uint64_t seed0) {
@@ -353,7 +352,6 @@ CellResult run_cell(int n, double s_r, double s_t, int trials, std::uint64_t see
   const int reps = n <= 10 ? 20 : 1;
   const auto opt = options_for(s_r, s_t);
   double crb_r = 0, crb_t = 0;
-  std::vector<double> pm_pairs;
   for (int t = 0; t < trials; ++t) {
     const Trial d = make_trial(n, s_r, s_t, seed0 + static_cast<std::uint64_t>(t));
     const Inputs in = make_inputs(d);
@@ -376,22 +374,11 @@ CellResult run_cell(int n, double s_r, double s_t, int trials, std::uint64_t see
       c.m[k].rot.push_back(e.rot);
       c.m[k].tra.push_back(e.tra);
     }
-    {  // park-martin from the poses (pairs formed by axxb), the like-for-like speed figure
-      const auto t0 = Clock::now();
-      for (int r = 0; r < reps; ++r) {
-        const auto pairs = axxb::solvers::relative_motions(d.P, d.Q, axxb::solvers::PairMode::kAll);
-        const auto res = axxb::solvers::park_martin(pairs.A, pairs.B, opt);
-        if (!res) std::abort();
-      }
-      const auto t1 = Clock::now();
-      pm_pairs.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / reps);
-    }
   }
   if (s_r > 0) {
     c.crb_rot = std::sqrt(crb_r / trials);
     c.crb_tra = std::sqrt(crb_t / trials);
   }
-  c.pm_with_pairs_us = median(pm_pairs);
   return c;
 }
 
@@ -471,25 +458,37 @@ void print_goals(const std::vector<CellResult>& cells) {
       "| N | pairs | axxb park-martin (solve, pairs given) | axxb park-martin incl. "
       "relative_motions(kAll) | axxb park-martin on N-1 consecutive pairs | opencv PARK | "
       "ratio (solve) | ratio (incl. pairs) |\n|---|---|---|---|---|---|---|---|\n");
-  const std::size_t pm = index("park-martin"), cvp = index("opencv PARK");
-  std::map<int, const CellResult*> by_n;
+  const std::size_t cvp = index("opencv PARK");
+  // OpenCV PARK: median over every call of that N (all cells). axxb: re-timed here, median of
+  // 7 calls on one noisy trial (single calls under machine load are unreliable).
+  std::map<int, std::vector<double>> cv_times;
   for (const CellResult& c : cells)
-    if (by_n.find(c.n) == by_n.end() || c.s_r > 0) by_n[c.n] = &c;
-  for (const auto& [n, c] : by_n) {
-    // park-martin on consecutive pairs: timed here on one noisy trial of the cell's size.
+    for (double t : c.m[cvp].us) cv_times[c.n].push_back(t);
+  for (const auto& [n, cv_us] : cv_times) {
     const Trial d = make_trial(n, 0.005, 0.005, 999);
-    const auto pairs = axxb::solvers::relative_motions(d.P, d.Q);
-    const int reps = 2000;
-    const auto t0 = Clock::now();
-    for (int r = 0; r < reps; ++r) {
-      const auto res = axxb::solvers::park_martin(pairs.A, pairs.B);
-      if (!res) std::abort();
-    }
-    const double consec =
-        std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / reps;
-    const double a = median(c->m[pm].us), o = median(c->m[cvp].us);
+    const auto all = axxb::solvers::relative_motions(d.P, d.Q, axxb::solvers::PairMode::kAll);
+    const auto consecutive = axxb::solvers::relative_motions(d.P, d.Q);
+    auto time_us = [](int reps, const std::function<void()>& f) {
+      std::vector<double> t;
+      for (int k = 0; k < 7; ++k) {
+        const auto t0 = Clock::now();
+        for (int r = 0; r < reps; ++r) f();
+        t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / reps);
+      }
+      return median(t);
+    };
+    auto pm = [](const axxb::solvers::MotionPairs& m) {
+      if (!axxb::solvers::park_martin(m.A, m.B)) std::abort();
+    };
+    const int reps = n <= 10 ? 200 : (n <= 100 ? 5 : 1);
+    const double a = time_us(reps, [&] { pm(all); });
+    const double a_pairs = time_us(reps, [&] {
+      pm(axxb::solvers::relative_motions(d.P, d.Q, axxb::solvers::PairMode::kAll));
+    });
+    const double consec = time_us(200, [&] { pm(consecutive); });
+    const double o = median(cv_us);
     std::printf("| %d | %d | %.4g | %.4g | %.4g | %.4g | 1/%.0f | 1/%.0f |\n", n, n * (n - 1) / 2,
-                a, c->pm_with_pairs_us, consec, o, o / a, o / c->pm_with_pairs_us);
+                a, a_pairs, consec, o, o / a, o / a_pairs);
   }
   std::printf("\n");
 }
