@@ -1,10 +1,10 @@
 // axxb/io/pose_io.h: reading and writing pose logs (one rigid motion per line).
 //
 // File formats (detected per file from the column count; every data row must agree):
-//   16 numbers  row-major 4x4 homogeneous matrix T_a_b (PoseFormat::kMatrix16) 12 numbers  the top
-//   3x4 rows of it, KITTI odometry style                 (PoseFormat::kKitti12)
-//    7 numbers  tx ty tz qx qy qz qw (PoseFormat::kXyzQuat7) 8 numbers  t tx ty tz qx qy qz qw: TUM
-//    / ETH-tool CSV, t in seconds     (PoseFormat::kTum8)
+//  * 16 numbers: row-major 4x4 homogeneous matrix T_a_b (PoseFormat::kMatrix16);
+//  * 12 numbers: the top 3x4 rows of it, KITTI odometry style (PoseFormat::kKitti12);
+//  *  7 numbers: tx ty tz qx qy qz qw (PoseFormat::kXyzQuat7);
+//  *  8 numbers: t tx ty tz qx qy qz qw, TUM or ETH-tool CSV, t in s (PoseFormat::kTum8).
 // Quaternions are Hamilton, stored x y z w (docs/conventions.md). Separators are spaces, tabs or
 // commas (", " as the ETH tool writes counts as one separator); '#' starts a comment line; blank
 // lines are skipped; CRLF line ends are accepted; ONE non-numeric header line (a line whose first
