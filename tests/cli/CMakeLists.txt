@@ -25,3 +25,7 @@ axxb_add_cli_test(cli_sample_test sample_test.cc)
 target_compile_definitions(cli_sample_test PRIVATE
                            AXXB_MAKE_SAMPLE="$<TARGET_FILE:axxb_make_stats_sample>")
 add_dependencies(cli_sample_test axxb_make_stats_sample)
+
+# `axxb solve` / `axxb methods` end to end; makes its data with the header-only axxb::lie.
+axxb_add_cli_test(cli_solve_test solve_test.cc)
+target_link_libraries(cli_solve_test PRIVATE axxb::lie)
