@@ -13,7 +13,7 @@
 // agree when the pitch is measurable.
 // Solution (Eqs. 27-28): T stacks the S_i; its last two right singular vectors v7, v8 span the
 // null space; x = l1 v7 + l2 v8 with q^T q' = 0 (a quadratic in l1/l2, two roots) and
-// q^T q = 1. As in the paper, the root giving the larger |q|^2 before scaling is kept.
+// q^T q = 1. As in the paper, the root giving the larger |q|^2 is kept, both taken at |l| = 1.
 #include <Eigen/SVD>
 #include <cmath>
 #include <sstream>
@@ -115,10 +115,15 @@ Result<HandEyeSolution> daniilidis(const std::vector<Se3d>& A, const std::vector
   double best_norm = -1;
   Eigen::Vector2d lambda = roots[0];
   for (int k = 0; k < nroots; ++k) {
-    const double norm2 = (roots[k](0) * u1 + roots[k](1) * u2).squaredNorm();
+    // Compare the roots at the same scale, |l| = 1 (v7, v8 are orthonormal, so |x| = |l|): the
+    // true solution has |q|^2 / |x|^2 = 1 / (1 + |t_X|^2 / 4), the spurious root a small one.
+    // quadratic_roots returns (r, 1) or (1, r), and comparing those unnormalized picked the
+    // spurious root (rotation error ~pi) in 5 of 200 noisy trials of bench/solvers_vs_opencv.
+    const Eigen::Vector2d l = roots[k].normalized();
+    const double norm2 = (l(0) * u1 + l(1) * u2).squaredNorm();
     if (norm2 > best_norm) {
       best_norm = norm2;
-      lambda = roots[k];
+      lambda = l;
     }
   }
   if (!(best_norm > 0)) {
