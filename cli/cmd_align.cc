@@ -22,19 +22,6 @@ struct AlignCliOptions {
   double step = 0.005;
 };
 
-invariants::PoseStream stamped(const io::PoseLog& log, const std::string& path) {
-  if (!log.has_stamps) {
-    throw InvalidArgument(path +
-                          ": the log has no timestamps (use the TUM layout t tx ty tz qx "
-                          "qy qz qw, or CSV with the same 8 columns)");
-  }
-  if (log.poses.size() < 2) throw InvalidArgument(path + ": need at least 2 stamped poses");
-  invariants::PoseStream s;
-  s.t = log.stamps;
-  s.pose = log.poses;
-  return s;
-}
-
 nlohmann::json finite_or_null(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
 }
@@ -52,8 +39,8 @@ int run_align(const AlignCliOptions& o) {
   }
   const io::PoseLog hl = read_poses(o.hand, 2);
   const io::PoseLog el = read_poses(o.eye, 2);
-  const invariants::PoseStream hand = stamped(hl, o.hand.path);
-  const invariants::PoseStream eye = stamped(el, o.eye.path);
+  const invariants::PoseStream hand = stamped_stream(hl, o.hand.path);
+  const invariants::PoseStream eye = stamped_stream(el, o.eye.path);
   const invariants::TimeAlignment a =
       unwrap(invariants::estimate_time_offset(hand, eye, ao), "align");
 

@@ -22,20 +22,6 @@ struct CalibrateCliOptions {
   bool fixed_offset = false;
 };
 
-// A pose log with its stamps as a stream; untimed formats cannot be aligned.
-calibrate::PoseStream stamped_stream(const io::PoseLog& log, const std::string& path) {
-  if (!log.has_stamps) {
-    throw InvalidArgument(path +
-                          ": the log has no timestamps (use the TUM layout t tx ty tz qx "
-                          "qy qz qw, or CSV with the same 8 columns)");
-  }
-  if (log.poses.size() < 2) throw InvalidArgument(path + ": need at least 2 stamped poses");
-  calibrate::PoseStream s;
-  s.t = log.stamps;
-  s.pose = log.poses;
-  return s;
-}
-
 nlohmann::json residual_json(const calibrate::ResidualStats& r) {
   nlohmann::json j;
   j["count"] = r.count;

@@ -362,4 +362,17 @@ lie::Se3d pose_from_json(const Json& j) {
   return lie::Se3d::from_matrix(M);
 }
 
+invariants::PoseStream stamped_stream(const io::PoseLog& log, const std::string& path) {
+  if (!log.has_stamps) {
+    throw InvalidArgument(path +
+                          ": the log has no timestamps (use the TUM layout t tx ty tz qx "
+                          "qy qz qw, or CSV with the same 8 columns)");
+  }
+  if (log.poses.size() < 2) throw InvalidArgument(path + ": need at least 2 stamped poses");
+  invariants::PoseStream s;
+  s.t = log.stamps;
+  s.pose = log.poses;
+  return s;
+}
+
 }  // namespace axxb::cli

@@ -20,6 +20,7 @@
 #include <utility>
 #include <vector>
 
+#include "axxb/invariants/stream.h"
 #include "axxb/io/io.h"
 #include "axxb/lie/core.h"
 #include "axxb/lie/se3.h"
@@ -88,6 +89,10 @@ void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string&
 /// warning with warn() and also returns them in PoseLog::warnings. Throws io::ParseError or
 /// InvalidArgument (unknown format name): exit 2.
 io::PoseLog read_poses(const PoseInput& input, int min_poses = 1);
+
+/// A stamped pose log as a stream (for `calibrate` and `align`). Throws InvalidArgument (exit 2)
+/// when the log has no timestamps (untimed layouts cannot be aligned) or fewer than 2 poses.
+invariants::PoseStream stamped_stream(const io::PoseLog& log, const std::string& path);
 
 /// Adds `-o,--out FILE` (write the result to FILE atomically instead of stdout) and, unless the
 /// subcommand already has them, `--format json|yaml|ros` with `--parent-frame` (default "hand")
