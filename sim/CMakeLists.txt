@@ -23,3 +23,6 @@ target_link_libraries(axxb_sim PUBLIC axxb::lie
 target_link_libraries(axxb_sim PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
 install(TARGETS axxb_sim EXPORT axxbTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# SUNDIALS RAII shared with the other CVODE user (internal/, never installed).
+target_include_directories(axxb_sim PRIVATE ${PROJECT_SOURCE_DIR}/internal)

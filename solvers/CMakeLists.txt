@@ -26,3 +26,6 @@ target_link_libraries(axxb_solvers PUBLIC axxb::lie axxb::stats PRIVATE Ceres::c
                       SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense axxb_warnings)
 install(TARGETS axxb_solvers EXPORT axxbTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+
+# SUNDIALS RAII shared with the other CVODE user (internal/, never installed).
+target_include_directories(axxb_solvers PRIVATE ${PROJECT_SOURCE_DIR}/internal)

@@ -2,12 +2,6 @@
 // exponential coordinates around a moving anchor. See axxb/sim/trajectory.h.
 #include "axxb/sim/trajectory.h"
 
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -17,6 +11,7 @@
 #include <type_traits>
 
 #include "random.h"
+#include "sundials_raii.h"
 
 namespace axxb::sim {
 
@@ -164,36 +159,11 @@ VelocityProfile random_profile(const ProfileOptions& o, std::mt19937_64& rng, do
 
 namespace {
 
-// RAII for the SUNDIALS C handles.
-struct SunContext {
-  SUNContext ctx = nullptr;
-  SunContext() {
-    // v6.4 signature: the first argument is the MPI communicator (nullptr without MPI). v7
-    // changes it to SUN_COMM_NULL, so this call is kept in this one place.
-    if (SUNContext_Create(nullptr, &ctx) != 0) ctx = nullptr;
-  }
-  ~SunContext() {
-    if (ctx) SUNContext_Free(&ctx);
-  }
-  SunContext(const SunContext&) = delete;
-  SunContext& operator=(const SunContext&) = delete;
-};
-struct NVectorDeleter {
-  void operator()(std::remove_pointer_t<N_Vector>* v) const { N_VDestroy(v); }
-};
-struct MatrixDeleter {
-  void operator()(std::remove_pointer_t<SUNMatrix>* m) const { SUNMatDestroy(m); }
-};
-struct LinSolDeleter {
-  void operator()(std::remove_pointer_t<SUNLinearSolver>* s) const { SUNLinSolFree(s); }
-};
-struct CvodeDeleter {
-  void operator()(void* mem) const { CVodeFree(&mem); }
-};
-using NVectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, NVectorDeleter>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
-using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+using sundials::CvodePtr;
+using sundials::LinSolPtr;
+using sundials::MatrixPtr;
+using sundials::NVectorPtr;
+using sundials::SunContext;
 
 struct RhsData {
   const VelocityProfile* profile = nullptr;

@@ -8,11 +8,6 @@
 // costs few steps. The state is the chart xi of X = X_0 exp(xi); X_0 is re-anchored whenever
 // |xi| exceeds 0.5 so that J_r^-1(xi) stays far from its singularity at |omega| = 2 pi.
 // CVODE's messages are captured into the returned Error, never printed.
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -21,6 +16,7 @@
 #include <type_traits>
 
 #include "common.h"
+#include "sundials_raii.h"
 
 namespace axxb::solvers {
 
@@ -66,34 +62,11 @@ GradientAndCost gradient_and_cost(const Matrix16d& Q, std::size_t n, const Se3d&
   return out;
 }
 
-struct SunContext {
-  SUNContext ctx = nullptr;
-  SunContext() {
-    // SUNDIALS 6.4 signature (the first argument becomes SUN_COMM_NULL in v7).
-    if (SUNContext_Create(nullptr, &ctx) != 0) ctx = nullptr;
-  }
-  ~SunContext() {
-    if (ctx) SUNContext_Free(&ctx);
-  }
-  SunContext(const SunContext&) = delete;
-  SunContext& operator=(const SunContext&) = delete;
-};
-struct NVectorDeleter {
-  void operator()(std::remove_pointer_t<N_Vector>* v) const { N_VDestroy(v); }
-};
-struct MatrixDeleter {
-  void operator()(std::remove_pointer_t<SUNMatrix>* m) const { SUNMatDestroy(m); }
-};
-struct LinSolDeleter {
-  void operator()(std::remove_pointer_t<SUNLinearSolver>* s) const { SUNLinSolFree(s); }
-};
-struct CvodeDeleter {
-  void operator()(void* mem) const { CVodeFree(&mem); }
-};
-using NVectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, NVectorDeleter>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
-using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+using sundials::CvodePtr;
+using sundials::LinSolPtr;
+using sundials::MatrixPtr;
+using sundials::NVectorPtr;
+using sundials::SunContext;
 
 struct FlowData {
   const Matrix16d* Q;
