@@ -1,8 +1,9 @@
 # axxb::calibrate: the end-to-end pipeline from two unsynchronized pose logs to X, the time
-# offset and W (issue 4, MATH.md 7). Ceres is used only in src/calibrate.cc.
+# offset and W (issue 4, MATH.md 7). Ceres is used only in src/calibrate.cc and src/eye_model.cc.
 find_package(Ceres 2.1 REQUIRED)
 add_library(axxb_calibrate
   src/calibrate.cc
+  src/eye_model.cc
   src/conventions.cc
 )
 add_library(axxb::calibrate ALIAS axxb_calibrate)

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "axxb/solvers/solvers.h"
+#include "eye_model.h"
 
 namespace axxb::calibrate {
 
@@ -74,189 +75,12 @@ void check_options(const CalibrateOptions& o) {
           std::min(o.min_sigma_rotation, o.min_sigma_translation));
 }
 
-// ---------------------------------------------------------------------------------------------
-// SE(3) parameter block: 7 doubles (qx, qy, qz, qw, tx, ty, tz), right perturbation
-// X (+) delta = X exp(delta), delta = (omega, v). Ceres 2.1's EigenQuaternionManifold perturbs on
-// the left, which would put the covariance in the wrong frame; this one matches the axxb
-// convention so GetCovarianceBlockInTangentSpace returns the covariance of delta directly.
-
-Se3d pose_from_params(const double* p) {
-  const Eigen::Quaterniond q(p[3], p[0], p[1], p[2]);
-  return Se3d(So3d::unchecked(q.normalized().toRotationMatrix()),
-              Eigen::Vector3d(p[4], p[5], p[6]));
-}
-
-void params_from_pose(const Se3d& H, double* p) {
-  const Eigen::Quaterniond q = H.so3().quaternion();
-  p[0] = q.x();
-  p[1] = q.y();
-  p[2] = q.z();
-  p[3] = q.w();
-  for (int k = 0; k < 3; ++k) p[4 + k] = H.translation()(k);
-}
-
-template <typename T>
-Se3<T> pose_from_params_t(const T* p) {
-  const Eigen::Quaternion<T> q(p[3], p[0], p[1], p[2]);
-  // The manifold keeps |q| = 1 and its Jacobian is tangent to the unit sphere, where the
-  // unit-quaternion formula of toRotationMatrix has the right derivative.
-  return Se3<T>(So3<T>::unchecked(q.toRotationMatrix()), Vector3<T>(p[4], p[5], p[6]));
-}
-
-class Se3RightManifold : public ceres::Manifold {
- public:
-  int AmbientSize() const override { return 7; }
-  int TangentSize() const override { return 6; }
-  bool Plus(const double* x, const double* delta, double* out) const override {
-    const Vector6d d = Eigen::Map<const Vector6d>(delta);
-    params_from_pose(pose_from_params(x) * Se3d::exp(d), out);
-    // Keep the quaternion on the side of x so that finite differences of parameters stay small.
-    const double dot = out[0] * x[0] + out[1] * x[1] + out[2] * x[2] + out[3] * x[3];
-    if (dot < 0) {
-      for (int k = 0; k < 4; ++k) out[k] = -out[k];
-    }
-    return true;
-  }
-  // d(x exp(delta))/d delta at 0: quaternion q (x) (omega/2, 1) gives
-  // 0.5 [qw I + hat(qv); -qv^T]; translation t + R v gives R.
-  bool PlusJacobian(const double* x, double* jac) const override {
-    Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> J(jac);
-    J.setZero();
-    const Eigen::Vector3d qv(x[0], x[1], x[2]);
-    const double qw = x[3];
-    J.block<3, 3>(0, 0) = 0.5 * (qw * Eigen::Matrix3d::Identity() + lie::hat<double>(qv));
-    J.block<1, 3>(3, 0) = -0.5 * qv.transpose();
-    J.block<3, 3>(4, 3) = pose_from_params(x).rotation();
-    return true;
-  }
-  bool Minus(const double* y, const double* x, double* out) const override {
-    Eigen::Map<Vector6d> d(out);
-    d = (pose_from_params(x).inverse() * pose_from_params(y)).log();
-    return true;
-  }
-  // Left inverse of PlusJacobian: 2 [qw I - hat(qv), -qv] and R^T (the 4x3 block M above has
-  // orthonormal columns, M^T M = I).
-  bool MinusJacobian(const double* x, double* jac) const override {
-    Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> J(jac);
-    J.setZero();
-    const Eigen::Vector3d qv(x[0], x[1], x[2]);
-    const double qw = x[3];
-    J.block<3, 3>(0, 0) = 2.0 * (qw * Eigen::Matrix3d::Identity() - lie::hat<double>(qv));
-    J.block<3, 1>(0, 3) = -2.0 * qv;
-    J.block<3, 3>(3, 4) = pose_from_params(x).rotation().transpose();
-    return true;
-  }
-};
-
-// ---------------------------------------------------------------------------------------------
-// The hand stream with each segment's log^v(H_k^-1 H_{k+1}) precomputed: the same
-// piecewise-geodesic interpolation as invariants::interpolate, evaluated on Jets.
-struct HandModel {
-  const PoseStream* stream = nullptr;
-  std::vector<Vector6d> segment_log;
-
-  explicit HandModel(const PoseStream& s) : stream(&s), segment_log(s.size() - 1) {
-    for (std::size_t k = 0; k + 1 < s.size(); ++k) {
-      segment_log[k] = (s.pose[k].inverse() * s.pose[k + 1]).log();
-    }
-  }
-
-  // P(time), and in *u_out (when given) the fraction u of the hand segment at time.
-  template <typename T>
-  Se3<T> at(const T& time, T* u_out = nullptr) const {
-    const std::size_t k = invariants::segment_index(*stream, lie::detail::scalar_value(time));
-    const T u = (time - T(stream->t[k])) / T(stream->t[k + 1] - stream->t[k]);
-    if (u_out) *u_out = u;
-    const Vector6<T> xi = segment_log[k].cast<T>() * u;
-    return stream->pose[k].cast<T>() * Se3<T>::exp(xi);
-  }
-};
-
-// Per-component noise variances of the residual of one eye sample (rad^2, length unit^2): the
-// eye pose's own noise plus the noise the interpolated hand pose carries. With i.i.d. pose noise
-// e_i on the hand samples, P(s) = P_i exp(u log(P_i^-1 P_{i+1})) carries (1 - u) e_i + u e_{i+1}
-// to first order, so
-//   V(u) = v_eye + ((1 - u)^2 + u^2) v_hand,   u = the fraction of the hand segment at s + tau.
-// Why it matters: with a constant weight the expected cost of a sample is
-// v_eye + ((1 - u)^2 + u^2) v_hand + (model misfit)^2, which falls as u moves to 1/2, so least
-// squares pulls tau towards putting the eye samples mid-segment: a bias of the order of
-// mean(2u - 1) v_hand / (dt |velocity|^2), 0.1-0.3 ms at 1 mrad / 1 mm with a 100 Hz hand and a
-// 30 Hz eye (measured by bench/streams_accuracy; 5x the reported std). Weighting by 1 / V(u(tau))
-// makes the expected score zero at the true tau: d/dtau E[r^2 / V] = (2 E[r r'] - V') / V = 0,
-// since E[r r'] = (2u - 1) v_hand / dt = V' / 2.
-//
-// Stamp jitter (CalibrateOptions::model_stamp_jitter). An eye pose stamped s_k = c_k + d_k
-// (capture time c_k, jitter d_k ~ N(0, j_eye^2)) is Q_k = W P(s_k - d_k + tau) X, so to first
-// order E_k = exp(-d_k v_k) with v_k = Ad(X^-1) xi_hand(s_k + tau) the eye's body velocity
-// (xi_hand the hand's body velocity). A jittered hand stamp moves the interpolated hand pose
-// along the same velocity by -((1 - u) d_i + u d_{i+1}). The per-sample covariance is then
-//   S_k = diag(V(u_k)) + (j_eye^2 + ((1 - u_k)^2 + u_k^2) j_hand^2) v_k v_k^T,
-// a rank-1 term along the velocity, and r_k = S_k^-1/2 E_k with the closed-form inverse square
-// root of D + a v v^T: with z = D^-1/2 e, w = D^-1/2 v,
-//   S^-1/2 e = z - (1 - 1 / sqrt(1 + a |w|^2)) (w.z / |w|^2) w
-// (the symmetric root: (I - b w w^T / |w|^2)^2 = (I + a w w^T)^-1 for b = 1 - (1+a|w|^2)^-1/2).
-// Without it the fast samples, whose residuals are dominated by jitter along the velocity, get
-// the weight of the slow ones (2 ms at ~1 rad/s is 2 mrad against 1 mrad pose noise: the rotation
-// error was 1.6x the oracle's in bench/streams_accuracy). j_eye, j_hand: stamp_jitter().
-struct NoiseModel {
-  double eye_r = 1, eye_t = 1;             // eye pose noise per component
-  double hand_r = 0, hand_t = 0;           // hand pose noise per component (at a hand stamp)
-  double jitter_eye = 0, jitter_hand = 0;  // stamp jitter variances (s^2)
-
-  // 1 / sqrt(V(u)) for rotation and translation.
-  template <typename T>
-  std::pair<T, T> weights(const T& u) const {
-    using std::sqrt;
-    const T c = (T(1) - u) * (T(1) - u) + u * u;
-    return {T(1) / sqrt(T(eye_r) + c * T(hand_r)), T(1) / sqrt(T(eye_t) + c * T(hand_t))};
-  }
-  // S(u, v)^-1/2 e (above); e = (omega, t) unweighted, v the eye body velocity.
-  template <typename T>
-  Vector6<T> whiten(const T& u, const Vector6d& v, const Vector6<T>& e) const {
-    using std::sqrt;
-    const auto [w_r, w_t] = weights(u);
-    Vector6<T> z, w;
-    for (int k = 0; k < 3; ++k) {
-      z(k) = w_r * e(k);
-      z(3 + k) = w_t * e(3 + k);
-      w(k) = w_r * T(v(k));
-      w(3 + k) = w_t * T(v(3 + k));
-    }
-    const T c = (T(1) - u) * (T(1) - u) + u * u;
-    const T a = T(jitter_eye) + c * T(jitter_hand);
-    const T n2 = w.squaredNorm();
-    if (!(lie::detail::scalar_value(a) > 0) || !(lie::detail::scalar_value(n2) > 0)) return z;
-    const T b = T(1) - T(1) / sqrt(T(1) + a * n2);
-    return z - (b * w.dot(z) / n2) * w;
-  }
-  // The mean-over-u variance (u uniform: mean c = 2/3), for reporting one sigma per part.
-  double total_sigma_r() const { return std::sqrt(eye_r + hand_r * 2.0 / 3.0); }
-  double total_sigma_t() const { return std::sqrt(eye_t + hand_t * 2.0 / 3.0); }
-};
-
-// Residual of one eye sample: E = Q^-1 W P(s + tau) X, r = (log R_E, t_E) / sqrt(V(u)) with
-// V(u) of NoiseModel (u depends on tau, so the weight is differentiated too).
-struct EyeCost {
-  const HandModel* hand;
-  Se3d Q_inv;
-  double s;
-  NoiseModel noise;
-  Vector6d velocity;  // eye body velocity (jitter term of NoiseModel::whiten), held fixed
-
-  template <typename T>
-  bool operator()(const T* x, const T* w, const T* tau, T* r) const {
-    const Se3<T> X = pose_from_params_t(x);
-    const Se3<T> W = pose_from_params_t(w);
-    T u;
-    const Se3<T> P = hand->at(T(s) + tau[0], &u);
-    const Se3<T> E = Q_inv.cast<T>() * W * P * X;
-    Vector6<T> e;
-    e << E.so3().log(), E.translation();
-    Eigen::Map<Vector6<T>> out(r);
-    out = noise.whiten(u, velocity, e);
-    return true;
-  }
-};
+using detail::EyeCost;
+using detail::HandModel;
+using detail::NoiseModel;
+using detail::params_from_pose;
+using detail::pose_from_params;
+using detail::Se3RightManifold;
 
 // Unweighted residual (omega, t) of every correspondence at (X, W, tau).
 // With u given, also the hand-segment fraction of each (NoiseModel).
@@ -411,32 +235,16 @@ struct Params {
 double sandwich_tau_variance(const HandModel& hand, const PoseStream& eye,
                              const std::vector<std::size_t>& idx, const NoiseModel& noise,
                              const std::vector<Vector6d>& vel, const Params& p) {
-  using Jet = ceres::Jet<double, 13>;
   const Se3d X = pose_from_params(p.x), W = pose_from_params(p.w);
   Eigen::Matrix<double, 13, 13> H = Eigen::Matrix<double, 13, 13>::Zero();
   std::vector<Eigen::Matrix<double, 13, 1>> g(idx.size());
   std::vector<std::size_t> seg(idx.size());
   for (std::size_t i = 0; i < idx.size(); ++i) {
-    Vector6<Jet> dx, dw;
-    for (int k = 0; k < 6; ++k) {
-      dx(k) = Jet(0.0, k);
-      dw(k) = Jet(0.0, 6 + k);
-    }
-    const Jet t = Jet(eye.t[idx[i]] + p.tau[0], 12);
-    seg[i] = invariants::segment_index(*hand.stream, t.a);
-    Jet u;
-    const Se3<Jet> P = hand.at(t, &u);
-    const Se3<Jet> E = eye.pose[idx[i]].inverse().cast<Jet>() * W.cast<Jet>() * Se3<Jet>::exp(dw) *
-                       P * X.cast<Jet>() * Se3<Jet>::exp(dx);
-    Vector6<Jet> e;
-    e << E.so3().log(), E.translation();
-    const Vector6<Jet> z = noise.whiten(u, vel[i], e);
+    const std::size_t k = idx[i];
+    seg[i] = invariants::segment_index(*hand.stream, eye.t[k] + p.tau[0]);
     Eigen::Matrix<double, 6, 13> J;
-    Vector6d r;
-    for (int k = 0; k < 6; ++k) {
-      r(k) = z(k).a;
-      J.row(k) = z(k).v.transpose();
-    }
+    const Vector6d r = detail::eye_residual(hand, eye.pose[k].inverse(), eye.t[k], noise, vel[i], X,
+                                            W, p.tau[0], &J);
     H += J.transpose() * J;
     g[i] = J.transpose() * r;
   }
@@ -478,9 +286,8 @@ StageOutput run_stage(const std::string& name, const HandModel& hand, const Pose
   if (loss == RobustLoss::kCauchy) lf = new ceres::CauchyLoss(loss_scale);
   for (std::size_t i = 0; i < idx.size(); ++i) {
     const std::size_t k = idx[i];
-    auto* f = new EyeCost{&hand, eye.pose[k].inverse(), eye.t[k], noise, vel[i]};
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<EyeCost, 6, 7, 7, 1>(f), lf, p->x,
-                             p->w, p->tau);
+    problem.AddResidualBlock(new EyeCost(&hand, eye.pose[k].inverse(), eye.t[k], noise, vel[i]), lf,
+                             p->x, p->w, p->tau);
   }
   problem.SetManifold(p->x, new Se3RightManifold);
   problem.SetManifold(p->w, new Se3RightManifold);

@@ -6,3 +6,7 @@ axxb_add_test(calibrate_conventions_test SOURCES conventions_test.cc LIBS axxb::
 target_compile_definitions(calibrate_conventions_test PRIVATE AXXB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 axxb_add_test(calibrate_order_property_test SOURCES order_property_test.cc LIBS axxb::calibrate axxb::sim axxb::io)
 axxb_add_test(calibrate_jitter_test SOURCES jitter_test.cc LIBS axxb::calibrate axxb::sim)
+# The refinement's residual model is internal to the library (calibrate/src/eye_model.h).
+find_package(Ceres 2.1 REQUIRED)
+axxb_add_test(calibrate_eye_model_test SOURCES eye_model_test.cc LIBS axxb::calibrate Ceres::ceres)
+target_include_directories(calibrate_eye_model_test PRIVATE ${PROJECT_SOURCE_DIR}/calibrate/src)
