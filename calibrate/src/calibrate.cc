@@ -99,14 +99,36 @@ std::vector<Vector6d> residuals(const HandModel& hand, const PoseStream& eye,
   return out;
 }
 
+// Pushes |x| per component of a 3-block residual x for a pooled MAD. With a direction d (a
+// velocity, when stamp jitter is modelled) only the two components orthogonal to d: stamp jitter
+// moves a residual along the velocity (NoiseModel), so the orthogonal ones see the pose noise
+// alone. Why: the MAD of all components is then that of a heavy-tailed scale mixture, and
+// subtracting the typical jitter variance from it left the pose noise at its floor (2 ms jitter:
+// whitened residual norms 1.4x too large, 6% of clean samples failed the inlier gate, and the
+// time offset's std under-reported 1.7x; bench/streams_accuracy).
+void push_components(const Eigen::Vector3d& x, const Eigen::Vector3d* d, std::vector<double>* out) {
+  const double n = d ? d->norm() : 0.0;
+  if (!(n > 0)) {
+    for (int i = 0; i < 3; ++i) out->push_back(std::abs(x(i)));
+    return;
+  }
+  const Eigen::Vector3d e = *d / n;
+  // Any orthonormal basis of the plane: an isotropic Gaussian has N(0, s^2) components in each.
+  const Eigen::Vector3d a = e.unitOrthogonal(), b = e.cross(a);
+  out->push_back(std::abs(x.dot(a)));
+  out->push_back(std::abs(x.dot(b)));
+}
+
 // Per-component noise variances of the hand poses (rad^2, length unit^2) from the hand log
 // alone: each interior sample k against the geodesic through its neighbours,
 //   d_k = log^v(interp(H_{k-1}, H_{k+1}, f)^-1 H_k),  f = (t_k - t_{k-1}) / (t_{k+1} - t_{k-1}),
 // has variance (1 + (1 - f)^2 + f^2) v for i.i.d. pose noise v; the motion's curvature adds
 // about |acceleration| dt^2 / 8 (2e-5 rad at 1 rad/s^2 and 100 Hz: negligible against pose
 // noise). Robust scale: 1.4826 MAD of the normalized, pooled components (outlier poses and gap
-// neighbours do not count). Returns (0, 0) for fewer than 3 samples.
-std::pair<double, double> hand_noise(const PoseStream& s, double gap) {
+// neighbours do not count). With orthogonal (hand stamp jitter modelled), only the components
+// orthogonal to the local velocity log^v(H_{k-1}^-1 H_{k+1}) count (push_components): the jitter
+// moves H_k along it. Returns (0, 0) for fewer than 3 samples.
+std::pair<double, double> hand_noise(const PoseStream& s, double gap, bool orthogonal) {
   std::vector<double> a, t;
   for (std::size_t k = 1; k + 1 < s.size(); ++k) {
     const double d0 = s.t[k] - s.t[k - 1], d1 = s.t[k + 1] - s.t[k];
@@ -115,10 +137,11 @@ std::pair<double, double> hand_noise(const PoseStream& s, double gap) {
     const Se3d pred = lie::interpolate(s.pose[k - 1], s.pose[k + 1], f);
     const Vector6d d =
         (pred.inverse() * s.pose[k]).log() / std::sqrt(1 + (1 - f) * (1 - f) + f * f);
-    for (int i = 0; i < 3; ++i) {
-      a.push_back(std::abs(d(i)));
-      t.push_back(std::abs(d(3 + i)));
-    }
+    const Vector6d v =
+        orthogonal ? (s.pose[k - 1].inverse() * s.pose[k + 1]).log() : Vector6d(Vector6d::Zero());
+    const Eigen::Vector3d vr = v.head<3>(), vt = v.tail<3>();
+    push_components(d.head<3>(), orthogonal ? &vr : nullptr, &a);
+    push_components(d.tail<3>(), orthogonal ? &vt : nullptr, &t);
   }
   if (a.empty()) return {0, 0};
   const double sa = kMadToSigma * median(a), st = kMadToSigma * median(t);
@@ -128,9 +151,12 @@ std::pair<double, double> hand_noise(const PoseStream& s, double gap) {
 // Standard deviation (s) of i.i.d. stamp jitter on a regular clock from the stamps alone: the
 // intervals t_{k+1} - t_k = T + d_{k+1} - d_k have variance 2 j^2, so j = 1.4826 MAD / sqrt(2)
 // of the intervals about their median T. Intervals farther than T from it (dropouts, gaps) do not
-// count. 0 for exactly regular stamps or fewer than 10 intervals. Clock quantization and an
-// irregular (but exactly stamped) clock also count as jitter here: they are read as noise along
-// the velocity, a conservative reading.
+// count. 0 for fewer than 10 intervals, and below 1e-4 T: that is the rounding of stamps (a
+// log shifted by 100 s has intervals that differ by ~1e-14 s), not jitter, and it must not
+// switch the noise estimate to its jitter form (push_components) for a 1e-14 s effect; the
+// jitter's own effect there, j |velocity|, is far below any pose noise (3 us at 1 rad/s is
+// 3 urad). Coarser clock quantization and an irregular (but exactly stamped) clock do count as
+// jitter: they are read as noise along the velocity, a conservative reading.
 double stamp_jitter(const PoseStream& s) {
   std::vector<double> d;
   for (std::size_t k = 0; k + 1 < s.size(); ++k) d.push_back(s.t[k + 1] - s.t[k]);
@@ -141,7 +167,8 @@ double stamp_jitter(const PoseStream& s) {
     if (std::abs(x - T) < T) dev.push_back(std::abs(x - T));
   }
   if (dev.size() < 10) return 0;
-  return kMadToSigma * median(dev) / std::sqrt(2.0);
+  const double j = kMadToSigma * median(dev) / std::sqrt(2.0);
+  return j < 1e-4 * T ? 0.0 : j;
 }
 
 // Hand body velocity xi_hand(t) (rad/s, length unit/s) at each time, a central difference
@@ -198,22 +225,24 @@ ResidualStats stats_of(const std::vector<Vector6d>& r) {
   return s;
 }
 
-// Per-component robust sigma (MAD of the pooled components about zero) of rotation and
-// translation residuals.
 // CalibrateOptions::progress, when set.
 void progress(const CalibrateOptions& o, const char* stage, double fraction) {
   if (o.progress) o.progress(stage, fraction);
 }
 
-std::pair<double, double> mad_sigmas(const std::vector<Vector6d>& r) {
+// Per-component robust sigma (MAD of the pooled components about zero) of rotation and
+// translation residuals; with vel, of the components orthogonal to each sample's velocity
+// (push_components).
+std::pair<double, double> mad_sigmas(const std::vector<Vector6d>& r,
+                                     const std::vector<Vector6d>* vel = nullptr) {
   std::vector<double> a, t;
   a.reserve(3 * r.size());
   t.reserve(3 * r.size());
-  for (const Vector6d& x : r) {
-    for (int k = 0; k < 3; ++k) {
-      a.push_back(std::abs(x(k)));
-      t.push_back(std::abs(x(3 + k)));
-    }
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const Eigen::Vector3d vr = vel ? Eigen::Vector3d((*vel)[i].head<3>()) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d vt = vel ? Eigen::Vector3d((*vel)[i].tail<3>()) : Eigen::Vector3d::Zero();
+    push_components(r[i].head<3>(), vel ? &vr : nullptr, &a);
+    push_components(r[i].tail<3>(), vel ? &vt : nullptr, &t);
   }
   return {kMadToSigma * median(a), kMadToSigma * median(t)};
 }
@@ -547,40 +576,19 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
     for (std::size_t i = 0; i < v.size(); ++i) v[i] = Ad * xi_hand[i];
     return v;
   };
-  // Typical per-component squared velocity (rotation, translation): the median over the samples
-  // of |omega|^2 / 3 and |v|^2 / 3. A median, like the MAD it is subtracted from: the velocity
-  // across an outlier hand pose is a spike, and a mean of squares taken over it removed most of
-  // the pose noise (calibrate_test's corrupted log: 1/3 of the samples failed the inlier gate).
-  auto mean_sq = [](const std::vector<Vector6d>& v) {
-    std::vector<double> a(v.size()), b(v.size());
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      a[i] = v[i].head<3>().squaredNorm() / 3;
-      b[i] = v[i].tail<3>().squaredNorm() / 3;
-    }
-    return std::make_pair(median(a), median(b));
-  };
-  // The hand log's second differences also see the hand jitter along the velocity (hand_noise's
-  // normalization applies to it as to pose noise): that part is taken out of the hand noise.
-  std::pair<double, double> hand_var =
-      hand_noise(hand, gap_threshold(hand, o.max_gap, o.gap_factor));
-  {
-    const auto [vr, vt] = mean_sq(xi_hand);
-    hand_var.first = std::max(hand_var.first - j_hand * j_hand * vr, 0.0);
-    hand_var.second = std::max(hand_var.second - j_hand * j_hand * vt, 0.0);
-  }
-  // The residual MAD holds the jitter part too: (j_eye^2 + c j_hand^2) times the typical v_i^2 is
-  // taken out before the split (the eye part keeps a tenth of the total, as in split_noise).
+  // Pose noise from residual components orthogonal to the velocity when jitter is modelled
+  // (push_components): the jitter moves the hand samples, the interpolated hand pose and the eye
+  // samples along the velocity only. Without jitter, from all components (bit-identical results).
+  const std::pair<double, double> hand_var =
+      hand_noise(hand, gap_threshold(hand, o.max_gap, o.gap_factor), j_hand > 0);
+  const bool jitter = j_eye > 0 || j_hand > 0;
   auto noise_of = [&](const std::vector<Vector6d>& r, const std::vector<double>& u,
                       const std::vector<Vector6d>& vel) {
-    const auto [sr, st] = floored(mad_sigmas(r));
+    const auto [sr, st] = floored(mad_sigmas(r, jitter ? &vel : nullptr));
     double mean_c = 0;
     for (double x : u) mean_c += (1 - x) * (1 - x) + x * x;
     mean_c /= static_cast<double>(std::max<std::size_t>(u.size(), 1));
-    const double a = j_eye * j_eye + mean_c * j_hand * j_hand;
-    const auto [vr, vt] = mean_sq(vel);
-    const double tr = std::max(sr * sr - a * vr, 0.1 * sr * sr);
-    const double tt = std::max(st * st - a * vt, 0.1 * st * st);
-    NoiseModel n = split_noise(tr, tt, mean_c, hand_var);
+    NoiseModel n = split_noise(sr * sr, st * st, mean_c, hand_var);
     n.jitter_eye = j_eye * j_eye;
     n.jitter_hand = j_hand * j_hand;
     return n;
