@@ -13,6 +13,6 @@ target_compile_definitions(axxb PRIVATE AXXB_VERSION="${PROJECT_VERSION}")
 foreach(m IN LISTS AXXB_PRESENT_MODULES)
   target_link_libraries(axxb PRIVATE axxb::${m})
 endforeach()
-target_link_libraries(axxb PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads
+target_link_libraries(axxb PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json axxb_json_values Threads::Threads
                       axxb_warnings)
 install(TARGETS axxb RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

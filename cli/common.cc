@@ -315,31 +315,6 @@ void write_json_output(const Json& j, const std::string& out) {
   io::write_file_atomic(out, text);
 }
 
-Json matrix_json(const Eigen::Ref<const Eigen::MatrixXd>& M) {
-  Json rows = Json::array();
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
-    Json row = Json::array();
-    for (Eigen::Index k = 0; k < M.cols(); ++k) row.push_back(M(i, k));
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
-
-Json vector_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  Json a = Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
-  return a;
-}
-
-Json pose_json(const lie::Se3d& H) {
-  const Eigen::Quaterniond q = H.so3().quaternion();
-  Json j;
-  j["matrix"] = matrix_json(H.matrix());
-  j["translation"] = vector_json(H.translation());
-  j["quaternion_xyzw"] = Json::array({q.x(), q.y(), q.z(), q.w()});
-  return j;
-}
-
 lie::Se3d pose_from_json(const Json& j) {
   const Json& m = j.is_object() && j.contains("matrix") ? j["matrix"] : j;
   if (!m.is_array() || m.size() != 4) {

@@ -24,6 +24,7 @@
 #include "axxb/io/io.h"
 #include "axxb/lie/core.h"
 #include "axxb/lie/se3.h"
+#include "axxb/report/json_values.h"
 
 namespace axxb::cli {
 
@@ -127,15 +128,12 @@ std::string ros_line(const Json& j, const std::string& parent, const std::string
 /// (so a matrix prints one row per line), a final newline.
 std::string json_text(const Json& j);
 
-/// Nested row-major array of arrays, one inner array per row.
-Json matrix_json(const Eigen::Ref<const Eigen::MatrixXd>& M);
-
-/// Flat array of the entries of a vector.
-Json vector_json(const Eigen::Ref<const Eigen::VectorXd>& v);
-
-/// The pose object used for "X" and every pose in results: {"matrix": 4x4 nested row-major,
-/// "translation": [tx, ty, tz], "quaternion_xyzw": [qx, qy, qz, qw]} (Hamilton, w >= 0).
-Json pose_json(const lie::Se3d& H);
+/// matrix_json (nested row-major arrays), vector_json (flat array) and pose_json (the "X"
+/// object: {"matrix", "translation", "quaternion_xyzw"}), shared with axxb::report's
+/// calibration JSON.
+using report::matrix_json;
+using report::pose_json;
+using report::vector_json;
 
 /// The inverse of pose_json's "matrix" (for tests and subcommands reading a result back).
 /// Throws InvalidArgument when `j` is not a 4x4 nested array of numbers forming a rigid motion.

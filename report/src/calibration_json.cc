@@ -8,37 +8,12 @@
 
 #include "axxb/batch/batch.h"
 #include "axxb/lie/core.h"
+#include "axxb/report/json_values.h"
 
 namespace axxb::report {
 namespace {
 
 using Json = nlohmann::json;
-
-Json matrix_json(const Eigen::Ref<const Eigen::MatrixXd>& M) {
-  Json rows = Json::array();
-  for (Eigen::Index r = 0; r < M.rows(); ++r) {
-    Json row = Json::array();
-    for (Eigen::Index c = 0; c < M.cols(); ++c) row.push_back(M(r, c));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
-Json vector_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  Json out = Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) out.push_back(v(i));
-  return out;
-}
-
-// The CLI's pose object (cli/common.h pose_json); So3::quaternion() has w >= 0.
-Json pose_json(const lie::Se3d& H) {
-  const Eigen::Quaterniond q = H.so3().quaternion();
-  Json j;
-  j["matrix"] = matrix_json(H.matrix());
-  j["translation"] = vector_json(H.translation());
-  j["quaternion_xyzw"] = Json::array({q.x(), q.y(), q.z(), q.w()});
-  return j;
-}
 
 Json nan_to_null(double x) { return std::isfinite(x) ? Json(x) : Json(); }
 
