@@ -11,7 +11,6 @@
 // stays below pi (true near the optimum for any sane data). Robust losses (Huber, Cauchy)
 // act on |W r_i|^2 with scale loss_scale; the covariance is then only approximate.
 #include <ceres/autodiff_cost_function.h>
-#include <ceres/covariance.h>
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -93,22 +92,8 @@ Result<HandEyeSolution> ml(const std::vector<Se3d>& A, const std::vector<Se3d>& 
   out.notes.push_back("seeded by " + options.seed_method);
 
   if (options.compute_covariance) {
-    ceres::Covariance::Options copt;
-    copt.algorithm_type = ceres::DENSE_SVD;  // 6x6: exact, and reports rank deficiency
-    copt.null_space_rank = 0;
-    ceres::Covariance covariance(copt);
-    std::vector<std::pair<const double*, const double*>> blocks = {{x, x}};
-    if (covariance.Compute(blocks, &problem)) {
-      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C;
-      covariance.GetCovarianceBlockInTangentSpace(x, x, C.data());
-      out.covariance = Matrix6d(C);
-    } else {
-      out.notes.push_back(
-          "covariance not available: the information matrix J^T J is rank deficient");
-    }
-    if (options.loss != Loss::kNone && out.covariance) {
-      out.notes.push_back("covariance computed with a robust loss: approximate");
-    }
+    out.covariance = detail::tangent_covariance(&problem, x, options.loss != Loss::kNone,
+                                                "the information matrix J^T J", &out.notes);
   }
   return out;
 }

@@ -25,7 +25,6 @@
 // inverse information of (X, W) (ceres::Covariance), i.e. W marginalized; at the truth it is the
 // Cramer-Rao bound of the model.
 #include <ceres/autodiff_cost_function.h>
-#include <ceres/covariance.h>
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -276,22 +275,8 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
       options.seed_method);
 
   if (options.compute_covariance) {
-    ceres::Covariance::Options copt;
-    copt.algorithm_type = ceres::DENSE_SVD;
-    copt.null_space_rank = 0;
-    ceres::Covariance covariance(copt);
-    std::vector<std::pair<const double*, const double*>> blocks = {{x, x}};
-    if (covariance.Compute(blocks, &problem)) {
-      Eigen::Matrix<double, 6, 6, Eigen::RowMajor> Cx;
-      covariance.GetCovarianceBlockInTangentSpace(x, x, Cx.data());
-      out.covariance = Matrix6d(Cx);
-    } else {
-      out.notes.push_back(
-          "covariance not available: the information matrix of (X, W) is rank deficient");
-    }
-    if (options.loss != Loss::kNone && out.covariance) {
-      out.notes.push_back("covariance computed with a robust loss: approximate");
-    }
+    out.covariance = detail::tangent_covariance(&problem, x, options.loss != Loss::kNone,
+                                                "the information matrix of (X, W)", &out.notes);
   }
   return out;
 }

@@ -1,5 +1,7 @@
 #include "se3_manifold.h"
 
+#include <ceres/covariance.h>
+
 #include <cmath>
 
 #include "axxb/lie/quaternion.h"
@@ -100,6 +102,24 @@ bool Se3RightManifold::MinusJacobian(const double* x, double* jacobian) const {
   for (int c = 0; c < 4; ++c) J.block<3, 1>(0, kXyzwFromWxyz[c]) = 2 * L.block<3, 1>(1, c);
   J.block<3, 3>(3, 4) = q.normalized().toRotationMatrix().transpose();
   return true;
+}
+
+std::optional<Matrix6d> tangent_covariance(ceres::Problem* problem, const double* x, bool robust,
+                                           const std::string& rank_deficient_what,
+                                           std::vector<std::string>* notes) {
+  ceres::Covariance::Options copt;
+  copt.algorithm_type = ceres::DENSE_SVD;
+  copt.null_space_rank = 0;
+  ceres::Covariance covariance(copt);
+  const std::vector<std::pair<const double*, const double*>> blocks = {{x, x}};
+  if (!covariance.Compute(blocks, problem)) {
+    notes->push_back("covariance not available: " + rank_deficient_what + " is rank deficient");
+    return std::nullopt;
+  }
+  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C;
+  covariance.GetCovarianceBlockInTangentSpace(x, x, C.data());
+  if (robust) notes->push_back("covariance computed with a robust loss: approximate");
+  return Matrix6d(C);
 }
 
 Result<bool> check_summary(const ceres::Solver::Summary& summary, const std::string& method) {

@@ -3,9 +3,12 @@
 #pragma once
 
 #include <ceres/manifold.h>
+#include <ceres/problem.h>
 #include <ceres/solver.h>
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "axxb/lie/core.h"
 #include "axxb/lie/se3.h"
@@ -30,6 +33,15 @@ lie::Se3d from_parameters(const double* x);
 /// Maps a Ceres summary to an Error when the solve did not converge (nullopt-like: ok() means
 /// converged). kNotConverged for NO_CONVERGENCE, kSolverFailure for FAILURE.
 Result<bool> check_summary(const ceres::Solver::Summary& summary, const std::string& method);
+
+/// Covariance (6x6, in the tangent space of the manifold above) of the parameter block x of a
+/// solved problem, by ceres::Covariance with DENSE_SVD (exact at this size, and it reports rank
+/// deficiency). Unscaled: the residuals must be whitened. nullopt, with the note "covariance not
+/// available: <rank_deficient_what> is rank deficient", when it is; with robust (a robust loss
+/// was used) the note that the covariance is approximate.
+std::optional<Matrix6d> tangent_covariance(ceres::Problem* problem, const double* x, bool robust,
+                                           const std::string& rank_deficient_what,
+                                           std::vector<std::string>* notes);
 
 /// Solver options shared by the Ceres methods: dense QR, silent, tight tolerances.
 ceres::Solver::Options solver_options(int max_iterations);
