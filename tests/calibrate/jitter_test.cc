@@ -60,6 +60,25 @@ TEST(CalibrateJitter, JitterStdEstimatedFromTheStamps) {
   EXPECT_EQ(r_off->diagnostics.eye_stamp_jitter, 0.0);
 }
 
+// The noise model must fit jittered residuals: pose noise from the components orthogonal to the
+// velocity (calibrate.cc push_components), jitter along it. Measured before that fix (pose noise
+// from the all-component MAD minus the typical jitter variance): whitened residual variance
+// 1.8 per component, 6% of these clean samples failed the inlier gate.
+TEST(CalibrateJitter, WhitenedResidualsHaveUnitVariance) {
+  for (std::uint64_t seed : {601, 602, 603}) {
+    const sim::SimulationResult s = simulated(seed, 20, 0.002);
+    Result<Calibration> r = calibrate(to_stream(s.hand), to_stream(s.eye));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    const RefineStage& last = r->diagnostics.stages.back();
+    const double per_component =
+        2 * last.final_cost / (6.0 * static_cast<double>(last.residual_blocks));
+    std::cout << "seed " << seed << ": whitened variance per component " << per_component
+              << ", inlier fraction " << r->inlier_fraction << "\n";
+    EXPECT_NEAR(per_component, 1.0, 0.15);
+    EXPECT_GE(r->inlier_fraction, 0.99);
+  }
+}
+
 TEST(CalibrateJitter, RegularStampsAreUnchanged) {
   const sim::SimulationResult s = simulated(42, 12, 0.0);
   const PoseStream hand = to_stream(s.hand), eye = to_stream(s.eye);
