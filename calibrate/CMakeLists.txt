@@ -11,6 +11,7 @@ set_target_properties(axxb_calibrate PROPERTIES EXPORT_NAME calibrate)
 target_include_directories(axxb_calibrate PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                                  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(axxb_calibrate PUBLIC axxb::lie axxb::stats axxb::batch axxb::invariants
-                      PRIVATE axxb::solvers Ceres::ceres axxb_warnings)
+                      PRIVATE axxb::solvers $<BUILD_INTERFACE:axxb_solvers_internal> Ceres::ceres
+                              axxb_warnings)
 install(TARGETS axxb_calibrate EXPORT axxbTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

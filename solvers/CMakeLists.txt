@@ -46,3 +46,8 @@ install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 # SUNDIALS RAII shared with the other CVODE user (internal/, never installed).
 target_include_directories(axxb_solvers PRIVATE ${PROJECT_SOURCE_DIR}/internal)
+
+# The SE(3) Ceres manifold (src/se3_manifold.h) for the other Ceres user, axxb::calibrate:
+# build-only, never installed (Ceres stays out of public headers).
+add_library(axxb_solvers_internal INTERFACE)
+target_include_directories(axxb_solvers_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)

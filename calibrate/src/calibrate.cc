@@ -76,11 +76,11 @@ void check_options(const CalibrateOptions& o) {
 }
 
 using detail::EyeCost;
+using detail::from_parameters;
 using detail::HandModel;
 using detail::NoiseModel;
-using detail::params_from_pose;
-using detail::pose_from_params;
 using detail::Se3RightManifold;
+using detail::to_parameters;
 
 // Unweighted residual (omega, t) of every correspondence at (X, W, tau).
 // With u given, also the hand-segment fraction of each (NoiseModel).
@@ -264,7 +264,7 @@ struct Params {
 double sandwich_tau_variance(const HandModel& hand, const PoseStream& eye,
                              const std::vector<std::size_t>& idx, const NoiseModel& noise,
                              const std::vector<Vector6d>& vel, const Params& p) {
-  const Se3d X = pose_from_params(p.x), W = pose_from_params(p.w);
+  const Se3d X = from_parameters(p.x), W = from_parameters(p.w);
   Eigen::Matrix<double, 13, 13> H = Eigen::Matrix<double, 13, 13>::Zero();
   std::vector<Eigen::Matrix<double, 13, 1>> g(idx.size());
   std::vector<std::size_t> seg(idx.size());
@@ -544,11 +544,11 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
 
   const HandModel model(hand);
   Params p;
-  params_from_pose(initial.X, p.x);
-  params_from_pose(initial.W ? *initial.W : average_world(eye, c, initial.X), p.w);
+  to_parameters(initial.X, p.x);
+  to_parameters(initial.W ? *initial.W : average_world(eye, c, initial.X), p.w);
   p.tau[0] = initial.time_offset;
   auto current = [&](const std::vector<std::size_t>& idx, std::vector<double>* u = nullptr) {
-    return residuals(model, eye, idx, pose_from_params(p.x), pose_from_params(p.w), p.tau[0], u);
+    return residuals(model, eye, idx, from_parameters(p.x), from_parameters(p.w), p.tau[0], u);
   };
   auto floored = [&](std::pair<double, double> s) {
     return std::make_pair(std::max(s.first, o.min_sigma_rotation),
@@ -571,7 +571,7 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
     xi_hand = hand_velocities(hand, times);
   }
   auto eye_velocities = [&]() {
-    const Matrix6d Ad = lie::adjoint(pose_from_params(p.x).inverse());
+    const Matrix6d Ad = lie::adjoint(from_parameters(p.x).inverse());
     std::vector<Vector6d> v(xi_hand.size());
     for (std::size_t i = 0; i < v.size(); ++i) v[i] = Ad * xi_hand[i];
     return v;
@@ -639,8 +639,8 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
   const double n_par = o.refine_time_offset ? 13.0 : 12.0;
   const double factor = m > n_par ? 2 * s2.info.final_cost / (m - n_par) : 1.0;
 
-  cal.X = pose_from_params(p.x);
-  cal.W = pose_from_params(p.w);
+  cal.X = from_parameters(p.x);
+  cal.W = from_parameters(p.w);
   cal.time_offset = p.tau[0];
   if (s2.cov_X) cal.covariance = *s2.cov_X * factor;
   if (s2.cov_W) cal.covariance_W = *s2.cov_W * factor;

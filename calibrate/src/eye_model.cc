@@ -5,23 +5,6 @@
 
 namespace axxb::calibrate::detail {
 
-using lie::So3d;
-
-Se3d pose_from_params(const double* p) {
-  const Eigen::Quaterniond q(p[3], p[0], p[1], p[2]);
-  return Se3d(So3d::unchecked(q.normalized().toRotationMatrix()),
-              Eigen::Vector3d(p[4], p[5], p[6]));
-}
-
-void params_from_pose(const Se3d& H, double* p) {
-  const Eigen::Quaterniond q = H.so3().quaternion();
-  p[0] = q.x();
-  p[1] = q.y();
-  p[2] = q.z();
-  p[3] = q.w();
-  for (int k = 0; k < 3; ++k) p[4 + k] = H.translation()(k);
-}
-
 HandModel::HandModel(const PoseStream& s) : stream(&s), segment_log(s.size() - 1) {
   for (std::size_t k = 0; k + 1 < s.size(); ++k) {
     segment_log[k] = (s.pose[k].inverse() * s.pose[k + 1]).log();
@@ -74,8 +57,8 @@ Vector6d eye_residual(const HandModel& hand, const Se3d& Q_inv, double s, const 
 
 bool EyeCost::Evaluate(double const* const* parameters, double* residuals,
                        double** jacobians) const {
-  const Se3d X = pose_from_params(parameters[0]);
-  const Se3d W = pose_from_params(parameters[1]);
+  const Se3d X = from_parameters(parameters[0]);
+  const Se3d W = from_parameters(parameters[1]);
   const double tau = parameters[2][0];
   Eigen::Map<Vector6d> r(residuals);
   if (!jacobians) {

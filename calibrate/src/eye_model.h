@@ -4,7 +4,6 @@
 // can check the Jacobian against central differences.
 #pragma once
 
-#include <ceres/manifold.h>
 #include <ceres/sized_cost_function.h>
 
 #include <cmath>
@@ -14,63 +13,20 @@
 
 #include "axxb/invariants/stream.h"
 #include "axxb/lie/se3.h"
+#include "se3_manifold.h"  // solvers/src (internal)
 
 namespace axxb::calibrate::detail {
 
 using invariants::PoseStream;
 using lie::Se3d;
 
-// SE(3) parameter block: 7 doubles (qx, qy, qz, qw, tx, ty, tz), right perturbation
-// X (+) delta = X exp(delta), delta = (omega, v). Ceres 2.1's EigenQuaternionManifold perturbs on
-// the left, which would put the covariance in the wrong frame; this one matches the axxb
-// convention so GetCovarianceBlockInTangentSpace returns the covariance of delta directly.
-Se3d pose_from_params(const double* p);
-void params_from_pose(const Se3d& H, double* p);
-
-class Se3RightManifold : public ceres::Manifold {
- public:
-  int AmbientSize() const override { return 7; }
-  int TangentSize() const override { return 6; }
-  bool Plus(const double* x, const double* delta, double* out) const override {
-    const Vector6d d = Eigen::Map<const Vector6d>(delta);
-    params_from_pose(pose_from_params(x) * Se3d::exp(d), out);
-    // Keep the quaternion on the side of x so that finite differences of parameters stay small.
-    const double dot = out[0] * x[0] + out[1] * x[1] + out[2] * x[2] + out[3] * x[3];
-    if (dot < 0) {
-      for (int k = 0; k < 4; ++k) out[k] = -out[k];
-    }
-    return true;
-  }
-  // d(x exp(delta))/d delta at 0: quaternion q (x) (omega/2, 1) gives
-  // 0.5 [qw I + hat(qv); -qv^T]; translation t + R v gives R.
-  bool PlusJacobian(const double* x, double* jac) const override {
-    Eigen::Map<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> J(jac);
-    J.setZero();
-    const Eigen::Vector3d qv(x[0], x[1], x[2]);
-    const double qw = x[3];
-    J.block<3, 3>(0, 0) = 0.5 * (qw * Eigen::Matrix3d::Identity() + lie::hat<double>(qv));
-    J.block<1, 3>(3, 0) = -0.5 * qv.transpose();
-    J.block<3, 3>(4, 3) = pose_from_params(x).rotation();
-    return true;
-  }
-  bool Minus(const double* y, const double* x, double* out) const override {
-    Eigen::Map<Vector6d> d(out);
-    d = (pose_from_params(x).inverse() * pose_from_params(y)).log();
-    return true;
-  }
-  // Left inverse of PlusJacobian: 2 [qw I - hat(qv), -qv] and R^T (the 4x3 block M above has
-  // orthonormal columns, M^T M = I).
-  bool MinusJacobian(const double* x, double* jac) const override {
-    Eigen::Map<Eigen::Matrix<double, 6, 7, Eigen::RowMajor>> J(jac);
-    J.setZero();
-    const Eigen::Vector3d qv(x[0], x[1], x[2]);
-    const double qw = x[3];
-    J.block<3, 3>(0, 0) = 2.0 * (qw * Eigen::Matrix3d::Identity() - lie::hat<double>(qv));
-    J.block<3, 1>(0, 3) = -2.0 * qv;
-    J.block<3, 3>(3, 4) = pose_from_params(x).rotation().transpose();
-    return true;
-  }
-};
+// SE(3) parameter blocks: solvers' manifold (7 doubles, quaternion x, y, z, w then t; right
+// perturbation X exp(delta), delta = (omega, v)), so that GetCovarianceBlockInTangentSpace
+// returns the covariance of delta in axxb's convention. Ceres 2.1's EigenQuaternionManifold
+// perturbs on the left, which would put the covariance in the wrong frame.
+using solvers::detail::from_parameters;
+using solvers::detail::Se3RightManifold;
+using solvers::detail::to_parameters;
 
 // The hand stream with each segment's log^v(H_k^-1 H_{k+1}) precomputed: the same
 // piecewise-geodesic interpolation as invariants::interpolate.

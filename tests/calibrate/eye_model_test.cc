@@ -104,8 +104,8 @@ RC_GTEST_PROP(EyeModel, CostAmbientJacobiansMapToTheTangentJacobian, ()) {
   const Case c = *gen_case();
   const HandModel m(c.hand);
   double x[7], w[7], tau[1] = {c.tau};
-  params_from_pose(c.X, x);
-  params_from_pose(c.W, w);
+  to_parameters(c.X, x);
+  to_parameters(c.W, w);
   const double* params[3] = {x, w, tau};
   Eigen::Matrix<double, 6, 7, Eigen::RowMajor> Jx, Jw;
   Vector6d Jt, r;
