@@ -390,17 +390,27 @@ void print_cell(const Cell& c) {
     std::printf("Time offset: calibrate RMS error %.3g ms.\n\n", 1e3 * rms(c.tau_err));
     return;
   }
+  // The alignment's offset_sigma is NaN when fewer than 3 segments gave an estimate (gaps):
+  // its RMS and ratio are over the trials where it is defined.
+  std::vector<double> tau0_err_def, tau0_std_def;
+  for (std::size_t i = 0; i < c.tau0_std.size() && i < c.tau0_err.size(); ++i) {
+    if (std::isfinite(c.tau0_std[i])) {
+      tau0_err_def.push_back(c.tau0_err[i]);
+      tau0_std_def.push_back(c.tau0_std[i]);
+    }
+  }
   std::printf(
       "Time offset: calibrate RMS error %.4f ms (max |err| %.4f ms), reported std RMS %.4f ms, "
       "ratio observed / reported %.2f; alignment stage (ZNCC) RMS error %.4f ms, its "
-      "offset_sigma RMS %.4f ms, ratio %.2f.\n",
+      "offset_sigma RMS %.4f ms, ratio %.2f (offset_sigma defined in %zu of %zu trials).\n",
       1e3 * rms(c.tau_err),
       c.tau_err.empty() ? NAN
                         : 1e3 * std::abs(*std::max_element(
                                     c.tau_err.begin(), c.tau_err.end(),
                                     [](double a, double b) { return std::abs(a) < std::abs(b); })),
       1e3 * rms(c.tau_std), rms(c.tau_err) / rms(c.tau_std), 1e3 * rms(c.tau0_err),
-      1e3 * rms(c.tau0_std), rms(c.tau0_err) / rms(c.tau0_std));
+      1e3 * rms(tau0_std_def), rms(tau0_err_def) / rms(tau0_std_def), tau0_std_def.size(),
+      c.tau0_std.size());
   std::printf(
       "Covariance of X: rotation RMS error / sqrt(mean tr C_rot) reported by calibrate = %.2f.\n",
       rms(c.calib.rot) / std::sqrt([&] {

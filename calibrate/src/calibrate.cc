@@ -290,6 +290,66 @@ double sandwich_tau_variance(const HandModel& hand, const PoseStream& eye,
   return (Hi * G * Hi)(12, 12);
 }
 
+// Block estimate of tau's standard error: the inlier samples idx (in time order) in K = min(20,
+// n / 30) contiguous blocks; in each, tau_b by Gauss-Newton on tau alone (X, W fixed, started at
+// p.tau, up to 10 steps) with information H_b = sum J_tau^2; then, with weights H_b,
+//   var = K / (K - 1) sum H_b^2 (tau_b - tau_bar)^2 / (sum H_b)^2,  tau_bar = sum H_b tau_b / sum
+//   H_b
+// (the cluster-robust variance of the information-weighted mean of the block fits).
+// Why, besides the sandwich: the cost is piecewise in tau (the interpolated hand pose has a kink
+// at every hand sample, and hand noise gives each segment its own slope); with eye stamp jitter of
+// the order of the hand period, the samples sit across kinks and the score is rough on the scale
+// of tau's own error, so a local variance (the sandwich) under-reports: 2 ms eye jitter, 1 mrad
+// hand noise, 400 Hz hand (40 trials): RMS error 0.19 ms against a sandwich std of 0.038 ms;
+// with the blocks' std 0.14 ms (still 1.4x low there: the estimator itself is far from the
+// jitter's bound j / sqrt(n) = 0.08 ms in that regime). Refitting each block crosses those
+// kinks. It leaves out X and W's share (the sandwich has it). NaN for fewer than 4 blocks.
+double block_tau_std(const HandModel& hand, const PoseStream& eye,
+                     const std::vector<std::size_t>& idx, const NoiseModel& noise,
+                     const std::vector<Vector6d>& vel, const Params& p) {
+  const std::size_t K = std::min<std::size_t>(20, idx.size() / 30);
+  if (K < 4) return std::numeric_limits<double>::quiet_NaN();
+  const Se3d X = from_parameters(p.x), W = from_parameters(p.w);
+  std::vector<double> tau_b, h_b;
+  for (std::size_t b = 0; b < K; ++b) {
+    const std::size_t lo = b * idx.size() / K, hi = (b + 1) * idx.size() / K;
+    double tau = p.tau[0], h = 0;
+    for (int it = 0; it < 10; ++it) {
+      double g = 0;
+      h = 0;
+      for (std::size_t i = lo; i < hi; ++i) {
+        const std::size_t k = idx[i];
+        Eigen::Matrix<double, 6, 13> J;
+        const Vector6d r = detail::eye_residual(hand, eye.pose[k].inverse(), eye.t[k], noise,
+                                                vel[i], X, W, tau, &J);
+        g += J.col(12).dot(r);
+        h += J.col(12).squaredNorm();
+      }
+      if (!(h > 0)) break;
+      const double step = -g / h;
+      tau += step;
+      if (std::abs(step) < 1e-10) break;
+    }
+    if (h > 0 && std::isfinite(tau)) {
+      tau_b.push_back(tau);
+      h_b.push_back(h);
+    }
+  }
+  if (tau_b.size() < 4) return std::numeric_limits<double>::quiet_NaN();
+  double sh = 0, sht = 0;
+  for (std::size_t b = 0; b < tau_b.size(); ++b) {
+    sh += h_b[b];
+    sht += h_b[b] * tau_b[b];
+  }
+  const double mean = sht / sh;
+  double v = 0;
+  for (std::size_t b = 0; b < tau_b.size(); ++b) {
+    v += h_b[b] * h_b[b] * (tau_b[b] - mean) * (tau_b[b] - mean);
+  }
+  const double n = static_cast<double>(tau_b.size());
+  return std::sqrt(n / (n - 1) * v / (sh * sh));
+}
+
 struct StageOutput {
   RefineStage info;
   bool solver_ok = false;
@@ -645,7 +705,12 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
   if (s2.cov_X) cal.covariance = *s2.cov_X * factor;
   if (s2.cov_W) cal.covariance_W = *s2.cov_W * factor;
   if (o.compute_covariance && o.refine_time_offset) {
-    cal.time_offset_std = std::sqrt(sandwich_tau_variance(model, eye, inl, noise, vel_inl, p));
+    const double sandwich = std::sqrt(sandwich_tau_variance(model, eye, inl, noise, vel_inl, p));
+    const double blocks = block_tau_std(model, eye, inl, noise, vel_inl, p);
+    cal.diagnostics.time_offset_std_sandwich = sandwich;
+    cal.diagnostics.time_offset_std_blocks = blocks;
+    // The larger of the two (each misses what the other sees; block_tau_std).
+    cal.time_offset_std = std::isfinite(blocks) ? std::max(sandwich, blocks) : sandwich;
   }
   if (o.compute_covariance && !cal.covariance) {
     cal.diagnostics.warnings.push_back("ceres::Covariance failed: no covariance for X");

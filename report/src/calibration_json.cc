@@ -97,6 +97,8 @@ std::string calibration_json(const calibrate::Calibration& c, const CalibrationJ
   dj["initial_time_offset"] = d.initial_time_offset;
   dj["eye_stamp_jitter"] = d.eye_stamp_jitter;  // s, estimated from the stamp intervals
   dj["hand_stamp_jitter"] = d.hand_stamp_jitter;
+  dj["time_offset_std_sandwich"] = nan_to_null(d.time_offset_std_sandwich);  // s
+  dj["time_offset_std_blocks"] = nan_to_null(d.time_offset_std_blocks);      // s
   dj["eye_samples"] = d.eye_samples;
   dj["dropped_outside_hand_log"] = d.dropped_outside;
   dj["dropped_in_hand_gaps"] = d.dropped_gap;

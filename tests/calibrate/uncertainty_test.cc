@@ -28,10 +28,13 @@ PoseStream to_stream(const sim::StreamSamples& s) {
   return p;
 }
 
-sim::SimulationResult simulated(std::uint64_t seed, double duration) {
+sim::SimulationResult simulated(std::uint64_t seed, double duration, double hand_rate = 100,
+                                double eye_jitter = 0) {
   sim::SimulationOptions o;
   o.seed = seed;
   o.hand.duration = o.eye.duration = duration;
+  o.hand.rate_hz = hand_rate;
+  o.eye.jitter_std = eye_jitter;
   Result<sim::SimulationResult> r = sim::simulate(o);
   if (!r.ok()) throw std::runtime_error("simulate failed: " + r.error().message);
   return std::move(r).value();
@@ -66,6 +69,33 @@ TEST(CalibrateUncertainty, TimeOffsetStdMatchesTheObservedErrors) {
   EXPECT_LE(ratio, 1.5);
   // No bias beyond 3 standard errors of the mean.
   EXPECT_LE(std::abs(mean), 3 * rms(sd) / std::sqrt(static_cast<double>(kTrials)));
+}
+
+// Eye stamp jitter (2 ms) as long as the hand period (400 Hz hand, 1 mrad hand noise): the
+// eye samples sit across the kinks of the interpolated hand pose, whose segments each have their
+// own noisy slope, and the cost is rough in tau on the scale of its own error. The sandwich
+// alone (a local estimate) reported 1/5 of the observed error here (40 trials, 20 s logs:
+// 0.038 ms against 0.19 ms); the block refits (calibrate.cc, block_tau_std) see it.
+TEST(CalibrateUncertainty, TimeOffsetStdWithJitterAcrossHandSamples) {
+  constexpr int kTrials = 12;
+  std::vector<double> err, sd, sandwich;
+  for (int t = 0; t < kTrials; ++t) {
+    const sim::SimulationResult s = simulated(700 + t, 12, 400, 0.002);
+    Result<Calibration> r =
+        refine(to_stream(s.hand), to_stream(s.eye), InitialGuess{s.X, s.options.time_offset, s.W});
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    err.push_back(r->time_offset - s.options.time_offset);
+    sd.push_back(r->time_offset_std);
+    sandwich.push_back(r->diagnostics.time_offset_std_sandwich);
+    EXPECT_GE(r->time_offset_std, r->diagnostics.time_offset_std_sandwich);
+  }
+  const double ratio = rms(err) / rms(sd);
+  std::cout << "[ measured ] tau: RMS error " << rms(err) * 1e3 << " ms, RMS reported std "
+            << rms(sd) * 1e3 << " ms (sandwich alone " << rms(sandwich) * 1e3 << " ms), ratio "
+            << ratio << "\n";
+  // 12 trials estimate an RMS to about +-20% (1 sigma).
+  EXPECT_LE(ratio, 2.0);
+  EXPECT_GE(ratio, 1 / 2.0);
 }
 
 }  // namespace

@@ -37,7 +37,7 @@
 //     Cauchy loss with sigmas from the residual MAD; inliers = whitened |r_k| <= inlier_threshold
 //     with re-estimated sigmas; a final least-squares solve on the inliers. Covariances of X and
 //     W from ceres::Covariance, scaled by the a-posteriori variance factor; tau's standard error
-//     from the sandwich estimator (Calibration::time_offset_std).
+//     from the sandwich estimator and block refits (Calibration::time_offset_std).
 //  5. residual RMS (rotation deg, translation in the input length unit) and inlier counts.
 //
 // The pipeline is for the logs as given. Inverting both logs fits equally well (the dual
@@ -175,6 +175,11 @@ struct CalibrationDiagnostics {
   /// Stamp jitter std (s) estimated from each log's stamp intervals (0 with model_stamp_jitter
   /// off or exactly regular stamps).
   double eye_stamp_jitter = 0, hand_stamp_jitter = 0;
+  /// The two estimates behind Calibration::time_offset_std (s; NaN when not computed): the
+  /// sandwich variance of the final stage, and the spread of tau refitted on up to 20 contiguous
+  /// blocks of >= 30 inliers with X and W fixed (information-weighted; NaN below 120 inliers).
+  double time_offset_std_sandwich = std::numeric_limits<double>::quiet_NaN();
+  double time_offset_std_blocks = std::numeric_limits<double>::quiet_NaN();
   std::vector<RefineStage> stages;
   double total_seconds = 0;  ///< wall time of calibrate()
   std::vector<std::string> warnings;
@@ -185,10 +190,13 @@ struct Calibration {
   lie::Se3d X;             ///< T_hand_eye
   lie::Se3d W;             ///< T_world_base
   double time_offset = 0;  ///< tau (s): eye stamp s was taken at hand time s + tau
-  /// Standard error of tau (s): the sandwich (heteroscedasticity-robust) variance
-  /// H^-1 G H^-1 of the final least-squares stage, H = sum J_k^T J_k and G = sum of g_k g_l^T
-  /// over pairs of eye samples sharing a hand sample (g_k = J_k^T r_k, whitened); NaN when tau
-  /// is not refined or compute_covariance is off.
+  /// Standard error of tau (s): the larger of (i) the sandwich (heteroscedasticity-robust)
+  /// variance H^-1 G H^-1 of the final least-squares stage, H = sum J_k^T J_k and G = sum of
+  /// g_k g_l^T over pairs of eye samples sharing a hand sample (g_k = J_k^T r_k, whitened), and
+  /// (ii) the spread of tau refitted on contiguous blocks of the inliers (X, W fixed), which
+  /// sees the roughness of the cost in tau that (i), a local estimate, misses when eye stamp
+  /// jitter spans hand samples (both in diagnostics); NaN when tau is not refined or
+  /// compute_covariance is off.
   double time_offset_std = std::numeric_limits<double>::quiet_NaN();
   /// Covariance of delta in X_true = X exp(delta), (omega, v), rad and length unit.
   std::optional<Matrix6d> covariance;
