@@ -16,18 +16,14 @@
 #include "axxb/io/pose_io.h"
 #include "axxb/lie/metrics.h"
 #include "axxb/sim/simulate.h"
+#include "support/sim_streams.h"
 
 namespace axxb::calibrate {
 namespace {
 
 using lie::Se3d;
 
-PoseStream to_stream(const sim::StreamSamples& s) {
-  PoseStream p;
-  p.t = s.stamps;
-  p.pose = s.poses;
-  return p;
-}
+using testing::to_stream;
 
 // Simulations are cached by a key: several tests reuse the same logs.
 const sim::SimulationResult& simulated(const std::string& key, const sim::SimulationOptions& o) {

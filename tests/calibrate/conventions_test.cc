@@ -16,6 +16,7 @@
 #include "axxb/io/pose_io.h"
 #include "axxb/lie/metrics.h"
 #include "axxb/sim/simulate.h"
+#include "support/sim_streams.h"
 
 namespace axxb::calibrate {
 namespace {
@@ -23,12 +24,7 @@ namespace {
 using lie::Se3d;
 using ::testing::HasSubstr;
 
-PoseStream to_stream(const sim::StreamSamples& s) {
-  PoseStream p;
-  p.t = s.stamps;
-  p.pose = s.poses;
-  return p;
-}
+using testing::to_stream;
 
 // 30 s, hand 100 Hz, eye 25 Hz, tau = 0.12 s; noise 1 mrad / 1 mm (noisy) or none (exact).
 const sim::SimulationResult& simulated(bool noisy) {

@@ -15,32 +15,22 @@
 #include "axxb/calibrate/calibrate.h"
 #include "axxb/lie/metrics.h"
 #include "axxb/sim/simulate.h"
+#include "support/sim_streams.h"
 
 namespace axxb::calibrate {
 namespace {
 
-PoseStream to_stream(const sim::StreamSamples& s) {
-  PoseStream p;
-  p.t = s.stamps;
-  p.pose = s.poses;
-  return p;
-}
+using testing::to_stream;
 
 sim::SimulationResult simulated(std::uint64_t seed, double duration, double jitter) {
   sim::SimulationOptions o;
   o.seed = seed;
   o.hand.duration = o.eye.duration = duration;
   o.hand.jitter_std = o.eye.jitter_std = jitter;
-  Result<sim::SimulationResult> r = sim::simulate(o);
-  if (!r.ok()) throw std::runtime_error("simulate failed: " + r.error().message);
-  return std::move(r).value();
+  return testing::simulate_or_throw(o);
 }
 
-double rms(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s / static_cast<double>(v.size()));
-}
+using testing::rms;
 
 TEST(CalibrateJitter, JitterStdEstimatedFromTheStamps) {
   const sim::SimulationResult s = simulated(41, 20, 0.002);

@@ -17,16 +17,12 @@
 #include "axxb/calibrate/calibrate.h"
 #include "axxb/invariants/time_alignment.h"
 #include "axxb/sim/simulate.h"
+#include "support/sim_streams.h"
 
 namespace axxb::calibrate {
 namespace {
 
-PoseStream to_stream(const sim::StreamSamples& s) {
-  PoseStream p;
-  p.t = s.stamps;
-  p.pose = s.poses;
-  return p;
-}
+using testing::to_stream;
 
 sim::SimulationResult simulated(std::uint64_t seed, double duration, double hand_rate = 100,
                                 double eye_jitter = 0) {
@@ -35,16 +31,10 @@ sim::SimulationResult simulated(std::uint64_t seed, double duration, double hand
   o.hand.duration = o.eye.duration = duration;
   o.hand.rate_hz = hand_rate;
   o.eye.jitter_std = eye_jitter;
-  Result<sim::SimulationResult> r = sim::simulate(o);
-  if (!r.ok()) throw std::runtime_error("simulate failed: " + r.error().message);
-  return std::move(r).value();
+  return testing::simulate_or_throw(o);
 }
 
-double rms(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s / static_cast<double>(v.size()));
-}
+using testing::rms;
 
 TEST(CalibrateUncertainty, TimeOffsetStdMatchesTheObservedErrors) {
   constexpr int kTrials = 16;

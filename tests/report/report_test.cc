@@ -11,6 +11,7 @@
 #include "axxb/report/calibration_json.h"
 #include "axxb/report/html_report.h"
 #include "axxb/sim/simulate.h"
+#include "support/sim_streams.h"
 
 namespace axxb::report {
 namespace {
@@ -19,12 +20,7 @@ using calibrate::CalibrateOptions;
 using calibrate::Calibration;
 using invariants::PoseStream;
 
-PoseStream to_stream(const sim::StreamSamples& s) {
-  PoseStream p;
-  p.t = s.stamps;
-  p.pose = s.poses;
-  return p;
-}
+using testing::to_stream;
 
 struct Case {
   sim::SimulationResult sim;
