@@ -293,8 +293,8 @@ double sandwich_tau_variance(const HandModel& hand, const PoseStream& eye,
 // Block estimate of tau's standard error: the inlier samples idx (in time order) in K = min(20,
 // n / 30) contiguous blocks; in each, tau_b by Gauss-Newton on tau alone (X, W fixed, started at
 // p.tau, up to 10 steps) with information H_b = sum J_tau^2; then, with weights H_b,
-//   var = K / (K - 1) sum H_b^2 (tau_b - tau_bar)^2 / (sum H_b)^2,  tau_bar = sum H_b tau_b / sum
-//   H_b
+//   var = K / (K - 1) sum H_b^2 (tau_b - tau_bar)^2 / (sum H_b)^2,
+//   tau_bar = sum H_b tau_b / sum H_b
 // (the cluster-robust variance of the information-weighted mean of the block fits).
 // Why, besides the sandwich: the cost is piecewise in tau (the interpolated hand pose has a kink
 // at every hand sample, and hand noise gives each segment its own slope); with eye stamp jitter of
