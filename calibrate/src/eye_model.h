@@ -110,7 +110,7 @@ struct NoiseModel {
 //   de/dw   = D Ad((P X)^-1),             W exp(dw) P X = W P X exp(Ad((P X)^-1) dw)
 //   de/dtau = D Ad(X^-1) xi_k / dt_k,     P(t + dt) = P exp(xi_k dt / dt_k) on hand segment k
 // and dr = M de + (dr/du) du with M = dr/de, du/dtau = 1 / dt_k (the weights depend on u).
-// Exact on each hand segment; at a segment boundary tau's derivative is one-sided, as before.
+// Exact on each hand segment; at a hand stamp, tau's derivative is that of segment_index's segment.
 Vector6d eye_residual(const HandModel& hand, const Se3d& Q_inv, double s, const NoiseModel& noise,
                       const Vector6d& velocity, const Se3d& X, const Se3d& W, double tau,
                       Eigen::Matrix<double, 6, 13>* J = nullptr);
