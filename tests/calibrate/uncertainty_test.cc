@@ -88,5 +88,43 @@ TEST(CalibrateUncertainty, TimeOffsetStdWithJitterAcrossHandSamples) {
   EXPECT_GE(ratio, 1 / 2.0);
 }
 
+// A pause (the hand still for 2 s of a 20 s log, as robots do between moves): the block refits
+// of that stretch have no tau information and must not inflate the std (block_tau_std weights
+// each block by its information). Measured: RMS error 0.019 ms, RMS reported std 0.028 ms, the
+// blocks' std within 0.74-1.39x the sandwich's; with equal block weights it is 1.3-15x and the
+// test fails (tried).
+TEST(CalibrateUncertainty, TimeOffsetStdWithAPauseInTheMotion) {
+  std::vector<double> err, sd;
+  for (std::uint64_t seed : {801, 802, 803, 804, 805, 806}) {
+    sim::SimulationResult s = simulated(seed, 20);
+    const auto in_pause = [](double t) { return t >= 6.0 && t <= 8.0; };
+    std::size_t i0 = 0;
+    while (!in_pause(s.hand.capture_times[i0])) ++i0;
+    const lie::Se3d still = s.hand.true_poses[i0];
+    for (std::size_t i = 0; i < s.hand.poses.size(); ++i) {
+      if (!in_pause(s.hand.capture_times[i])) continue;
+      s.hand.poses[i] = still * s.hand.true_poses[i].inverse() * s.hand.poses[i];  // own noise
+    }
+    for (std::size_t k = 0; k < s.eye.poses.size(); ++k) {
+      if (!in_pause(s.eye.capture_times[k])) continue;
+      s.eye.poses[k] = s.W * still * s.X * (s.eye.true_poses[k].inverse() * s.eye.poses[k]);
+    }
+    Result<Calibration> r = calibrate(to_stream(s.hand), to_stream(s.eye));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    const CalibrationDiagnostics& d = r->diagnostics;
+    ASSERT_TRUE(std::isfinite(d.time_offset_std_blocks));
+    std::cout << "seed " << seed << ": std sandwich " << d.time_offset_std_sandwich * 1e3
+              << " ms, blocks " << d.time_offset_std_blocks * 1e3 << " ms\n";
+    EXPECT_LE(d.time_offset_std_blocks, 3 * d.time_offset_std_sandwich);
+    err.push_back(r->time_offset - s.options.time_offset);
+    sd.push_back(r->time_offset_std);
+  }
+  const double ratio = rms(err) / rms(sd);
+  std::cout << "[ measured ] pause: RMS error " << rms(err) * 1e3 << " ms, RMS reported std "
+            << rms(sd) * 1e3 << " ms, ratio " << ratio << "\n";
+  EXPECT_LE(ratio, 2.0);
+  EXPECT_GE(ratio, 1 / 2.0);
+}
+
 }  // namespace
 }  // namespace axxb::calibrate
