@@ -622,8 +622,9 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
   const double j_hand = o.model_stamp_jitter ? stamp_jitter(hand) : 0;
   cal.diagnostics.eye_stamp_jitter = j_eye;
   cal.diagnostics.hand_stamp_jitter = j_hand;
+  const bool jitter = j_eye > 0 || j_hand > 0;
   std::vector<Vector6d> xi_hand(c.eye_index.size(), Vector6d::Zero());
-  if (j_eye > 0 || j_hand > 0) {
+  if (jitter) {
     std::vector<double> times(c.eye_index.size());
     for (std::size_t i = 0; i < times.size(); ++i) {
       times[i] = eye.t[c.eye_index[i]] + initial.time_offset;
@@ -641,7 +642,6 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
   // samples along the velocity only. Without jitter, from all components (bit-identical results).
   const std::pair<double, double> hand_var =
       hand_noise(hand, gap_threshold(hand, o.max_gap, o.gap_factor), j_hand > 0);
-  const bool jitter = j_eye > 0 || j_hand > 0;
   auto noise_of = [&](const std::vector<Vector6d>& r, const std::vector<double>& u,
                       const std::vector<Vector6d>& vel) {
     const auto [sr, st] = floored(mad_sigmas(r, jitter ? &vel : nullptr));
