@@ -92,7 +92,10 @@ Result<HandEyeSolution> tsai_lenz(const std::vector<Se3d>& A, const std::vector<
   Error last_error{ErrorCode::kDegenerateMotion, "tsai-lenz: no frame gave a solution"};
   for (int k = 0; k < 4; ++k) {
     Eigen::Vector3d d = Eigen::Vector3d::Ones();
-    if (k > 0) d = -d, d(k - 1) = 1;  // the half-turn about axis k - 1
+    if (k > 0) {  // the half-turn about axis k - 1: diag with +1 on that axis, -1 elsewhere
+      d = -d;
+      d(k - 1) = 1;
+    }
     const Eigen::Matrix3d S = d.asDiagonal();
     Result<Eigen::Matrix3d> r = solve_rotation(S);
     if (!r) {
@@ -101,7 +104,11 @@ Result<HandEyeSolution> tsai_lenz(const std::vector<Se3d>& A, const std::vector<
     }
     const Eigen::Matrix3d Rk = So3d::project(*r * S.transpose()).matrix();
     const double f = misfit(Rk);
-    if (f < best) best = f, R = Rk, best_condition = condition;
+    if (f < best) {
+      best = f;
+      R = Rk;
+      best_condition = condition;
+    }
   }
   if (!std::isfinite(best)) return last_error;
   // |g| > 1 <=> trace R < 1 <=> theta_X > 90 deg: solve once more in the frame of the winner,
@@ -114,7 +121,9 @@ Result<HandEyeSolution> tsai_lenz(const std::vector<Se3d>& A, const std::vector<
       const Eigen::Matrix3d Rc = So3d::project(*r * S.transpose()).matrix();
       // Kept unless clearly worse (never seen; exact data tie at rounding level).
       if (misfit(Rc) <= 2 * best + 1e-24 * static_cast<double>(Pa.size())) {
-        R = Rc, best_condition = condition, conditioned = true;
+        R = Rc;
+        best_condition = condition;
+        conditioned = true;
       }
     }
   }
