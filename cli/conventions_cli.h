@@ -106,8 +106,9 @@ inline calibrate::Calibration calibrate_with_conventions(
   cvo.step = co.motion_step;  // window: the check's own (2 s), longer than the pipeline's
   const calibrate::ConventionCheck c = calibrate::check_stream_conventions(*hand, *eye, *tau, cvo);
   if (c.unrelated) throw DataError(calibrate::unrelated_error(c), "conventions");
-  // The pipeline's Batch stage does not refuse motions without rotation (it returned X with
-  // |t| ~ 150 m on logs rotating by 1e-7 rad); the check's closed-form fit does.
+  // The check's closed-form fit refused the logs as given as degenerate: no X is determined, so
+  // that is the answer (exit 1), not an inconclusive check followed by calibrate's result (on
+  // logs rotating by 1e-7 rad that was X with |t| ~ 150 m before Batch's min_rotation_spread).
   if (c.degenerate) {
     throw DataError(Error{ErrorCode::kDegenerateMotion,
                           "X is not determined by the motions (" + std::to_string(c.motions) +
