@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "axxb/lie/metrics.h"
 #include "batch/batch_data.h"
@@ -225,17 +227,27 @@ TEST(Refusals, PureTranslationHasNoRotationSpread) {
   EXPECT_NE(r.error().message.find("more than one axis"), std::string::npos);
 }
 
-TEST(Refusals, SingleAxisRotationRefusedEvenWhenForced) {
-  std::mt19937_64 rng(14);
+// 50 exact pairs B_i = X^-1 A_i X, A_i = exp(omega_i, v_i) with omega_i = offset + scale .* g
+// and v_i ~ N(0, I) (g ~ N(0, I)), for a random R_X and t_X = (0.1, 0.2, -0.3).
+std::pair<std::vector<Se3d>, std::vector<Se3d>> conjugate_motions(std::uint64_t seed,
+                                                                  const Eigen::Vector3d& offset,
+                                                                  const Eigen::Vector3d& scale) {
+  std::mt19937_64 rng(seed);
   std::normal_distribution<double> g(0, 1);
   const Se3d X(testing::random_rotation(rng), Eigen::Vector3d(0.1, 0.2, -0.3));
   std::vector<Se3d> A, B;
   for (int i = 0; i < 50; ++i) {
     Vector6d x;
-    x << 0, 0, 0.3 + 0.2 * g(rng), g(rng), g(rng), g(rng);
+    for (int k = 0; k < 3; ++k) x(k) = offset(k) + scale(k) * g(rng);
+    for (int k = 3; k < 6; ++k) x(k) = g(rng);
     A.push_back(Se3d::exp(x));
     B.push_back(X.inverse() * A.back() * X);
   }
+  return {A, B};
+}
+
+TEST(Refusals, SingleAxisRotationRefusedEvenWhenForced) {
+  const auto [A, B] = conjugate_motions(14, Eigen::Vector3d(0, 0, 0.3), Eigen::Vector3d(0, 0, 0.2));
   BatchOptions o;
   o.force = true;
   const auto r = solve_batch(A, B, o);
@@ -246,16 +258,8 @@ TEST(Refusals, SingleAxisRotationRefusedEvenWhenForced) {
 
 // Rotations of 1e-7 rad pass every relative rank test, but their t_X is set by rounding.
 TEST(Refusals, TinyRotationsRefused) {
-  std::mt19937_64 rng(15);
-  std::normal_distribution<double> g(0, 1);
-  const Se3d X(testing::random_rotation(rng), Eigen::Vector3d(0.1, 0.2, -0.3));
-  std::vector<Se3d> A, B;
-  for (int i = 0; i < 50; ++i) {
-    Vector6d x;
-    x << 1e-7 * g(rng), 2e-7 * g(rng), 3e-7 * g(rng), g(rng), g(rng), g(rng);
-    A.push_back(Se3d::exp(x));
-    B.push_back(X.inverse() * A.back() * X);
-  }
+  const auto [A, B] =
+      conjugate_motions(15, Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 2, 3) * 1e-7);
   const auto r = solve_batch(A, B);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::kDegenerateMotion);
