@@ -38,6 +38,14 @@ if(AXXB_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# ccache, when installed, makes rebuilds of unchanged sources (a second build tree, the
+# sanitizer and fuzz builds of scripts/test-all.sh on the same machine) nearly free.
+option(AXXB_CCACHE "Compile through ccache when it is installed" ON)
+find_program(AXXB_CCACHE_PROGRAM ccache)
+if(AXXB_CCACHE AND AXXB_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${AXXB_CCACHE_PROGRAM})
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # Warnings apply to our own targets only (never to third-party headers, which we include as SYSTEM).

@@ -6,6 +6,7 @@ set -euo pipefail
 pkgs=(build-essential cmake pkg-config libeigen3-dev libceres-dev libsundials-dev libsdp-dev liblapack-dev libblas-dev
       libcli11-dev nlohmann-json3-dev libfftw3-dev libgtest-dev libgmock-dev librapidcheck-dev
       python3-dev python3-numpy pybind11-dev chromium)
+pkgs+=(ccache)                     # compiler cache: cheap rebuilds of the three build trees
 pkgs+=(clang libclang-rt-14-dev)  # scripts/test-all.sh: the libFuzzer build (clang and its fuzzer runtime)
 if [[ ${1:-} == --bench ]]; then pkgs+=(libbenchmark-dev libopencv-dev); fi
 missing=()

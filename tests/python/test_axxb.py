@@ -42,16 +42,23 @@ def se3_exp(xi):
     return H
 
 
+def rotation_angle(R):
+    """Angle of a rotation matrix as atan2(|axial|, trace - 1): accurate to rounding at 0 (about
+    1e-16 rad), where arccos((trace - 1) / 2) cannot resolve angles below about 1.5e-8 rad (its
+    derivative is infinite at 1), so exact answers would read as 2e-8 rad depending on the CPU."""
+    axial = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    return float(np.arctan2(np.linalg.norm(axial), np.trace(R) - 1))
+
+
 def se3_log(H):
     """log^v of a rigid motion (angle below pi): omega from the rotation, v = J_l^-1 t."""
     R, t = H[:3, :3], H[:3, 3]
-    c = np.clip((np.trace(R) - 1) / 2, -1, 1)
-    th = np.arccos(c)
+    th = rotation_angle(R)
+    axial = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
     if th < 1e-10:
-        w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2
+        w = axial / 2
     else:
-        w = th / (2 * np.sin(th)) * np.array(
-            [R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+        w = th / (2 * np.sin(th)) * axial
     return np.concatenate([w, np.linalg.solve(so3_left_jacobian(w), t)])
 
 
@@ -63,8 +70,7 @@ def inv(H):
 
 
 def rotation_error(R_true, R_est):
-    c = np.clip((np.trace(R_true.T @ R_est) - 1) / 2, -1, 1)
-    return float(np.arccos(c))
+    return rotation_angle(R_true.T @ R_est)
 
 
 TRUE_X = se3_exp([0.4, -0.9, 1.3, 0.05, -0.12, 0.08])
