@@ -2,12 +2,17 @@
 #include "axxb/io/file.h"
 
 #include <dirent.h>
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -151,6 +156,89 @@ TEST(ReadFile, ReportsMissingDirectoryAndReadsBinary) {
   write_file_atomic(dir.path() + "/b", bin);
   EXPECT_EQ(read_file(dir.path() + "/b"), bin);
   EXPECT_EQ(read_file("/dev/null"), "");
+}
+
+TEST(AtomicFile, WritesThroughSymbolicLinks) {
+  TempDir dir;
+  const std::string real = dir.path() + "/real.json";
+  write_file_atomic(real, "old");
+  ASSERT_EQ(::symlink("real.json", (dir.path() + "/link1").c_str()), 0);  // relative
+  ASSERT_EQ(::symlink((dir.path() + "/link1").c_str(), (dir.path() + "/link2").c_str()), 0);
+  check_writable(dir.path() + "/link2");
+  write_file_atomic(dir.path() + "/link2", "new");
+  struct stat st {};
+  ASSERT_EQ(::lstat((dir.path() + "/link2").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode)) << "the link was replaced by a file";
+  ASSERT_EQ(::lstat((dir.path() + "/link1").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode));
+  EXPECT_EQ(slurp(real), "new");
+  // A dangling link: the file it names is created.
+  ASSERT_EQ(::symlink("later.json", (dir.path() + "/dangling").c_str()), 0);
+  write_file_atomic(dir.path() + "/dangling", "made");
+  EXPECT_EQ(slurp(dir.path() + "/later.json"), "made");
+  ASSERT_EQ(::lstat((dir.path() + "/dangling").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode));
+  EXPECT_EQ(dir.files().size(), 5u);  // no temporary left behind
+}
+
+TEST(AtomicFile, WritesTheLongestLegalName) {
+  TempDir dir;
+  for (const size_t n : {243, 244, 252, 255}) {  // "." + name + ".tmp.XXXXXX" fits up to 243
+    const std::string p = dir.path() + "/" + std::string(n, 'n');
+    check_writable(p);
+    write_file_atomic(p, "x");
+    EXPECT_EQ(slurp(p), "x") << n;
+    write_file_atomic(p, "y");  // and replaces it
+    EXPECT_EQ(slurp(p), "y") << n;
+    std::remove(p.c_str());
+  }
+  EXPECT_TRUE(dir.files().empty());
+}
+
+// SIGTERM (or SIGINT) in the middle of a write removes the temporary, then ends the process by
+// that signal as before. The write seam raises it deterministically after the first 1 MiB.
+TEST(AtomicFile, AFatalSignalDuringTheWriteRemovesTheTemporary) {
+  for (const int sig : {SIGTERM, SIGINT}) {
+    TempDir dir;
+    const std::string p = dir.path() + "/big.tum";
+    write_file_atomic(p, "old");
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      int calls = 0;
+      test_seams::set_before_write([&](const std::string&) {
+        if (++calls == 2) ::raise(sig);
+        return 0;
+      });
+      write_file_atomic(p, std::string(size_t{4} << 20, 'x'));
+      _exit(0);  // not reached when the signal works
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "exit " << WEXITSTATUS(status);
+    EXPECT_EQ(WTERMSIG(status), sig);
+    EXPECT_EQ(dir.files(), std::vector<std::string>{"big.tum"}) << "a temporary was left";
+    EXPECT_EQ(slurp(p), "old");
+  }
+}
+
+TEST(AtomicFileSet, AFailedWriteLeavesTheOldSetAndNoTemporary) {
+  TempDir dir;
+  const std::string a = dir.path() + "/a", b = dir.path() + "/b", c = dir.path() + "/c";
+  write_files_atomic({{a, "a1"}, {b, "b1"}, {c, "c1"}});
+  EXPECT_EQ(slurp(a) + slurp(b) + slurp(c), "a1b1c1");
+  test_seams::set_before_write([&](const std::string& target) { return target == b ? ENOSPC : 0; });
+  try {
+    write_files_atomic({{a, "a2"}, {b, "b2"}, {c, "c2"}});
+    ADD_FAILURE() << "no error";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()), b + ": cannot write: " + std::strerror(ENOSPC));
+  }
+  test_seams::set_before_write(nullptr);
+  EXPECT_EQ(slurp(a) + slurp(b) + slurp(c), "a1b1c1");
+  EXPECT_EQ(dir.files().size(), 3u);
+  write_files_atomic({{a, "a3"}, {b, "b3"}, {c, "c3"}});
+  EXPECT_EQ(slurp(a) + slurp(b) + slurp(c), "a3b3c3");
 }
 
 }  // namespace
