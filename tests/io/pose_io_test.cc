@@ -7,8 +7,15 @@
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <charconv>
 #include <fstream>
 #include <random>
 #include <string>
@@ -20,6 +27,13 @@ namespace axxb::io {
 namespace {
 
 using ::testing::HasSubstr;
+using namespace std::string_literals;
+
+// Shortest round-trip text of a double.
+std::string full_text(double x) {
+  char buf[40];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
+}
 
 // Rounding of the 17-digit text and of quaternion <-> matrix conversions: a few ulps.
 constexpr double kRoundTrip = 1e-14;
@@ -174,7 +188,7 @@ TEST(PoseIo, HugeNumbersRejectedBeforeTheyOverflow) {
   // 1e150 itself, and nanosecond stamps, are fine; the inverse stays finite.
   const PoseLog ok = parse_pose_text("1.7e18 1e150 -1e150 1e150 0.5 0.5 0.5 0.5\n", "f.txt", inv);
   EXPECT_TRUE(ok.poses[0].translation().allFinite());
-  EXPECT_EQ(ok.stamps[0], 1.7e18);
+  EXPECT_DOUBLE_EQ(ok.stamps[0], 1.7e9);  // a ns epoch stamp, now read as seconds
 }
 
 // Found by tests/fuzz (fuzz_format_name): a NUL in a format name cut the message short (what()
@@ -418,6 +432,234 @@ TEST(PoseIo, LargeLogParses) {
   const PoseLog log = parse_pose_text(format_pose_text(poses, stamps, PoseFormat::kTum8), "big");
   ASSERT_EQ(log.poses.size(), poses.size());
   EXPECT_LT(pose_distance(log.poses.back(), poses.back()), kRoundTrip);
+}
+
+// ---- Reading robustly: BOM, CR-only line ends, cut tokens, streaming, FIFOs, time units ----
+
+// A UTF-8 byte-order mark is not part of the first line, in every format.
+TEST(PoseIo, ByteOrderMarkIsSkippedInEveryFormat) {
+  const lie::Se3d H = lie::Se3d::exp((Vector6d() << 0.1, -0.2, 0.3, 1, 2, 3).finished());
+  const std::string bom = "\xEF\xBB\xBF";
+  const std::vector<std::pair<std::string, std::string>> texts = {
+      {"tum", format_pose_text({H, H}, {0, 1}, PoseFormat::kTum8)},
+      {"csv", "0," + format_pose_line(H, PoseFormat::kXyzQuat7) + "\n1,0,0,0,0,0,0,1\n"},
+      {"xyzquat", format_pose_text({H, H}, {}, PoseFormat::kXyzQuat7)},
+      {"kitti", format_pose_text({H, H}, {}, PoseFormat::kKitti12)},
+      {"matrix", format_pose_text({H, H}, {}, PoseFormat::kMatrix16)}};
+  for (const auto& [name, text] : texts) {
+    const PoseLog log = parse_pose_text(bom + text, "f.txt");
+    ASSERT_EQ(log.poses.size(), 2u) << name;
+    EXPECT_EQ(log.lines.front(), 1) << name;
+    EXPECT_LT(pose_distance(log.poses.front(), H), kRoundTrip) << name;
+  }
+  // Through a file too, and a BOM alone is an empty file.
+  const std::string path = ::testing::TempDir() + "/axxb_io_bom.tum";
+  write_file_atomic(path, bom + texts[0].second);
+  EXPECT_EQ(read_pose_file(path).poses.size(), 2u);
+  EXPECT_EQ(error_of(bom), "f.txt: no poses (empty file)");
+  std::remove(path.c_str());
+}
+
+TEST(PoseIo, LoneCarriageReturnsEndLines) {
+  const PoseLog log = parse_pose_text("# mac\r0 0 0 0 0 0 0 1\r1 1 0 0 0 0 0 1\r", "f.txt");
+  ASSERT_EQ(log.poses.size(), 2u);
+  EXPECT_EQ(log.lines, (std::vector<int>{2, 3}));
+  // Mixed ends: CR, CRLF, LF, each one line end; line numbers count them all.
+  EXPECT_EQ(error_line("0 0 0 0 0 0 0 1\r1 0 0 0 0 0 0 1\r\n2 0 0 0 0 0 0 1\nx 1\r"), 4);
+  EXPECT_EQ(parse_pose_text("0 0 0 0 0 0 0 1\r\r\n1 0 0 0 0 0 0 1", "f").lines,
+            (std::vector<int>{1, 3}));
+}
+
+// A garbage token is quoted by its first 40 bytes and its length, not echoed whole.
+TEST(PoseIo, LongTokensAreCutInMessages) {
+  const std::string junk(1000000, 'z');
+  const std::string e = error_of("0 0 0 0 0 0 0 1\n1 0 " + junk + " 0 0 0 0 1\n");
+  EXPECT_EQ(e, "f.txt:2: '" + std::string(40, 'z') + "...' (1000000 bytes) in column 3 is not a number");
+  const std::string h = error_of(junk + "\n" + junk + "\n");
+  EXPECT_LT(h.size(), 200u);
+  EXPECT_THAT(h, HasSubstr("(1000000 bytes) in column 1 is not a number"));
+  // A UTF-8 sequence across the cut is not split.
+  const std::string utf8 = std::string(39, 'a') + "\xC3\xA9" + std::string(10, 'b');
+  EXPECT_THAT(error_of("0 " + utf8 + "\n"), HasSubstr("'" + std::string(39, 'a') + "...' (51 bytes)"));
+  EXPECT_THROW(parse_format_name(junk), InvalidArgument);
+  try {
+    parse_format_name(junk);
+  } catch (const InvalidArgument& x) {
+    EXPECT_LT(std::string(x.what()).size(), 200u);
+  }
+}
+
+TEST(PoseIo, OverlongLinesAndNulBytesAreRefusedAsTheyArrive) {
+  EXPECT_EQ(error_of(std::string(5 << 20, ' ')),
+            "f.txt:1: line longer than 4194304 bytes: not a pose file");
+  EXPECT_EQ(error_of("# comment \0\n0 0 0 0 0 0 0 1\n"s),
+            "f.txt:1: binary data (a NUL byte): not a text pose file");
+  // /dev/zero never ends and has no line end: refused at its first bytes, in bounded memory.
+  EXPECT_EQ([] {
+    try {
+      read_pose_file("/dev/zero");
+    } catch (const ParseError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  }(),
+            "/dev/zero:1: binary data (a NUL byte): not a text pose file");
+  try {
+    read_pose_file("/dev/urandom");
+    ADD_FAILURE() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_GE(e.line(), 1);
+  }
+}
+
+// An endless stream of valid-looking lines stops at its first bad line: `yes` writes "y" lines,
+// the first is taken as the header, the second is refused.
+TEST(PoseIo, EndlessStreamStopsAtTheFirstBadLine) {
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::close(fds[0]);
+    const std::string ys = [] {
+      std::string s;
+      for (int i = 0; i < 4096; ++i) s += "y\n";
+      return s;
+    }();
+    while (::write(fds[1], ys.data(), ys.size()) > 0) {
+    }
+    _exit(0);  // EPIPE once the reader is gone
+  }
+  ::close(fds[1]);
+  try {
+    InputFile in(fds[0], "<yes>");
+    read_pose_input(in);
+    ADD_FAILURE() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "<yes>:2: 'y' in column 1 is not a number (only one header line is allowed; line 1 "
+              "was one)");
+  }
+  ::close(fds[0]);
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+}
+
+// A named FIFO is opened once and read from that descriptor: a second open() would block
+// until another writer came (forever, after the only writer wrote its data and closed).
+TEST(PoseIo, ReadsANamedFifoOnce) {
+  const std::string fifo = ::testing::TempDir() + "/axxb_io_fifo_" + std::to_string(::getpid());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    ::alarm(10);  // a reader blocked in a second open() dies by SIGALRM instead of hanging
+    _exit(read_pose_file(fifo).poses.size() == 2 ? 0 : 1);
+  }
+  const int fd = ::open(fifo.c_str(), O_WRONLY);  // waits for the child's (first) open
+  ASSERT_GE(fd, 0);
+  const std::string text = "0 0 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n";
+  ASSERT_EQ(::write(fd, text.data(), text.size()), static_cast<ssize_t>(text.size()));
+  ::close(fd);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  std::remove(fifo.c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << "the reader was killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+// A file truncated after it was opened ends early: no SIGBUS (as a memory map raises when the
+// parser touches the vanished pages), just a refusal of what is left.
+TEST(PoseIo, SurvivesTruncationWhileReading) {
+  const std::string path = ::testing::TempDir() + "/axxb_io_shrinks.tum";
+  std::string text;
+  for (int i = 0; i < 200000; ++i) text += std::to_string(i) + " 0 0 0 0 0 0 1\n";
+  write_file_atomic(path, text);
+  EXPECT_EXIT(
+      {
+        test_seams::set_after_open([](int, const std::string& p) {
+          if (::truncate(p.c_str(), 0) != 0) _exit(3);
+        });
+        try {
+          read_pose_file(path);
+        } catch (const ParseError& e) {
+          _exit(std::string(e.what()) == path + ": no poses (empty file)" ? 0 : 1);
+        }
+        _exit(2);
+      },
+      ::testing::ExitedWithCode(0), "");
+  std::remove(path.c_str());
+}
+
+std::string stamped(const std::vector<double>& stamps) {
+  std::string text;
+  for (const double t : stamps) text += full_text(t) + " 0 0 0 0 0 0 1\n";
+  return text;
+}
+
+std::vector<double> uniform_stamps(double start, double step, int n) {
+  std::vector<double> t;
+  for (int i = 0; i < n; ++i) t.push_back(start + step * i);
+  return t;
+}
+
+TEST(PoseIo, TimeUnitsAreDetectedAndConverted) {
+  struct Case {
+    const char* what;
+    double start, step;
+    TimeUnit unit;
+  };
+  for (const Case& c : {Case{"ROS ns epoch, 30 Hz", 1.7e18, 3.3e7, TimeUnit::kNanoseconds},
+                        Case{"us epoch, 100 Hz", 1.7e15, 1e4, TimeUnit::kMicroseconds},
+                        Case{"ms epoch, 100 Hz", 1.7e12, 10, TimeUnit::kMilliseconds},
+                        Case{"ns from boot, 100 Hz", 0, 1e7, TimeUnit::kNanoseconds},
+                        Case{"ns from boot, 1 kHz", 5e13, 1e6, TimeUnit::kNanoseconds},
+                        Case{"ms epoch, 1 Hz", 1.7e12, 1e3, TimeUnit::kMilliseconds},
+                        Case{"s epoch, 100 Hz", 1.7e9, 0.01, TimeUnit::kSeconds},
+                        Case{"s relative, one pose a minute", 0, 60, TimeUnit::kSeconds}}) {
+    const std::vector<double> raw = uniform_stamps(c.start, c.step, 50);
+    const PoseLog log = parse_pose_text(stamped(raw), "f.txt");
+    EXPECT_EQ(log.time_unit, c.unit) << c.what;
+    const double k = c.unit == TimeUnit::kNanoseconds    ? 1e9
+                     : c.unit == TimeUnit::kMicroseconds ? 1e6
+                     : c.unit == TimeUnit::kMilliseconds ? 1e3
+                                                         : 1;
+    ASSERT_EQ(log.stamps.size(), raw.size()) << c.what;
+    for (size_t i = 0; i < raw.size(); ++i) EXPECT_EQ(log.stamps[i], raw[i] / k) << c.what;
+    if (c.unit == TimeUnit::kSeconds) {
+      EXPECT_TRUE(log.warnings.empty()) << c.what;
+    } else {
+      ASSERT_EQ(log.warnings.size(), 1u) << c.what;
+      EXPECT_THAT(log.warnings[0], HasSubstr(std::string("stamps read as ") +
+                                             (c.unit == TimeUnit::kNanoseconds    ? "nanoseconds"
+                                              : c.unit == TimeUnit::kMicroseconds ? "microseconds"
+                                                                                  : "milliseconds")));
+      EXPECT_THAT(log.warnings[0], HasSubstr("--time-unit"));
+    }
+  }
+  // Epoch seconds keep sub-microsecond resolution after conversion.
+  const PoseLog ns = parse_pose_text(stamped({1.7e18, 1.7e18 + 1e3, 1.7e18 + 2e3}), "f");
+  EXPECT_NEAR(ns.stamps[1] - ns.stamps[0], 1e-6, 3e-7);
+}
+
+TEST(PoseIo, TimeUnitsGivenOrAmbiguous) {
+  ReadOptions ms;
+  ms.time_unit = TimeUnit::kMilliseconds;
+  const PoseLog log = parse_pose_text(stamped({0, 10, 20}), "f.txt", ms);  // seconds by auto
+  EXPECT_EQ(log.stamps, (std::vector<double>{0, 0.01, 0.02}));
+  EXPECT_TRUE(log.warnings.empty());
+  ReadOptions s;
+  s.time_unit = TimeUnit::kSeconds;
+  EXPECT_EQ(parse_pose_text(stamped({0, 1e7, 2e7}), "f", s).stamps[2], 2e7);  // as given
+  // One pose every 10 s in ns (or every 1e4 s in us, ...): no unit is plausible; refused.
+  const std::string none = error_of(stamped(uniform_stamps(0, 1e10, 10)));
+  EXPECT_EQ(none,
+            "f.txt: cannot tell the time unit of the stamps (largest |stamp| 9e+10, median step "
+            "1e+10): implausible as seconds, and in ms, us or ns neither epoch stamps (1999..2099) "
+            "nor a median step of 0.5 ms..0.5 s; give it with --time-unit s|ms|us|ns");
+  EXPECT_EQ(parse_time_unit_name("ns"), TimeUnit::kNanoseconds);
+  EXPECT_STREQ(time_unit_name(TimeUnit::kMicroseconds), "us");
+  EXPECT_THROW(parse_time_unit_name("hours"), InvalidArgument);
 }
 
 // Any pose, in any format, any separator style, with or without CRLF, reads back as written.

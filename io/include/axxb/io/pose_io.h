@@ -7,7 +7,8 @@
 //  *  8 numbers: t tx ty tz qx qy qz qw, TUM or ETH-tool CSV, t in s (PoseFormat::kTum8).
 // Quaternions are Hamilton, stored x y z w (docs/conventions.md). Separators are spaces, tabs or
 // commas (", " as the ETH tool writes counts as one separator); '#' starts a comment line; blank
-// lines are skipped; CRLF line ends are accepted; ONE non-numeric header line (a line whose first
+// lines are skipped; LF, CRLF and lone CR (old Mac) line ends are accepted, and so is a leading
+// UTF-8 byte-order mark; ONE non-numeric header line (a line whose first
 // field is not a number, e.g. "t,x,y,z,qx,qy,qz,qw") before the first data row is skipped.
 // A relative-motion file (the A_i or B_i of AX = XB) is read with the same reader: one motion
 // per line in any of the formats.
@@ -21,6 +22,7 @@
 #include <string_view>
 #include <vector>
 
+#include "axxb/io/file.h"
 #include "axxb/lie/core.h"
 #include "axxb/lie/se3.h"
 
@@ -56,6 +58,18 @@ PoseFormat parse_format_name(const std::string& name);
 /// Number of columns of a format (0 for kAuto).
 int format_columns(PoseFormat format);
 
+/// The unit of the stamps in a file. kAuto detects it: seconds unless they are implausible as
+/// seconds (|stamp| >= 1e11, or a median step > 1e3); then the one of ms, us, ns that maps them
+/// to epoch seconds of 1999..2099 (with a median step <= 60 s), else the one that gives a
+/// median step in [0.5 ms, 0.5 s); else none (an error).
+enum class TimeUnit { kAuto, kSeconds, kMilliseconds, kMicroseconds, kNanoseconds };
+
+/// "auto", "s", "ms", "us", "ns".
+const char* time_unit_name(TimeUnit unit);
+
+/// Parses a time_unit_name. Throws InvalidArgument naming the accepted names otherwise.
+TimeUnit parse_time_unit_name(const std::string& name);
+
 struct ReadOptions {
   /// Force a format (the CLI's --hand-format / --eye-format); kAuto detects it.
   PoseFormat format = PoseFormat::kAuto;
@@ -78,6 +92,10 @@ struct ReadOptions {
   /// stamp exactly equals the previous one (the first is kept), each with a counting warning.
   /// When false, unsorted or duplicated stamps are an error naming the line.
   bool repair_stamps = true;
+  /// The unit of the stamps (kTum8); they are converted to seconds after reading. kAuto detects
+  /// it (see TimeUnit), warning when it is not seconds and throwing ParseError when no single
+  /// unit is plausible.
+  TimeUnit time_unit = TimeUnit::kAuto;
 };
 
 /// The content of a pose file.
@@ -88,20 +106,29 @@ struct PoseLog {
   std::vector<std::string> warnings;      ///< one line per kind of repair, "FILE: what (count)"
   PoseFormat format = PoseFormat::kAuto;  ///< the detected (or forced) format
   std::vector<int> lines;                 ///< the 1-based source line of each pose (after sorting)
+  TimeUnit time_unit = TimeUnit::kSeconds;  ///< the unit the stamps were written in (detected or given)
 };
 
-/// Reads a pose file (formats above). Runs in time linear in the file size: a regular file is
-/// memory-mapped (other files are read into memory) and numbers are parsed in place with
+/// Reads a pose file (formats above), opened once (a named FIFO works) and read with read(2) in
+/// chunks, each line parsed as it arrives: it stops at the first bad line, and holds the poses
+/// plus at most one line (< 4 MiB) of the input, whatever the input (/dev/zero, `yes`, a file
+/// truncated meanwhile). Time linear in the file size: numbers are parsed in place with
 /// std::from_chars; 1e6 TUM lines (140 MB) take about 0.7 s of CPU time.
 /// Throws ParseError for: a missing or unreadable file, a file without poses, fewer than
 /// min_poses poses, a garbage token, NaN or inf, a number with |x| > 1e150, a column count that is
-/// not 7, 8, 12 or 16 (or not the forced format's), a row whose column count differs from the first
+/// not 7, 8, 12 or 16 (or not the forced format's), a NUL byte, a line longer than 4 MiB, a row whose column count differs from the first
 /// row's, a second non-numeric line, a zero quaternion, a quaternion norm off 1 by >= 10%, a
 /// non-orthonormal, reflected or non-rigid matrix, and (with repair_stamps = false) unsorted or
-/// repeated stamps.
+/// repeated stamps, stamps of no plausible time unit (TimeUnit). Quoted input in messages is cut
+/// to 40 bytes ("'abc...' (N bytes)").
 PoseLog read_pose_file(const std::string& path, const ReadOptions& options = {});
 
-/// Parses pose-file text already in memory; `name` is used in messages as the file name.
+/// As read_pose_file, from an input already open (e.g. InputFile(0, "<stdin>")); messages name
+/// it by in.name().
+PoseLog read_pose_input(InputFile& in, const ReadOptions& options = {});
+
+/// Parses pose-file text already in memory, exactly as read_pose_file would; `name` is used in
+/// messages as the file name.
 PoseLog parse_pose_text(std::string_view text, const std::string& name,
                         const ReadOptions& options = {});
 
