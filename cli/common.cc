@@ -95,11 +95,37 @@ std::function<int()> runner_for(const CLI::App* sub) {
   return it == runners().end() ? std::function<int()>() : it->second;
 }
 
+namespace {
+
+constexpr const char* kTimeUnitHelp =
+    ": auto (seconds unless implausible, then the one plausible unit, with a warning), s, ms, "
+    "us or ns; stamps are converted to seconds";
+
+// The shared --time-unit of each subcommand with prefixed inputs; the shared_ptrs keep the
+// storage CLI11 writes into alive for the program's life.
+const std::string* shared_time_unit(CLI::App* sub) {
+  static std::map<const CLI::App*, std::shared_ptr<std::string>> map;
+  std::shared_ptr<std::string>& unit = map[sub];
+  if (!unit) {
+    unit = std::make_shared<std::string>("auto");
+    sub->add_option("--time-unit", *unit,
+                    std::string("Unit of the stamps of every input without its own "
+                                "--<input>-time-unit") +
+                        kTimeUnitHelp)
+        ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
+        ->default_val("auto");
+  }
+  return unit.get();
+}
+
+}  // namespace
+
 void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string& prefix,
                              const std::string& what) {
   // Without a prefix the flag is --input-format: --format names the result format.
   const std::string fmt_flag = prefix.empty() ? "--input-format" : "--" + prefix + "-format";
   const std::string inv_flag = prefix.empty() ? "--invert" : "--invert-" + prefix;
+  const std::string unit_flag = prefix.empty() ? "--time-unit" : "--" + prefix + "-time-unit";
   sub->add_option(fmt_flag, input->format,
                   "Layout of " + what +
                       ": auto (by column count), tum (t tx ty tz qx qy qz qw; also csv), "
@@ -109,6 +135,10 @@ void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string&
                 "Invert every pose of " + what +
                     " after reading (for logs stored as the "
                     "inverse transform)");
+  sub->add_option(unit_flag, input->time_unit, "Unit of the stamps of " + what + kTimeUnitHelp)
+      ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
+      ->default_val("auto");
+  if (!prefix.empty()) input->shared_time_unit = shared_time_unit(sub);
 }
 
 io::PoseLog read_poses(const PoseInput& input, int min_poses) {
@@ -116,10 +146,17 @@ io::PoseLog read_poses(const PoseInput& input, int min_poses) {
   opt.format = io::parse_format_name(input.format);
   opt.invert = input.invert;
   opt.min_poses = min_poses;
-  // "-" reads standard input (e.g. `cat log.csv | axxb stats -`); messages name it <stdin>.
-  io::PoseLog log = input.path == "-"
-                        ? io::parse_pose_text(io::read_file("/dev/stdin"), "<stdin>", opt)
-                        : io::read_pose_file(input.path, opt);
+  const bool shared = input.time_unit == "auto" && input.shared_time_unit != nullptr;
+  opt.time_unit = io::parse_time_unit_name(shared ? *input.shared_time_unit : input.time_unit);
+  // "-" reads standard input (e.g. `cat log.csv | axxb stats -`) as it arrives, so an endless
+  // or binary stream stops at its first bad line; messages name it <stdin>.
+  io::PoseLog log;
+  if (input.path == "-") {
+    io::InputFile in(0, "<stdin>");
+    log = io::read_pose_input(in, opt);
+  } else {
+    log = io::read_pose_file(input.path, opt);
+  }
   for (const std::string& w : log.warnings) warn(w);
   return log;
 }

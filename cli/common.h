@@ -75,18 +75,23 @@ void set_quiet(bool quiet);
 bool quiet();
 
 /// Pose-file options shared by the subcommands. add_pose_format_options adds
-/// `--<prefix>-format NAME` and `--invert-<prefix>` (prefix "hand" gives --hand-format /
-/// --invert-hand; prefix "" gives --input-format / --invert, since --format is the result format).
+/// `--<prefix>-format NAME`, `--invert-<prefix>` and `--<prefix>-time-unit auto|s|ms|us|ns`
+/// (prefix "hand" gives --hand-format / --invert-hand / --hand-time-unit; prefix "" gives
+/// --input-format / --invert / --time-unit, since --format is the result format). With a prefix
+/// it also adds, once per subcommand, a shared `--time-unit` that applies to every input whose
+/// own --<prefix>-time-unit is left at auto.
 struct PoseInput {
   std::string path;
   std::string format = "auto";
   bool invert = false;
+  std::string time_unit = "auto";
+  const std::string* shared_time_unit = nullptr;  ///< the subcommand's --time-unit, if shared
 };
 void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string& prefix,
                              const std::string& what);
 
 /// Reads a pose file with the options of `input` (io::read_pose_file; the path "-" reads
-/// standard input, named "<stdin>" in messages); prints each reader
+/// standard input as it arrives, named "<stdin>" in messages); prints each reader
 /// warning with warn() and also returns them in PoseLog::warnings. Throws io::ParseError or
 /// InvalidArgument (unknown format name): exit 2.
 io::PoseLog read_poses(const PoseInput& input, int min_poses = 1);

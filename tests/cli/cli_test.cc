@@ -1,11 +1,15 @@
 // End-to-end tests of the `axxb` executable: help, exit codes, the stderr format of errors and
-// warnings, --out (atomic, checked before the work, never clobbered), and `axxb stats` JSON.
+// warnings, --out (atomic, checked before the work, never clobbered, through symbolic links),
+// `axxb stats` JSON, and reading endless, binary, BOM, CR-only and nanosecond-stamped inputs.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli_run.h"
 
@@ -338,6 +342,169 @@ TEST(Cli, EverySubcommandHasHelp) {
     ++count;
   }
   EXPECT_GE(count, 2);  // at least stats and convert
+}
+
+}  // namespace
+}  // namespace axxb_test
+
+namespace axxb_test {
+namespace {
+
+using ::testing::HasSubstr;
+
+// Runs a shell pipeline whose last stage is `axxb ARGS` (ARGS as in Scratch::run). `timeout`
+// and `ulimit -v` turn a reader that hangs or swallows an endless stream into a test failure
+// (exit 124, or "out of memory") instead of a stuck or swapping machine.
+CliRun run_piped(const Scratch& s, const std::string& producer, const std::string& args) {
+  const std::string out = s.path(".pout"), err = s.path(".perr");
+  const std::string cmd = "ulimit -v 4000000; " + producer + " | timeout 20 " +
+                          std::string(AXXB_CLI) + " " + args + " >" + out + " 2>" + err;
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  std::remove(out.c_str());
+  std::remove(err.c_str());
+  return r;
+}
+
+// Endless or binary inputs stop at their first bad line with the usual error, in bounded
+// memory, instead of being read whole ("out of memory", exit 3).
+TEST(CliReading, EndlessAndBinaryInputsStopAtTheFirstBadLine) {
+  Scratch s;
+  const CliRun yes = run_piped(s, "yes", "stats -");
+  EXPECT_EQ(yes.code, 2);
+  EXPECT_EQ(yes.err,
+            "axxb: error: <stdin>:2: 'y' in column 1 is not a number (only one header line is "
+            "allowed; line 1 was one)\n");
+  const CliRun zero = run_piped(s, "cat /dev/zero", "stats -");
+  EXPECT_EQ(zero.code, 2);
+  EXPECT_EQ(zero.err, "axxb: error: <stdin>:1: binary data (a NUL byte): not a text pose file\n");
+  const CliRun dev_zero = run_piped(s, "true", "stats /dev/zero");
+  EXPECT_EQ(dev_zero.code, 2);
+  EXPECT_EQ(dev_zero.err,
+            "axxb: error: /dev/zero:1: binary data (a NUL byte): not a text pose file\n");
+  const CliRun urandom = run_piped(s, "true", "stats /dev/urandom");
+  EXPECT_EQ(urandom.code, 2);
+  EXPECT_THAT(urandom.err, ::testing::StartsWith("axxb: error: /dev/urandom:"));
+  // An endless stream of valid poses is refused at the first bad line too.
+  const CliRun bad_tail = run_piped(
+      s, "(echo 0 0 0 0 0 0 0 1; echo 1 0 0 0 0 0 0 1; echo 2 0 oops 0 0 0 0 1; yes)", "stats -");
+  EXPECT_EQ(bad_tail.code, 2);
+  EXPECT_EQ(bad_tail.err, "axxb: error: <stdin>:3: 'oops' in column 3 is not a number\n");
+}
+
+TEST(CliReading, ByteOrderMarkAndCarriageReturns) {
+  Scratch s;
+  spit(s.path("bom.csv"), "\xEF\xBB\xBF" "0,0,0,0,0,0,0,1\n1,0.1,0,0,0,0,0,1\n");
+  const CliRun bom = s.run("stats " + s.path("bom.csv"));
+  ASSERT_EQ(bom.code, 0) << bom.err;
+  EXPECT_EQ(nlohmann::json::parse(bom.out)["n"], 2);
+  spit(s.path("mac.tum"), "# old Mac\r0 0 0 0 0 0 0 1\r1 0.1 0 0 0 0 0 1\r");
+  const CliRun mac = s.run("stats " + s.path("mac.tum"));
+  ASSERT_EQ(mac.code, 0) << mac.err;
+  EXPECT_EQ(nlohmann::json::parse(mac.out)["n"], 2);
+}
+
+// The TUM text of `text` with every stamp multiplied by `factor` (exactly representable
+// products stay exact; the rest round once).
+std::string scale_stamps(const std::string& text, double factor) {
+  std::istringstream in(text);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') {
+      out += line + "\n";
+      continue;
+    }
+    const size_t sp = line.find(' ');
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", std::stod(line.substr(0, sp)) * factor);
+    out += buf + line.substr(sp) + "\n";
+  }
+  return out;
+}
+
+std::vector<double> x_matrix(const std::string& json) {
+  std::vector<double> m;
+  for (const auto& row : nlohmann::json::parse(json).at("X").at("matrix"))
+    for (const auto& v : row) m.push_back(v.get<double>());
+  return m;
+}
+
+// Nanosecond stamps (the hand log alone, or both) are detected, converted, and calibrate gives
+// the X of the seconds logs; before, it ran out of time and memory on the ns span.
+TEST(CliReading, NanosecondLogsCalibrateAsSeconds) {
+  Scratch s;
+  const std::string dir = s.path("sim");
+  ASSERT_EQ(s.run("simulate --out " + dir + " --duration 20 --seed 3").code, 0);
+  const std::string hand = slurp(dir + "/hand.tum"), eye = slurp(dir + "/eye.tum");
+  for (const char* f : {"hand.tum", "eye.tum", "truth.json"}) std::remove((dir + "/" + f).c_str());
+  ::rmdir(dir.c_str());
+  spit(s.path("hand.tum"), hand);
+  spit(s.path("eye.tum"), eye);
+  spit(s.path("hand_ns.tum"), scale_stamps(hand, 1e9));
+  spit(s.path("eye_ns.tum"), scale_stamps(eye, 1e9));
+  const CliRun sec = s.run("calibrate --hand " + s.path("hand.tum") + " --eye " + s.path("eye.tum"));
+  ASSERT_EQ(sec.code, 0) << sec.err;
+  const std::vector<double> X = x_matrix(sec.out);
+  for (const std::string& args :
+       {"--hand " + s.path("hand_ns.tum") + " --eye " + s.path("eye_ns.tum"),
+        "--hand " + s.path("hand_ns.tum") + " --eye " + s.path("eye.tum"),
+        "--hand " + s.path("hand_ns.tum") + " --eye " + s.path("eye_ns.tum") + " --time-unit ns",
+        "--hand " + s.path("hand_ns.tum") + " --hand-time-unit ns --eye " + s.path("eye.tum")}) {
+    const CliRun ns = run_piped(s, "true", "calibrate " + args);
+    ASSERT_EQ(ns.code, 0) << args << "\n" << ns.err;
+    const std::vector<double> Xn = x_matrix(ns.out);
+    for (size_t i = 0; i < X.size(); ++i) EXPECT_NEAR(Xn[i], X[i], 1e-9 * (1 + std::abs(X[i]))) << args;
+    const bool auto_unit = args.find("time-unit") == std::string::npos;
+    EXPECT_EQ(ns.err.find("stamps read as nanoseconds") != std::string::npos, auto_unit) << ns.err;
+  }
+  // Seconds read as ns on purpose: a bad unit is the user's; an unknown one is refused.
+  const CliRun bad = s.run("stats " + s.path("hand.tum") + " --time-unit hours");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--time-unit"));
+  // Every subcommand reading stamps has the options.
+  for (const char* sub : {"calibrate", "align", "solve"}) {
+    const CliRun h = s.run(std::string(sub) + " --help");
+    EXPECT_THAT(h.out, HasSubstr("--hand-time-unit")) << sub;
+    EXPECT_THAT(h.out, HasSubstr("--eye-time-unit")) << sub;
+    EXPECT_THAT(h.out, HasSubstr("--time-unit")) << sub;
+  }
+  for (const char* sub : {"stats", "convert"}) {
+    EXPECT_THAT(s.run(std::string(sub) + " --help").out, HasSubstr("--time-unit")) << sub;
+  }
+}
+
+TEST(CliReading, StampsOfNoPlausibleUnitAreRefused) {
+  Scratch s;
+  std::string text;
+  for (int i = 0; i < 10; ++i) text += std::to_string(i) + "0000000000 0 0 0 0 0 0 1\n";
+  spit(s.path("slow.tum"), text);
+  const CliRun r = s.run("stats " + s.path("slow.tum"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr(s.path("slow.tum") + ": cannot tell the time unit of the stamps"));
+  EXPECT_THAT(r.err, HasSubstr("--time-unit"));
+  EXPECT_EQ(s.run("stats " + s.path("slow.tum") + " --time-unit ns").code, 0);
+}
+
+// --out through a symbolic link replaces the file it points to and keeps the link; a legal
+// 252-byte name is written.
+TEST(CliWriting, OutThroughASymlinkAndALongName) {
+  Scratch s;
+  spit(s.path("p.tum"), "0 0 0 0 0 0 0 1\n1 0.1 0 0 0 0 0 1\n");
+  spit(s.path("real.json"), "old");
+  ASSERT_EQ(::symlink("real.json", s.path("link.json").c_str()), 0);
+  const CliRun r = s.run("stats " + s.path("p.tum") + " --out " + s.path("link.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  char target[64] = {};
+  ASSERT_GT(::readlink(s.path("link.json").c_str(), target, sizeof target - 1), 0);
+  EXPECT_STREQ(target, "real.json");
+  EXPECT_EQ(nlohmann::json::parse(slurp(s.path("real.json")))["n"], 2);
+  const std::string long_name = s.path(std::string(252, 'r'));
+  const CliRun l = s.run("stats " + s.path("p.tum") + " --out " + long_name);
+  ASSERT_EQ(l.code, 0) << l.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(long_name))["n"], 2);
 }
 
 }  // namespace
