@@ -1,13 +1,10 @@
 // TUM files and truth.json for a simulated log. See write_simulation in axxb/sim/simulate.h.
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <system_error>
 
+#include "axxb/io/file.h"
 #include "axxb/sim/simulate.h"
 
 namespace axxb::sim {
@@ -92,15 +89,6 @@ std::string tum_text(const StreamSamples& s, const char* what) {
   return text;
 }
 
-void write_text(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (f) f << text;
-  if (f) f.flush();
-  if (!f) {
-    throw InvalidArgument(path.string() + ": cannot write file: " + std::strerror(errno));
-  }
-}
-
 }  // namespace
 
 std::string truth_json(const SimulationResult& r) {
@@ -164,9 +152,15 @@ void write_simulation(const SimulationResult& r, const std::string& directory) {
   if (!std::filesystem::is_directory(dir, ec)) {
     throw InvalidArgument(directory + ": is not a directory");
   }
-  write_text(dir / "hand.tum", tum_text(r.hand, "hand log P = T_base_hand"));
-  write_text(dir / "eye.tum", tum_text(r.eye, "eye log Q = T_world_eye"));
-  write_text(dir / "truth.json", truth_json(r));
+  // One set: a full disk or a kill leaves the previous set whole, never a new hand.tum next to
+  // an old truth.json. truth.json goes last, as the mark of a complete set.
+  try {
+    io::write_files_atomic({{(dir / "hand.tum").string(), tum_text(r.hand, "hand log P = T_base_hand")},
+                            {(dir / "eye.tum").string(), tum_text(r.eye, "eye log Q = T_world_eye")},
+                            {(dir / "truth.json").string(), truth_json(r)}});
+  } catch (const io::IoError& e) {
+    throw InvalidArgument(std::string(e.what()));
+  }
 }
 
 }  // namespace axxb::sim

@@ -10,6 +10,9 @@
 
 #include "axxb/sim/simulate.h"
 #ifdef AXXB_SIM_TEST_HAVE_IO
+#include <cerrno>
+
+#include "axxb/io/file.h"
 #include "axxb/io/pose_io.h"
 #endif
 
@@ -152,6 +155,44 @@ TEST(Writer, RefusesAPathItCannotCreate) {
   EXPECT_THROW(write_simulation(*r, (dir / "plain" / "sub").string()), InvalidArgument);
   std::filesystem::remove_all(dir);
 }
+
+
+#ifdef AXXB_SIM_TEST_HAVE_IO
+std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A re-run whose write fails midway (here: eye.tum hits a full disk, injected through io's test
+// seam) leaves the previous hand.tum, eye.tum and truth.json as they were, and no temporary.
+TEST(Writer, AFailedRerunLeavesThePreviousSetWhole) {
+  const auto first = simulate(messy());
+  SimulationOptions o = messy();
+  o.seed = 6;
+  const auto second = simulate(o);
+  ASSERT_TRUE(first.ok() && second.ok());
+  const std::filesystem::path dir = temp_dir("set");
+  write_simulation(*first, dir.string());
+  const std::string hand = slurp(dir / "hand.tum"), eye = slurp(dir / "eye.tum"),
+                    truth = slurp(dir / "truth.json");
+  io::test_seams::set_before_write([](const std::string& target) {
+    return target.size() >= 7 && target.compare(target.size() - 7, 7, "eye.tum") == 0 ? ENOSPC : 0;
+  });
+  EXPECT_THROW(write_simulation(*second, dir.string()), InvalidArgument);
+  io::test_seams::set_before_write(nullptr);
+  EXPECT_EQ(slurp(dir / "hand.tum"), hand);
+  EXPECT_EQ(slurp(dir / "eye.tum"), eye);
+  EXPECT_EQ(slurp(dir / "truth.json"), truth);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir),
+                          std::filesystem::directory_iterator()),
+            3);
+  write_simulation(*second, dir.string());
+  EXPECT_EQ(slurp(dir / "truth.json"), truth_json(*second));
+  std::filesystem::remove_all(dir);
+}
+#endif
 
 }  // namespace
 }  // namespace axxb::sim

@@ -117,7 +117,9 @@ struct SimulationResult {
 /// one '#' comment line. truth.json holds X and W as {"matrix" (4x4 row-major), "translation",
 /// "quaternion_xyzw"}, time_offset (s), drift (dimensionless) and drift_ppm,
 /// drift_reference_time, the rates, noise, seed, every option, the velocity profile, the
-/// initial pose, and per-stream counts and outlier indices. Throws InvalidArgument
+/// initial pose, and per-stream counts and outlier indices. The three files are written as one
+/// set (axxb::io::write_files_atomic): all to temporaries first, then renamed, truth.json last,
+/// so a failed write (a full disk) leaves the previous set untouched. Throws InvalidArgument
 /// ("PATH: reason") when the directory cannot be created or a file cannot be written.
 void write_simulation(const SimulationResult& result, const std::string& directory);
 
