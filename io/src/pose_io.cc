@@ -414,8 +414,9 @@ TimeUnit detect_time_unit(const std::vector<double>& sorted, const std::string& 
 // first bad line of an endless or huge input, holding at most one line besides the poses.
 class PoseParser {
  public:
-  PoseParser(const std::string& name, const ReadOptions& opt)
-      : name_(name), opt_(opt), want_columns_(format_columns(opt.format)) {
+  // `size_hint`: the input's expected size in bytes (0 when unknown), to reserve the poses.
+  PoseParser(const std::string& name, const ReadOptions& opt, size_t size_hint)
+      : name_(name), opt_(opt), want_columns_(format_columns(opt.format)), size_hint_(size_hint) {
     log_.format = opt.format;
   }
 
@@ -481,6 +482,7 @@ class PoseParser {
   const ReadOptions& opt_;
   PoseLog log_;
   int want_columns_;
+  size_t size_hint_;
   int first_data_line_ = 0;
   int header_line_ = 0;
   int line_ = 0;
@@ -515,6 +517,14 @@ void PoseParser::line(const char* s, const char* e) {
     throw ParseError(name_, line_, why);
   }
   check_columns(row_.columns);
+  if (first_data_line_ == line_ && size_hint_ > 0) {
+    // As many poses as lines of the first one's length fit in the input (bounded by its size):
+    // a 1e6-line log then grows its vectors once, not 20 times.
+    const size_t guess = size_hint_ / static_cast<size_t>(e - s + 1) + 1;
+    log_.poses.reserve(guess);
+    log_.lines.reserve(guess);
+    if (log_.format == PoseFormat::kTum8) log_.stamps.reserve(guess);
+  }
   switch (log_.format) {
     case PoseFormat::kTum8:
       log_.stamps.push_back(row_.v[0]);
@@ -709,7 +719,7 @@ TimeUnit parse_time_unit_name(const std::string& name) {
 }
 
 PoseLog parse_pose_text(std::string_view text, const std::string& name, const ReadOptions& opt) {
-  PoseParser parser(name, opt);
+  PoseParser parser(name, opt, text.size());
   parser.feed(text.data(), text.data() + text.size(), true);
   return parser.finish();
 }
@@ -717,7 +727,7 @@ PoseLog parse_pose_text(std::string_view text, const std::string& name, const Re
 PoseLog read_pose_input(InputFile& in, const ReadOptions& opt) {
   const std::string& name = in.name();
   try {
-    PoseParser parser(name, opt);
+    PoseParser parser(name, opt, in.size_hint());
     // buf[begin, end) is input not yet consumed: at most one unfinished line (kMaxLineBytes).
     std::string buf(kReadChunk, '\0');
     size_t begin = 0, end = 0;
