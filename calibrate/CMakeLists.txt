@@ -1,8 +1,14 @@
 # axxb::calibrate: the end-to-end pipeline from two unsynchronized pose logs to X, the time
-# offset and W (issue 4, MATH.md 7). Ceres is used only in src/calibrate.cc and src/eye_model.cc.
+# offset and W (docs/math.md 7). Ceres is used only in src/refinement.cc and src/eye_model.cc.
 find_package(Ceres 2.1 REQUIRED)
 add_library(axxb_calibrate
   src/calibrate.cc
+  src/correspondence.cc
+  src/initial_estimate.cc
+  src/noise_model.cc
+  src/refinement.cc
+  src/uncertainty.cc
+  src/verdict.cc
   src/eye_model.cc
   src/conventions.cc
 )

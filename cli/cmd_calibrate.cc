@@ -26,6 +26,7 @@ struct CalibrateCliOptions {
   bool fixed_offset = false;
   std::string conventions = "check";  // --conventions off|check|auto
   std::string report;                 // --report FILE: the HTML report
+  bool force = false;                 // --force: answer even when the verdict fails
 };
 
 int run_calibrate(const CalibrateCliOptions& o) {
@@ -52,13 +53,15 @@ int run_calibrate(const CalibrateCliOptions& o) {
 
   const io::PoseLog hl = read_poses(o.hand, 2);
   const io::PoseLog el = read_poses(o.eye, 2);
-  calibrate::PoseStream hand = stamped_stream(hl, o.hand.path);
-  calibrate::PoseStream eye = stamped_stream(el, o.eye.path);
+  const calibrate::PoseStream hand = stamped_stream(hl, o.hand.path);
+  const calibrate::PoseStream eye = stamped_stream(el, o.eye.path);
+  co.conventions = calibrate::parse_convention_mode(o.conventions);
+  co.caller_inverted_hand = o.hand.invert;
+  co.caller_inverted_eye = o.eye.invert;
+  co.force = true;  // a failed verdict is refused below, after the report is written
   Progress progress("calibrate", is_terminal(2) && !quiet(), std::cerr);
   co.progress = progress.callback();
-  Json conventions;  // --conventions (conventions_cli.h): may invert hand or eye (auto)
-  const calibrate::Calibration c = calibrate_with_conventions(
-      &hand, &eye, co, o.conventions, o.hand.invert, o.eye.invert, &conventions);
+  const calibrate::Calibration c = unwrap(calibrate::calibrate(hand, eye, co), "calibrate");
   std::string html;
   if (!o.report.empty()) {
     progress.update("report", 1.0);
@@ -68,17 +71,27 @@ int run_calibrate(const CalibrateCliOptions& o) {
     html = report::html_report(report::compute_report_data(hand, eye, c, co), c, info);
   }
   progress.finish();  // erase the line before any warning or result is printed
+  if (c.conventions.inverted_eye || c.conventions.inverted_hand) {
+    warn("--conventions auto: the " + std::string(c.conventions.inverted_eye ? "eye" : "hand") +
+         " log fits as its inverse (" + c.conventions.check->summary +
+         "); calibrated with it inverted");
+  }
   for (const std::string& w : c.diagnostics.warnings) warn(w);
+  if (!o.report.empty()) io::write_file_atomic(o.report, html);
+  if (!c.verdict.ok() && !o.force) throw DataError(c.verdict.refusal("X"), "calibrate");
+  for (const Check& k : c.verdict.checks) {
+    if (!k.ok) warn((k.warning ? "" : "--force: ") + k.name + ": " + k.message + " (" + k.advice + ")");
+  }
 
   // The JSON shared with the Python module (report/calibration_json.h).
   report::CalibrationJsonInputs in;
   in.hand_path = o.hand.path;
   in.eye_path = o.eye.path;
+  in.hand_flag = o.hand.invert;
+  in.eye_flag = o.eye.invert;
   in.input_warnings = hl.warnings;
   in.input_warnings.insert(in.input_warnings.end(), el.warnings.begin(), el.warnings.end());
-  const Json j = Json::parse(report::calibration_json(c, in));
-  if (!o.report.empty()) io::write_file_atomic(o.report, html);
-  write_json_output(with_key(j, "conventions", conventions), o.out);
+  write_json_output(Json::parse(report::calibration_json(c, in)), o.out);
   return kExitOk;
 }
 
@@ -109,6 +122,9 @@ void setup_calibrate(CLI::App& app) {
   sub->add_option("--loss", o->loss,
                   "Robust loss of the first refinement stage: cauchy, huber, none")
       ->default_val("cauchy");
+  sub->add_flag("--force", o->force,
+                "Print the answer even when a verdict check fails (\"verdict\": {\"ok\": "
+                "false}, exit 0); without it such data exit 1 with the failed checks");
   sub->add_flag("--fixed-offset", o->fixed_offset,
                 "Keep the time offset of the alignment (do not refine it with X and W)");
   sub->add_option("--report", o->report,

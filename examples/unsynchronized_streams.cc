@@ -58,7 +58,7 @@ int main() {
   std::printf(
       "2. calibrate (initial X from %s): X rotation error %.2e rad, translation error "
       "%.2e (relative), tau = %.5f s (error %.2e s), %zu/%zu inliers\n",
-      cal->diagnostics.initial_route.c_str(), rot, trans, cal->time_offset,
+      axxb::calibrate::to_string(cal->diagnostics.initial_route), rot, trans, cal->time_offset,
       std::abs(cal->time_offset - so.time_offset), cal->inliers, cal->correspondences);
   ok = ok && rot < 5e-3 && trans < 5e-2 && std::abs(cal->time_offset - so.time_offset) < 2e-3;
 #else

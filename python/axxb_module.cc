@@ -264,8 +264,13 @@ py::object json_to_py(const nlohmann::json& j) {
 py::dict calibrate_logs(const py::handle& hand_obj, const py::handle& eye_obj,
                         std::optional<double> max_offset, double window, double alignment_window,
                         const std::string& loss, bool fixed_offset, const std::string& hand_format,
-                        const std::string& eye_format, bool invert_hand, bool invert_eye) {
+                        const std::string& eye_format, bool invert_hand, bool invert_eye,
+                        const std::string& conventions, bool force) {
   calibrate::CalibrateOptions co;
+  co.conventions = calibrate::parse_convention_mode(conventions);
+  co.caller_inverted_hand = invert_hand;
+  co.caller_inverted_eye = invert_eye;
+  co.force = force;
   co.window = window;
   co.alignment.window = alignment_window;
   if (max_offset) {
@@ -294,6 +299,8 @@ py::dict calibrate_logs(const py::handle& hand_obj, const py::handle& eye_obj,
   // The CLI's JSON (report::calibration_json), so the keys are the same by construction.
   report::CalibrationJsonInputs in;
   in.input_warnings = warnings;
+  in.hand_flag = invert_hand;
+  in.eye_flag = invert_eye;
   if (py::isinstance<py::str>(hand_obj) || py::hasattr(hand_obj, "__fspath__")) {
     in.hand_path = py::str(hand_obj).cast<std::string>();
   }
@@ -352,15 +359,20 @@ axxb.DataError for data too spread for a unique mean.)doc");
         py::arg("alignment_window") = 0.1, py::arg("loss") = "cauchy",
         py::arg("fixed_offset") = false, py::arg("hand_format") = "auto",
         py::arg("eye_format") = "auto", py::arg("invert_hand") = false,
-        py::arg("invert_eye") = false,
+        py::arg("invert_eye") = false, py::arg("conventions") = "check",
+        py::arg("force") = false,
         R"doc(X, the time offset and W from two unsynchronized stamped pose logs (`axxb calibrate`).
 
 hand: P(t) = T_base_hand, eye: Q(s) = T_world_eye; each a path to a pose log with stamps (TUM,
 8-column CSV) or an (n, 8) array of rows t x y z qx qy qz qw. Model Q(s) = W P(s + tau) X.
 Returns a dict with the CLI's JSON keys: "X" and "W" as {"matrix", "translation",
 "quaternion_xyzw"} (numpy arrays), "time_offset" (tau, s), "time_offset_std", "covariance"
-(6x6 or None), "covariance_W", "residuals", "diagnostics", ...
-Raises ValueError for bad input and axxb.DataError when the logs cannot be calibrated.)doc");
+(6x6 or None), "covariance_W", "residuals", "verdict", "conventions", "diagnostics", ...
+conventions: "check" (default: raise axxb.DataError naming invert_eye / invert_hand when a log
+fits far better inverted), "auto" (invert it and say so in "conventions") or "off".
+Raises ValueError for bad input and axxb.DataError when the logs cannot be calibrated, or when a
+check of the verdict fails (the message lists the failed checks and what to record instead);
+force=True returns the answer anyway, with "verdict": {"ok": False, ...}.)doc");
 #else
   m.def(
       "calibrate",

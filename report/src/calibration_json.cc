@@ -8,6 +8,7 @@
 
 #include "axxb/batch/batch.h"
 #include "axxb/lie/core.h"
+#include "axxb/report/conventions_json.h"
 #include "axxb/report/json_values.h"
 
 namespace axxb::report {
@@ -45,6 +46,54 @@ Json alignment_json(const invariants::TimeAlignment& a) {
 
 }  // namespace
 
+nlohmann::json conventions_json(calibrate::ConventionMode mode,
+                                const calibrate::ConventionCheck* c, bool hand_flag,
+                                bool eye_flag, bool applied, const std::string& note) {
+  Json j;
+  j["mode"] = calibrate::to_string(mode);
+  const bool inv_hand = hand_flag != (applied && c != nullptr && c->invert_hand);
+  const bool inv_eye = eye_flag != (applied && c != nullptr && c->invert_eye);
+  j["hand"] = inv_hand ? "inverted" : "as-is";
+  j["eye"] = inv_eye ? "inverted" : "as-is";
+  j["changed_by_auto"] = applied && c != nullptr && (c->invert_hand || c->invert_eye);
+  Json checked = Json::array();
+  if (c != nullptr) {
+    for (const calibrate::ConventionHypothesis& h : c->checked) {
+      if (!h.evaluated) continue;
+      Json hj;
+      hj["hypothesis"] = calibrate::hypothesis_name(h.invert_hand, h.invert_eye);
+      if (h.ok) {
+        hj["rotation_median_deg"] = h.rotation_median_deg;
+        hj["rotation_rms_deg"] = h.rotation_rms_deg;
+        hj["translation_median_mm"] = h.translation_median * 1000;
+        hj["ratio_to_noise"] = h.ratio;
+      } else {
+        hj["error"] = h.error;
+      }
+      checked.push_back(hj);
+    }
+    j["motions"] = c->motions;
+    j["noise_rotation_deg"] = c->noise_rotation_deg;
+    j["expected_residual_deg"] = c->expected_residual_deg;
+    j["consistent"] = c->consistent;
+    j["summary"] = c->summary;
+  }
+  if (!note.empty()) j["summary"] = note;
+  j["checked"] = checked;
+  j["undetectable"] =
+      "which single log is inverted (the two fits are duals), both logs inverted, swapped logs";
+  return j;
+}
+
+nlohmann::json conventions_json(const calibrate::ConventionRecord& r, bool hand_flag,
+                                bool eye_flag) {
+  if (!r.check) {
+    return conventions_json(r.mode, nullptr, hand_flag, eye_flag, false, "not checked");
+  }
+  return conventions_json(r.mode, &*r.check, hand_flag, eye_flag,
+                          r.inverted_hand || r.inverted_eye);
+}
+
 std::string calibration_json(const calibrate::Calibration& c, const CalibrationJsonInputs& in) {
   Json j;
   j["X"] = pose_json(c.X);
@@ -52,6 +101,8 @@ std::string calibration_json(const calibrate::Calibration& c, const CalibrationJ
   j["time_offset"] = c.time_offset;
   j["time_offset_std"] = nan_to_null(c.time_offset_std);
   j["time_offset_convention"] = "an eye pose stamped s was taken at hand-log time s + time_offset";
+  j["verdict"] = verdict_json(c.verdict);
+  j["conventions"] = conventions_json(c.conventions, in.hand_flag, in.eye_flag);
   j["W"] = pose_json(c.W);
   j["covariance"] = c.covariance ? matrix_json(*c.covariance) : Json();
   j["covariance_W"] = c.covariance_W ? matrix_json(*c.covariance_W) : Json();
@@ -72,8 +123,8 @@ std::string calibration_json(const calibrate::Calibration& c, const CalibrationJ
   Json dj;
   dj["alignment"] = alignment_json(d.alignment);
   Json b;
-  b["ok"] = d.batch.ok;
-  b["error"] = d.batch.error;
+  b["ok"] = d.batch.ok();
+  b["error"] = calibrate::describe(d.batch.error);
   b["motions_hand"] = d.batch.n_A;
   b["motions_eye"] = d.batch.n_B;
   if (d.batch.X) b["X"] = pose_json(*d.batch.X);
@@ -86,14 +137,14 @@ std::string calibration_json(const calibrate::Calibration& c, const CalibrationJ
   b["median_translation_mm"] = d.batch.median_translation * 1000;
   dj["batch"] = b;
   Json cj;
-  cj["ok"] = d.correspondence.ok;
-  cj["error"] = d.correspondence.error;
+  cj["ok"] = d.correspondence.ok();
+  cj["error"] = calibrate::describe(d.correspondence.error);
   cj["pairs"] = d.correspondence.pairs;
   if (d.correspondence.X) cj["X"] = pose_json(*d.correspondence.X);
   cj["median_rotation_deg"] = d.correspondence.median_rotation_deg;
   cj["median_translation_mm"] = d.correspondence.median_translation * 1000;
   dj["correspondence"] = cj;
-  dj["initial_route"] = d.initial_route;
+  dj["initial_route"] = calibrate::to_string(d.initial_route);
   dj["initial_time_offset"] = d.initial_time_offset;
   dj["eye_stamp_jitter"] = d.eye_stamp_jitter;  // s, estimated from the stamp intervals
   dj["hand_stamp_jitter"] = d.hand_stamp_jitter;

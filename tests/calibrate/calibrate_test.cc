@@ -77,8 +77,8 @@ TEST(Calibrate, NoiseFreeIsExact) {
   const Calibration c = run(to_stream(s.hand), to_stream(s.eye));
   std::cout << "[ measured ] noise-free: rot " << rot_err(s.X, c.X) << " rad, trans "
             << trans_err(s.X, c.X) << " m, tau " << c.time_offset - s.options.time_offset
-            << " s, route " << c.diagnostics.initial_route << " (batch "
-            << (c.diagnostics.batch.ok ? "ok" : c.diagnostics.batch.error) << ", batch median "
+            << " s, route " << axxb::calibrate::to_string(c.diagnostics.initial_route) << " (batch "
+            << (c.diagnostics.batch.ok() ? "ok" : axxb::calibrate::describe(c.diagnostics.batch.error)) << ", batch median "
             << c.diagnostics.batch.median_rotation_deg << " deg vs Park-Martin "
             << c.diagnostics.correspondence.median_rotation_deg << " deg), alignment error "
             << c.diagnostics.alignment.offset - s.options.time_offset << " s, "
@@ -118,7 +118,7 @@ TEST(Calibrate, NoisyWithinAFewSigma) {
             << c.time_offset_std << "), alignment err "
             << c.diagnostics.alignment.offset - s.options.time_offset << " s, mahalanobis "
             << mahalanobis(s.X, c) << ", inliers " << c.inliers << "/" << c.correspondences
-            << ", route " << c.diagnostics.initial_route << ", " << c.diagnostics.total_seconds
+            << ", route " << axxb::calibrate::to_string(c.diagnostics.initial_route) << ", " << c.diagnostics.total_seconds
             << " s\n";
   // Six components: sqrt(chi2_6) exceeds 5 with probability 1.4e-4.
   EXPECT_LE(mahalanobis(s.X, c), 5.0);

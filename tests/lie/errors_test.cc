@@ -154,12 +154,13 @@ TEST(Result, ErrorCodeNamesAreDistinct) {
   const ErrorCode all[] = {ErrorCode::kTooFewSamples, ErrorCode::kTooSpread,
                            ErrorCode::kNotConverged,  ErrorCode::kDegenerateMotion,
                            ErrorCode::kAmbiguous,     ErrorCode::kInconsistent,
-                           ErrorCode::kSolverFailure, ErrorCode::kNotImplemented};
+                           ErrorCode::kSolverFailure, ErrorCode::kNotDetermined};
   std::set<std::string> names;
   for (ErrorCode c : all) names.insert(axxb::to_string(c));
   EXPECT_EQ(names.size(), 8u);
   EXPECT_EQ(names.count("unknown"), 0u);
   EXPECT_EQ(std::string(axxb::to_string(ErrorCode::kDegenerateMotion)), "degenerate_motion");
+  EXPECT_EQ(std::string(axxb::to_string(ErrorCode::kNotDetermined)), "not_determined");
 }
 
 }  // namespace

@@ -342,9 +342,9 @@ def key_tree(obj):
     return None  # numbers, strings, None, numpy arrays and (nested) lists of numbers
 
 
-# Keys `axxb calibrate` adds outside the shared builder: the result of its --conventions check
-# (cli/conventions_cli.h), which the Python module does not run.
-CLI_ONLY_KEYS = {"conventions"}
+# Keys `axxb calibrate` adds outside the shared builder: none (the convention check and the
+# verdict run inside calibrate::calibrate, so Python has them too).
+CLI_ONLY_KEYS = set()
 
 
 class CliKeysTest(unittest.TestCase):

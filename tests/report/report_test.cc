@@ -72,7 +72,11 @@ TEST(CalibrationJson, KeysAndValues) {
   EXPECT_EQ(keys(j),
             (std::set<std::string>{"X", "W", "method", "time_offset", "time_offset_std",
                                    "time_offset_convention", "covariance", "covariance_W",
-                                   "covariance_order", "residuals", "diagnostics", "hand", "eye"}));
+                                   "covariance_order", "residuals", "diagnostics", "hand", "eye",
+                                   "verdict", "conventions"}));
+  EXPECT_TRUE(j.at("verdict").at("ok").get<bool>());
+  EXPECT_EQ(j.at("verdict").at("checks").size(), c.cal.verdict.checks.size());
+  EXPECT_EQ(j.at("conventions").at("mode"), "check");
   EXPECT_EQ(keys(j["X"]), (std::set<std::string>{"matrix", "translation", "quaternion_xyzw"}));
   for (int r = 0; r < 4; ++r) {
     for (int k = 0; k < 4; ++k)
@@ -131,47 +135,49 @@ TEST(ReportData, ExactDataSignalsOverlayAndZnccPeaksAtTheOffset) {
   EXPECT_GT(compared, 4000u);
   EXPECT_LT(max_diff, 0.01 * max_g);
   // Residuals vanish; every sample is an inlier.
-  const Result<calibrate::ResidualStats> sc =
-      calibrate::score(c.hand, c.eye, c.cal.X, c.cal.time_offset, c.cal.W);
-  ASSERT_TRUE(sc.ok());
-  ASSERT_EQ(d.residual_time.size(), sc->count);
-  for (std::size_t k = 0; k < d.residual_time.size(); ++k) {
-    EXPECT_LT(d.residual_rotation_deg[k], 1e-5);
-    EXPECT_LT(d.residual_translation[k], 1e-6);
+  const calibrate::SampleTrace& t = c.cal.samples;
+  ASSERT_EQ(t.eye_time.size(), c.cal.correspondences);
+  for (std::size_t k = 0; k < t.eye_time.size(); ++k) {
+    EXPECT_LT(t.rotation_deg[k], 1e-5);
+    EXPECT_LT(t.translation[k], 1e-6);
+    EXPECT_TRUE(t.inlier[k]);
   }
-  EXPECT_EQ(d.inliers, d.residual_time.size());
 }
 
-TEST(ReportData, ResidualsMatchThePipelineAndFlagTheOutliers) {
+TEST(ReportData, TheReportsResidualsAreTheFitsAndFlagTheOutliers) {
   const Case& c = get_case("outliers");
-  const ReportData d = compute_report_data(c.hand, c.eye, c.cal, CalibrateOptions{});
-  // The same samples and numbers as calibrate::score at the final estimate.
-  const Result<calibrate::ResidualStats> sc =
-      calibrate::score(c.hand, c.eye, c.cal.X, c.cal.time_offset, c.cal.W);
-  ASSERT_TRUE(sc.ok());
-  ASSERT_EQ(d.residual_time.size(), sc->count);
-  double sr = 0, st = 0;
-  for (std::size_t k = 0; k < d.residual_time.size(); ++k) {
-    sr += d.residual_rotation_deg[k] * d.residual_rotation_deg[k];
-    st += d.residual_translation[k] * d.residual_translation[k];
+  // The trace holds the samples the refinement scored, with the fit's own gate: its counts and
+  // RMS are the result's exactly (the report recomputed a gate of its own once, and its inlier
+  // count differed from the result's).
+  const calibrate::SampleTrace& t = c.cal.samples;
+  ASSERT_EQ(t.eye_time.size(), c.cal.correspondences);
+  ASSERT_EQ(t.inlier.size(), t.eye_time.size());
+  double sr = 0, st = 0, sr_in = 0;
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < t.eye_time.size(); ++k) {
+    sr += t.rotation_deg[k] * t.rotation_deg[k];
+    st += t.translation[k] * t.translation[k];
+    if (t.inlier[k]) {
+      ++kept;
+      sr_in += t.rotation_deg[k] * t.rotation_deg[k];
+    }
   }
-  const double n = static_cast<double>(d.residual_time.size());
-  EXPECT_NEAR(std::sqrt(sr / n), sc->rotation_rms_deg, 1e-9 * sc->rotation_rms_deg);
-  EXPECT_NEAR(std::sqrt(st / n), sc->translation_rms, 1e-9 * sc->translation_rms);
-  // ... and close to the fit's own statistics over its correspondences.
+  const double n = static_cast<double>(t.eye_time.size());
+  EXPECT_EQ(kept, c.cal.inliers);
   EXPECT_NEAR(std::sqrt(sr / n), c.cal.residuals_all.rotation_rms_deg,
-              0.05 * c.cal.residuals_all.rotation_rms_deg);
-  // The gate at the final estimate agrees with the fit's count to within 3% of the samples (the
-  // fit gates during the refinement, with its own sigmas), and every simulated outlier with a
-  // hand pose is flagged.
-  EXPECT_NEAR(static_cast<double>(d.inliers), static_cast<double>(c.cal.inliers), 0.03 * n);
+              1e-9 * c.cal.residuals_all.rotation_rms_deg);
+  EXPECT_NEAR(std::sqrt(st / n), c.cal.residuals_all.translation_rms,
+              1e-9 * c.cal.residuals_all.translation_rms);
+  EXPECT_NEAR(std::sqrt(sr_in / static_cast<double>(kept)), c.cal.residuals.rotation_rms_deg,
+              1e-9 * c.cal.residuals.rotation_rms_deg);
+  // Every simulated outlier the fit scored is flagged.
   std::set<double> outlier_stamps;
   for (std::size_t k : c.sim.eye.outlier_indices) outlier_stamps.insert(c.sim.eye.stamps[k]);
   std::size_t flagged = 0, present = 0;
-  for (std::size_t k = 0; k < d.residual_time.size(); ++k) {
-    if (outlier_stamps.count(d.residual_time[k])) {
+  for (std::size_t k = 0; k < t.eye_time.size(); ++k) {
+    if (outlier_stamps.count(t.eye_time[k])) {
       ++present;
-      flagged += d.inlier[k] ? 0 : 1;
+      flagged += t.inlier[k] ? 0 : 1;
     }
   }
   EXPECT_GT(present, 10u);

@@ -53,10 +53,13 @@
 #include <vector>
 
 #include "axxb/batch/batch.h"
+#include "axxb/calibrate/conventions.h"
+#include "axxb/calibrate/verdict.h"
 #include "axxb/invariants/stream.h"
 #include "axxb/invariants/time_alignment.h"
 #include "axxb/lie/core.h"
 #include "axxb/lie/se3.h"
+#include "axxb/lie/verdict.h"
 
 namespace axxb::calibrate {
 
@@ -106,6 +109,21 @@ struct CalibrateOptions {
   /// that exact data keep finite weights.
   double min_sigma_rotation = 1e-12;
   double min_sigma_translation = 1e-12;
+  /// The convention check (conventions.h), run at the alignment's offset before the fit: kCheck
+  /// refuses (Error kInconsistent naming --invert-eye / --invert-hand) when a log fits far better
+  /// inverted; kAuto inverts it and records that in Calibration::conventions; kOff skips it.
+  /// Motions no X can relate, or that the check's closed-form fit finds degenerate, are refused
+  /// in kCheck and kAuto.
+  ConventionMode conventions = ConventionMode::kCheck;
+  /// Whether the caller already inverted the hand / eye log (the CLI's --invert-hand /
+  /// --invert-eye), so that a convention refusal names the flag to drop rather than to add.
+  bool caller_inverted_hand = false;
+  bool caller_inverted_eye = false;
+  /// The limits of the verdict's checks (verdict.h).
+  VerdictOptions verdict{};
+  /// Return the answer even when a verdict check fails (Calibration::verdict.ok() is then
+  /// false) instead of Error{kNotDetermined}.
+  bool force = false;
   /// Called at the stage boundaries of calibrate() and refine() with the stage about to run
   /// ("time alignment", "initial X", "refinement (robust)", "refinement (inliers)", "done") and
   /// the fraction of calibrate()'s run done before it (0 .. 1; rough shares of the wall time),
@@ -124,27 +142,39 @@ struct ResidualStats {
   double translation_max = 0;
 };
 
+/// The initial estimate that seeded the refinement (calibrate.cc step 2).
+enum class InitialRoute {
+  kBatch,           ///< the Batch method on unordered motion sets
+  kCorrespondence,  ///< Park-Martin on the motion pairs of the alignment's correspondence
+};
+
+/// "batch" or "correspondence".
+const char* to_string(InitialRoute route);
+
 /// What the Batch stage saw.
 struct BatchStage {
   bool attempted = false;
-  bool ok = false;
-  std::string error;  ///< "code: message" when Batch refused
+  std::optional<Error> error;  ///< why Batch refused (empty when it answered)
   std::size_t n_A = 0, n_B = 0;
-  std::optional<lie::Se3d> X;  ///< Batch's X when ok
+  std::optional<lie::Se3d> X;  ///< Batch's X when it answered
   std::optional<batch::BatchDiagnostics> diagnostics;
   double median_rotation_deg = -1;  ///< absolute residual medians at tau0 with W averaged
   double median_translation = -1;
+  bool ok() const { return X.has_value(); }
 };
 
 /// What the correspondence (Park-Martin) initial estimate saw.
 struct CorrespondenceStage {
-  bool ok = false;
-  std::string error;
+  std::optional<Error> error;  ///< why Park-Martin refused (empty when it answered)
   std::size_t pairs = 0;
   std::optional<lie::Se3d> X;
   double median_rotation_deg = -1;
   double median_translation = -1;
+  bool ok() const { return X.has_value(); }
 };
+
+/// "code: message" of an error ("" when there is none).
+std::string describe(const std::optional<Error>& error);
 
 /// One Ceres stage.
 struct RefineStage {
@@ -163,7 +193,7 @@ struct CalibrationDiagnostics {
   invariants::TimeAlignment alignment;  ///< stage 1
   BatchStage batch;                     ///< stage 2 (no correspondence)
   CorrespondenceStage correspondence;   ///< stage 2 fallback / cross-check
-  std::string initial_route;            ///< "batch" or "correspondence"
+  InitialRoute initial_route = InitialRoute::kBatch;
   std::size_t eye_samples = 0;          ///< eye log size
   std::size_t correspondences = 0;      ///< eye samples with a hand pose at tau0
   std::size_t dropped_outside = 0;      ///< eye samples outside the hand log at tau0
@@ -183,6 +213,28 @@ struct CalibrationDiagnostics {
   std::vector<RefineStage> stages;
   double total_seconds = 0;  ///< wall time of calibrate()
   std::vector<std::string> warnings;
+};
+
+/// What the refinement saw of each eye sample it scored (the report draws these; nothing is
+/// recomputed): the correspondences at the final tau that entered the refinement, in eye-time
+/// order, with their residual E_k = Q_k^-1 W P(s_k + tau) X at the final (X, W, tau) and whether
+/// the inlier gate kept them.
+struct SampleTrace {
+  std::vector<std::size_t> eye_index;     ///< k, into the eye stream the fit saw
+  std::vector<double> eye_time;           ///< s_k (eye clock, s)
+  std::vector<double> rotation_deg;       ///< angle of R_E
+  std::vector<double> translation;        ///< |t_E| (length unit)
+  std::vector<char> inlier;               ///< passed the gate (whitened |r_k| <= threshold)
+  double gate_sigma_rotation = 0;         ///< the gate's per-component sigma at u = 1/2 (rad)
+  double gate_sigma_translation = 0;      ///< the same for translation (length unit)
+};
+
+/// What the convention check saw and did (CalibrateOptions::conventions).
+struct ConventionRecord {
+  ConventionMode mode = ConventionMode::kCheck;
+  std::optional<ConventionCheck> check;  ///< empty with kOff
+  bool inverted_hand = false;            ///< kAuto inverted the hand log before the fit
+  bool inverted_eye = false;             ///< kAuto inverted the eye log before the fit
 };
 
 /// The answer of calibrate().
@@ -208,6 +260,11 @@ struct Calibration {
   double inlier_fraction = 0;   ///< inliers / correspondences
   ResidualStats residuals;      ///< over the inliers
   ResidualStats residuals_all;  ///< over every correspondence
+  /// The checks of this answer's evidence (verdict.h). calibrate() returns the answer with a
+  /// failed verdict only with CalibrateOptions::force.
+  Verdict verdict;
+  ConventionRecord conventions;
+  SampleTrace samples;
   CalibrationDiagnostics diagnostics;
 };
 

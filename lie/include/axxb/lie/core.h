@@ -50,7 +50,7 @@ enum class ErrorCode {
   kAmbiguous,         ///< several answers fit the data equally well
   kInconsistent,      ///< the data contradict the model (e.g. invariants of A and B disagree)
   kSolverFailure,     ///< an external solver (Ceres, CSDP, CVODE) failed
-  kNotImplemented,    ///< the requested feature is not built yet
+  kNotDetermined,     ///< an answer was computed, but a check of its evidence failed (verdict.h)
 };
 
 /// A short, stable name for an ErrorCode (used in JSON diagnostics).
@@ -70,8 +70,8 @@ inline const char* to_string(ErrorCode code) {
       return "inconsistent";
     case ErrorCode::kSolverFailure:
       return "solver_failure";
-    case ErrorCode::kNotImplemented:
-      return "not_implemented";
+    case ErrorCode::kNotDetermined:
+      return "not_determined";
   }
   return "unknown";
 }

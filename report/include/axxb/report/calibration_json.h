@@ -18,6 +18,10 @@ struct CalibrationJsonInputs {
   /// Reader warnings of the two logs; diagnostics.warnings lists them first, then the
   /// pipeline's own.
   std::vector<std::string> input_warnings;
+  /// Whether the caller inverted the hand / eye log on reading (--invert-hand / --invert-eye):
+  /// "conventions" states each log relative to its file.
+  bool hand_flag = false;
+  bool eye_flag = false;
 };
 
 /// The calibration as a JSON object (compact text, keys in sorted order, numbers in shortest
@@ -32,6 +36,8 @@ struct CalibrationJsonInputs {
 ///     1000), counts, sigmas and "all_correspondences";
 ///   "diagnostics": the alignment, Batch and correspondence stages, the refinement stages,
 ///     counts, wall time "seconds" and "warnings";
+///   "verdict": {"ok", "checks": [...]} (axxb/lie/verdict.h; docs/trust.md);
+///   "conventions": the convention check (conventions_json);
 ///   "hand", "eye": the input paths when given.
 std::string calibration_json(const calibrate::Calibration& c, const CalibrationJsonInputs& inputs);
 

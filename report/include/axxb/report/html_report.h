@@ -4,13 +4,16 @@
 //    (the eye signal at s + tau), MATH.md 7 (ii) step 2;
 //  * the ZNCC curve over the searched offsets with the alignment's and the final offset marked
 //    (MATH.md 7 (ii) step 4), and the local offsets of the alignment's segments;
+//  * the verdict first (every check, its value, limit and advice), so a refused calibration's
+//    report says why;
 //  * the residuals E_k = Q_k^-1 W P(s_k + tau) X over eye time (rotation deg, translation mm),
-//    inliers and outliers in two colours;
+//    inliers and outliers in two colours, as the refinement scored and gated them
+//    (Calibration::samples: the report's counts are the result's);
 //  * the estimate X (translation and rotation) with 1-sigma from the covariance, tau +- std,
 //    and a table of the numbers.
-// The curves are recomputed with the public functions of invariants/ (reject_outlier_poses,
-// sample_invariant_signal, zncc_lags) and calibrate/ (correspond) with the options the
-// calibration ran with, so they show what the pipeline saw.
+// The alignment's curves are recomputed with the public functions of invariants/
+// (reject_outlier_poses, sample_invariant_signal, zncc_lags) with the options the calibration ran
+// with, so they show what the alignment saw.
 #pragma once
 
 #include <cstddef>
@@ -42,20 +45,6 @@ struct ReportData {
   long lag_min = 0;
   std::vector<double> zncc;
   std::vector<double> zncc_offset;
-  /// Residuals at the final (X, W, tau) of every eye sample with a hand pose at the final tau
-  /// (calibrate::correspond, the set and formula of calibrate::score): eye stamp s_k (eye clock,
-  /// s), rotation angle of E_k (deg), |t of E_k| (length unit), and whether it passes an inlier
-  /// gate like the pipeline's, applied at the final estimate: |(omega_k / sigma_r, t_k /
-  /// sigma_t)| <= inlier_threshold with the MAD sigmas of these residuals (floored by the
-  /// options' minimum sigmas). The count can differ from Calibration::inliers, which the fit
-  /// gated during the refinement.
-  std::vector<double> residual_time;
-  std::vector<double> residual_rotation_deg;
-  std::vector<double> residual_translation;
-  std::vector<char> inlier;
-  std::size_t inliers = 0;
-  double gate_sigma_rotation = 0;     ///< rad
-  double gate_sigma_translation = 0;  ///< length unit
 };
 
 /// The report's curves for a calibration `c` of (hand, eye) computed with options `o` (the same

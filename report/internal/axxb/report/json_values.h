@@ -5,10 +5,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "axxb/lie/se3.h"
+#include "axxb/lie/verdict.h"
 
 namespace axxb::report {
 
@@ -40,6 +42,27 @@ inline nlohmann::json pose_json(const lie::Se3d& H) {
   j["translation"] = vector_json(H.translation());
   j["quaternion_xyzw"] = nlohmann::json::array({q.x(), q.y(), q.z(), q.w()});
   return j;
+}
+
+/// {"ok": bool, "checks": [{"name", "ok", "value", "limit", "message", "advice", "warning"}]}
+/// (non-finite values as null), the verdict of every result (axxb/lie/verdict.h).
+inline nlohmann::json verdict_json(const Verdict& v) {
+  nlohmann::json checks = nlohmann::json::array();
+  for (const Check& c : v.checks) {
+    nlohmann::json j;
+    j["name"] = c.name;
+    j["ok"] = c.ok;
+    j["value"] = std::isfinite(c.value) ? nlohmann::json(c.value) : nlohmann::json();
+    j["limit"] = std::isfinite(c.limit) ? nlohmann::json(c.limit) : nlohmann::json();
+    j["message"] = c.message;
+    j["advice"] = c.advice;
+    j["warning"] = c.warning;
+    checks.push_back(std::move(j));
+  }
+  nlohmann::json out;
+  out["ok"] = v.ok();
+  out["checks"] = std::move(checks);
+  return out;
 }
 
 }  // namespace axxb::report

@@ -1,0 +1,140 @@
+// The stages of calibrate() (calibrate.h), one source file each; internal (not installed).
+//   initial_estimate.cc  Batch on unordered motion sets, Park-Martin on paired motions, the route
+//   correspondence.cc    eye samples with a hand pose, W averaged, windowed motions, scores
+//   noise_model.cc       pose noise and stamp jitter of each log, the residual noise model
+//   refinement.cc        the joint Ceres refinement of (X, W, tau) and the inlier gate
+//   uncertainty.cc       the standard error of tau (sandwich and block refits)
+//   verdict.cc           the checks of the result's evidence
+// calibrate.cc runs them in that order.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "axxb/calibrate/calibrate.h"
+#include "eye_model.h"
+
+namespace axxb::calibrate::detail {
+
+constexpr double kRadToDeg = 180.0 / kPi;
+// 1.4826 MAD is the standard deviation of a zero-mean normal distribution.
+constexpr double kMadToSigma = 1.482602218505602;
+
+/// The upper middle element of v (0 for an empty v).
+double median(std::vector<double> v);
+
+/// Throws InvalidArgument("calibrate: WHAT (got VALUE)") unless ok.
+void require(bool ok, const std::string& what, double value);
+
+/// Throws InvalidArgument for an option out of its documented range (calibrate.h).
+void check_options(const CalibrateOptions& o);
+
+/// CalibrateOptions::progress(stage, fraction), when set.
+void progress(const CalibrateOptions& o, const char* stage, double fraction);
+
+/// Error{kTooFewSamples} saying how many eye samples have a hand pose at tau and why the others
+/// do not.
+Error too_few_correspondences(const Correspondences& c, double tau, std::size_t need);
+
+/// The stamp interval (s) above which a stream has a gap: max_gap when positive, else
+/// gap_factor times the stream's median period.
+double gap_threshold(const PoseStream& s, double max_gap, double gap_factor);
+
+// --- initial_estimate.cc -------------------------------------------------------------------
+
+/// The two initial estimates of X at the alignment's offset tau0 and the route chosen between
+/// them (the smaller sum of normalized residual medians). c: the correspondences at tau0.
+struct InitialEstimate {
+  BatchStage batch;
+  CorrespondenceStage correspondence;
+  InitialRoute route = InitialRoute::kBatch;
+  bool ok() const { return batch.ok() || correspondence.ok(); }
+  const Se3d& X() const { return route == InitialRoute::kBatch ? *batch.X : *correspondence.X; }
+};
+InitialEstimate initial_estimate(const PoseStream& hand, const PoseStream& eye, double tau0,
+                                 const Correspondences& c, const CalibrateOptions& o);
+
+// --- correspondence.cc ---------------------------------------------------------------------
+
+/// c without the eye samples whose hand segment, or a neighbouring one, holds an outlier hand
+/// pose (invariants::reject_outlier_poses at o.alignment's threshold); *dropped counts them.
+Correspondences drop_near_hand_outliers(const PoseStream& hand, const PoseStream& eye,
+                                        Correspondences c, double tau,
+                                        const CalibrateOptions& o, std::size_t* dropped);
+
+/// Unweighted residuals (omega, t) of E_k = Q_k^-1 W P(s_k + tau) X for the eye samples idx;
+/// with u, also the hand-segment fraction of each.
+std::vector<Vector6d> residuals(const HandModel& hand, const PoseStream& eye,
+                                const std::vector<std::size_t>& idx, const Se3d& X, const Se3d& W,
+                                double tau, std::vector<double>* u = nullptr);
+
+/// Counts, RMS, medians and maxima of residuals (rotation in degrees).
+ResidualStats stats_of(const std::vector<Vector6d>& r);
+
+// --- noise_model.cc ------------------------------------------------------------------------
+
+/// What the noise model of the refinement needs from the logs alone: each log's stamp jitter,
+/// the hand log's pose noise, and the hand body velocity at each correspondence (for the
+/// jitter term; zero when there is no jitter).
+struct LogNoise {
+  double jitter_eye = 0, jitter_hand = 0;    ///< s
+  std::pair<double, double> hand_var{0, 0};  ///< per component: rad^2, length unit^2
+  std::vector<Vector6d> hand_velocity;       ///< xi_hand(s_k + tau0) per correspondence
+  bool jitter() const { return jitter_eye > 0 || jitter_hand > 0; }
+};
+LogNoise log_noise(const PoseStream& hand, const PoseStream& eye, const Correspondences& c,
+                   double tau0, const CalibrateOptions& o);
+
+/// The eye body velocities v_k = Ad(X^-1) xi_hand of the correspondences.
+std::vector<Vector6d> eye_velocities(const LogNoise& n, const Se3d& X);
+
+/// The residual noise model from residuals r with hand-segment fractions u and eye velocities
+/// vel: per-component MAD sigmas (floored by the options' minima; with jitter, of the components
+/// orthogonal to the velocity), split into eye and hand parts with the hand log's own noise.
+NoiseModel fit_noise(const std::vector<Vector6d>& r, const std::vector<double>& u,
+                     const std::vector<Vector6d>& vel, const LogNoise& n,
+                     const CalibrateOptions& o);
+
+// --- refinement.cc -------------------------------------------------------------------------
+
+/// The parameter blocks of the refinement (solvers' SE(3) layout, then tau).
+struct Params {
+  double x[7], w[7], tau[1];
+};
+
+/// One Ceres stage over the eye samples idx; with covariance, the tangent-space covariances of
+/// X and W (not yet scaled by the variance factor).
+struct StageOutput {
+  RefineStage info;
+  bool solver_ok = false;
+  std::optional<Matrix6d> cov_X, cov_W;
+};
+StageOutput run_stage(const std::string& name, const HandModel& hand, const PoseStream& eye,
+                      const std::vector<std::size_t>& idx, RobustLoss loss,
+                      const NoiseModel& noise, const std::vector<Vector6d>& vel,
+                      const CalibrateOptions& o, Params* p, bool covariance);
+
+// --- uncertainty.cc ------------------------------------------------------------------------
+
+/// Sandwich variance H^-1 G H^-1 of tau at p over the eye samples idx (s^2; NaN when H is
+/// singular).
+double sandwich_tau_variance(const HandModel& hand, const PoseStream& eye,
+                             const std::vector<std::size_t>& idx, const NoiseModel& noise,
+                             const std::vector<Vector6d>& vel, const Params& p);
+
+/// Spread of tau refitted on contiguous blocks of idx with X and W fixed (s; NaN for fewer than
+/// 4 blocks).
+double block_tau_std(const HandModel& hand, const PoseStream& eye,
+                     const std::vector<std::size_t>& idx, const NoiseModel& noise,
+                     const std::vector<Vector6d>& vel, const Params& p);
+
+// --- verdict.cc ----------------------------------------------------------------------------
+
+/// The checks of a calibration `cal` of (hand, eye) (verdict.h; docs/trust.md), from the answer,
+/// its diagnostics and the logs it was fitted to.
+Verdict calibration_verdict(const PoseStream& hand, const PoseStream& eye, const Calibration& cal,
+                            const CalibrateOptions& o);
+
+}  // namespace axxb::calibrate::detail

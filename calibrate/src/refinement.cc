@@ -1,0 +1,256 @@
+// Steps 3-5 of calibrate(): the joint Ceres refinement of (X, W, tau) over the eye samples, the
+// inlier gate between its two stages, and the answer's covariance and residuals (calibrate.h).
+#include <ceres/ceres.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "pipeline.h"
+
+namespace axxb::calibrate {
+
+namespace detail {
+
+StageOutput run_stage(const std::string& name, const HandModel& hand, const PoseStream& eye,
+                      const std::vector<std::size_t>& idx, RobustLoss loss,
+                      const NoiseModel& noise, const std::vector<Vector6d>& vel,
+                      const CalibrateOptions& o, Params* p, bool covariance) {
+  StageOutput out;
+  out.info.name = name;
+  out.info.loss = to_string(loss);
+  out.info.residual_blocks = idx.size();
+  out.info.sigma_rotation = noise.total_sigma_r();
+  out.info.sigma_translation = noise.total_sigma_t();
+
+  ceres::Problem problem;
+  ceres::LossFunction* lf = nullptr;
+  // Ceres applies the loss to the squared norm s = |r|^2; both losses are quadratic below
+  // s = loss_scale^2.
+  if (loss == RobustLoss::kHuber) lf = new ceres::HuberLoss(o.loss_scale);
+  if (loss == RobustLoss::kCauchy) lf = new ceres::CauchyLoss(o.loss_scale);
+  for (std::size_t i = 0; i < idx.size(); ++i) {
+    const std::size_t k = idx[i];
+    problem.AddResidualBlock(new EyeCost(&hand, eye.pose[k].inverse(), eye.t[k], noise, vel[i]), lf,
+                             p->x, p->w, p->tau);
+  }
+  problem.SetManifold(p->x, new Se3RightManifold);
+  problem.SetManifold(p->w, new Se3RightManifold);
+  if (!o.refine_time_offset) problem.SetParameterBlockConstant(p->tau);
+
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = 1;
+  // Tight tolerances: exact data must come back to ~1e-9; each iteration is cheap.
+  so.function_tolerance = 1e-14;
+  so.gradient_tolerance = 1e-16;
+  so.parameter_tolerance = 1e-12;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  out.info.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  out.info.initial_cost = summary.initial_cost;
+  out.info.final_cost = summary.final_cost;
+  out.info.converged = summary.termination_type == ceres::CONVERGENCE;
+  out.info.termination = summary.message;
+  out.solver_ok = summary.IsSolutionUsable();
+  if (!out.solver_ok || !covariance) return out;
+
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.num_threads = 1;
+  ceres::Covariance cov(co);
+  // tau's standard error comes from uncertainty.cc, not from here.
+  const std::vector<std::pair<const double*, const double*>> blocks = {{p->x, p->x}, {p->w, p->w}};
+  if (!cov.Compute(blocks, &problem)) return out;
+  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C;
+  if (cov.GetCovarianceBlockInTangentSpace(p->x, p->x, C.data())) out.cov_X = Matrix6d(C);
+  if (cov.GetCovarianceBlockInTangentSpace(p->w, p->w, C.data())) out.cov_W = Matrix6d(C);
+  return out;
+}
+
+namespace {
+
+// The state the stages of one refinement share.
+struct Refinement {
+  Refinement(const PoseStream& hand, const PoseStream& eye_in, const CalibrateOptions& opt,
+             Correspondences corr)
+      : eye(eye_in), o(opt), c(std::move(corr)), model(hand) {}
+
+  const PoseStream& eye;
+  const CalibrateOptions& o;
+  Correspondences c;  // at the initial offset, hand-outlier neighbours removed
+  HandModel model;
+  LogNoise log;
+  Params p{};
+  NoiseModel noise;
+  std::vector<std::size_t> inliers;  // eye indices kept by the gate
+  std::vector<Vector6d> inlier_velocity;
+  std::vector<char> gate;  // per correspondence: kept by the gate
+
+  Se3d X() const { return from_parameters(p.x); }
+  Se3d W() const { return from_parameters(p.w); }
+  std::vector<Vector6d> residuals_at(const std::vector<std::size_t>& idx,
+                                     std::vector<double>* u = nullptr) const {
+    return detail::residuals(model, eye, idx, X(), W(), p.tau[0], u);
+  }
+};
+
+// Stage 1: robust loss over every correspondence, whitening from the initial residual MAD.
+std::optional<Error> robust_stage(Refinement* f, Calibration* cal) {
+  std::vector<double> u;
+  const std::vector<Vector6d> r = f->residuals_at(f->c.eye_index, &u);
+  const std::vector<Vector6d> vel = eye_velocities(f->log, f->X());
+  f->noise = fit_noise(r, u, vel, f->log, f->o);
+  const StageOutput s = run_stage("robust", f->model, f->eye, f->c.eye_index, f->o.loss, f->noise,
+                                  vel, f->o, &f->p, false);
+  cal->diagnostics.stages.push_back(s.info);
+  if (!s.solver_ok) {
+    return Error{ErrorCode::kSolverFailure, "refinement (robust stage): " + s.info.termination};
+  }
+  return std::nullopt;
+}
+
+// The inlier gate, with the noise re-estimated at the robust solution.
+std::optional<Error> inlier_gate(Refinement* f) {
+  std::vector<double> u;
+  const std::vector<Vector6d> r = f->residuals_at(f->c.eye_index, &u);
+  const std::vector<Vector6d> vel = eye_velocities(f->log, f->X());
+  f->noise = fit_noise(r, u, vel, f->log, f->o);
+  f->gate.assign(r.size(), 0);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    if (f->noise.whiten(u[i], vel[i], r[i]).norm() <= f->o.inlier_threshold) {
+      f->gate[i] = 1;
+      f->inliers.push_back(f->c.eye_index[i]);
+      f->inlier_velocity.push_back(vel[i]);
+    }
+  }
+  if (f->inliers.size() >= f->o.min_correspondences) return std::nullopt;
+  std::ostringstream msg;
+  msg << "only " << f->inliers.size() << " of " << f->c.eye_index.size()
+      << " correspondences pass the inlier gate (whitened residual <= " << f->o.inlier_threshold
+      << "); need " << f->o.min_correspondences;
+  return Error{ErrorCode::kTooFewSamples, msg.str()};
+}
+
+// Stage 2: least squares on the inliers (maximum likelihood for Gaussian noise), then the
+// covariances scaled by the a-posteriori variance factor 2 F / (m - p) and tau's standard error.
+std::optional<Error> inlier_stage(Refinement* f, Calibration* cal) {
+  const CalibrateOptions& o = f->o;
+  const StageOutput s = run_stage("inliers", f->model, f->eye, f->inliers, RobustLoss::kNone,
+                                  f->noise, f->inlier_velocity, o, &f->p, o.compute_covariance);
+  cal->diagnostics.stages.push_back(s.info);
+  if (!s.solver_ok) {
+    return Error{ErrorCode::kSolverFailure, "refinement (inlier stage): " + s.info.termination};
+  }
+  const double m = 6.0 * static_cast<double>(f->inliers.size());
+  const double n_par = o.refine_time_offset ? 13.0 : 12.0;
+  const double factor = m > n_par ? 2 * s.info.final_cost / (m - n_par) : 1.0;
+  if (s.cov_X) cal->covariance = *s.cov_X * factor;
+  if (s.cov_W) cal->covariance_W = *s.cov_W * factor;
+  if (o.compute_covariance && !cal->covariance) {
+    cal->diagnostics.warnings.push_back("ceres::Covariance failed: no covariance for X");
+  }
+  if (o.compute_covariance && o.refine_time_offset) {
+    const double sandwich = std::sqrt(
+        sandwich_tau_variance(f->model, f->eye, f->inliers, f->noise, f->inlier_velocity, f->p));
+    const double blocks =
+        block_tau_std(f->model, f->eye, f->inliers, f->noise, f->inlier_velocity, f->p);
+    cal->diagnostics.time_offset_std_sandwich = sandwich;
+    cal->diagnostics.time_offset_std_blocks = blocks;
+    // The larger of the two (each misses what the other sees; uncertainty.cc).
+    cal->time_offset_std = std::isfinite(blocks) ? std::max(sandwich, blocks) : sandwich;
+  }
+  return std::nullopt;
+}
+
+// The answer: the estimate, its residual statistics and the per-sample trace.
+void finish(const Refinement& f, Calibration* cal) {
+  cal->X = f.X();
+  cal->W = f.W();
+  cal->time_offset = f.p.tau[0];
+  const std::vector<Vector6d> r_in = f.residuals_at(f.inliers);
+  double ssr = 0, sst = 0;
+  for (const Vector6d& x : r_in) {
+    ssr += x.head<3>().squaredNorm();
+    sst += x.tail<3>().squaredNorm();
+  }
+  cal->sigma_rotation = std::sqrt(ssr / (3.0 * static_cast<double>(r_in.size())));
+  cal->sigma_translation = std::sqrt(sst / (3.0 * static_cast<double>(r_in.size())));
+  cal->inliers = f.inliers.size();
+  cal->inlier_fraction =
+      static_cast<double>(f.inliers.size()) / static_cast<double>(f.c.eye_index.size());
+  cal->residuals = stats_of(r_in);
+  const std::vector<Vector6d> r_all = f.residuals_at(f.c.eye_index);
+  cal->residuals_all = stats_of(r_all);
+  SampleTrace& t = cal->samples;
+  t.gate_sigma_rotation = f.noise.total_sigma_r();
+  t.gate_sigma_translation = f.noise.total_sigma_t();
+  t.inlier = f.gate;
+  for (std::size_t i = 0; i < r_all.size(); ++i) {
+    t.eye_index.push_back(f.c.eye_index[i]);
+    t.eye_time.push_back(f.eye.t[f.c.eye_index[i]]);
+    t.rotation_deg.push_back(r_all[i].head<3>().norm() * kRadToDeg);
+    t.translation.push_back(r_all[i].tail<3>().norm());
+  }
+}
+
+std::string too_few_message(const Correspondences& c, double tau, std::size_t need) {
+  std::ostringstream msg;
+  msg << "only " << c.eye_index.size() << " eye samples have a hand pose at tau = " << tau
+      << " s (" << c.dropped_outside << " outside the hand log, " << c.dropped_gap
+      << " in hand gaps); need " << need;
+  return msg.str();
+}
+
+}  // namespace
+
+Error too_few_correspondences(const Correspondences& c, double tau, std::size_t need) {
+  return Error{ErrorCode::kTooFewSamples, too_few_message(c, tau, need)};
+}
+
+}  // namespace detail
+
+Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
+                           const InitialGuess& initial, const CalibrateOptions& o) {
+  detail::check_options(o);
+  hand.validate();
+  eye.validate();
+  detail::require(std::isfinite(initial.time_offset), "initial time offset must be finite",
+                  initial.time_offset);
+  const auto t0 = std::chrono::steady_clock::now();
+  const double tau0 = initial.time_offset;
+
+  Calibration cal;
+  CalibrationDiagnostics& d = cal.diagnostics;
+  detail::Refinement f(hand, eye, o, correspond(hand, eye, tau0, o.max_gap, o.gap_factor));
+  f.c = detail::drop_near_hand_outliers(hand, eye, std::move(f.c), tau0, o,
+                                        &d.dropped_hand_outlier);
+  d.eye_samples = eye.size();
+  d.correspondences = cal.correspondences = f.c.eye_index.size();
+  d.dropped_outside = f.c.dropped_outside;
+  d.dropped_gap = f.c.dropped_gap;
+  d.initial_time_offset = tau0;
+  if (f.c.eye_index.size() < o.min_correspondences) {
+    return detail::too_few_correspondences(f.c, tau0, o.min_correspondences);
+  }
+  f.log = detail::log_noise(hand, eye, f.c, tau0, o);
+  d.eye_stamp_jitter = f.log.jitter_eye;
+  d.hand_stamp_jitter = f.log.jitter_hand;
+  detail::to_parameters(initial.X, f.p.x);
+  detail::to_parameters(initial.W ? *initial.W : average_world(eye, f.c, initial.X), f.p.w);
+  f.p.tau[0] = tau0;
+
+  detail::progress(o, "refinement (robust)", 0.35);
+  if (auto e = detail::robust_stage(&f, &cal)) return *e;
+  if (auto e = detail::inlier_gate(&f)) return *e;
+  detail::progress(o, "refinement (inliers)", 0.7);
+  if (auto e = detail::inlier_stage(&f, &cal)) return *e;
+  detail::finish(f, &cal);
+  d.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  detail::progress(o, "done", 1.0);
+  return cal;
+}
+
+}  // namespace axxb::calibrate
