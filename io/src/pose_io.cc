@@ -13,6 +13,7 @@
 #include <system_error>
 
 #include "axxb/io/file.h"
+#include "axxb/io/rigid.h"
 
 namespace axxb::io {
 
@@ -61,8 +62,8 @@ std::string printable(std::string_view s) {
 // The most columns a supported row has; longer rows are counted but not stored.
 constexpr int kMaxColumns = 16;
 
-// The largest magnitude of a number in a pose file (see scan_row).
-constexpr double kMaxMagnitude = 1e150;
+// The largest magnitude of a number in a pose file (see scan_row and axxb/io/rigid.h).
+constexpr double kMaxMagnitude = kMaxPoseMagnitude;
 
 struct Row {
   double v[kMaxColumns];
@@ -161,74 +162,43 @@ struct Repairs {
   double max_matrix_dev = 0;
 };
 
+// The checks and repairs are axxb/io/rigid.h's, shared with the Python module.
 lie::Se3d quaternion_pose(const double* v, const std::string& file, int line,
                           const ReadOptions& opt, Repairs* rep) {
   // Columns: tx ty tz qx qy qz qw (Hamilton, x y z w; Eigen's constructor takes w first).
-  const Eigen::Vector3d t(v[0], v[1], v[2]);
-  Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
-  const double n = q.norm();
-  if (n == 0) throw ParseError(file, line, "zero quaternion (qx qy qz qw all 0)");
-  const double dev = std::abs(n - 1);
-  if (dev >= opt.quaternion_reject_tolerance) {
-    throw ParseError(file, line,
-                     "quaternion norm " + num(n) + " is off 1 by " + num(100 * dev) +
-                         "% (at least " + num(100 * opt.quaternion_reject_tolerance) +
-                         "%): not a unit quaternion (columns must be tx ty tz qx qy qz qw)");
+  double dev = 0;
+  try {
+    const lie::Se3d H =
+        rigid_from_quaternion(Eigen::Vector3d(v[0], v[1], v[2]),
+                              Eigen::Quaterniond(v[6], v[3], v[4], v[5]), "",
+                              opt.quaternion_reject_tolerance, &dev);
+    if (dev > opt.quaternion_warn_tolerance) {
+      ++rep->quaternions_normalized;
+      rep->max_quaternion_dev = std::max(rep->max_quaternion_dev, dev);
+    }
+    return H;
+  } catch (const InvalidArgument& e) {
+    throw ParseError(file, line, e.what());
   }
-  if (dev > opt.quaternion_warn_tolerance) {
-    ++rep->quaternions_normalized;
-    rep->max_quaternion_dev = std::max(rep->max_quaternion_dev, dev);
-  }
-  q.coeffs() /= n;
-  // Every entry is finite (scan_row) and q is now unit, so the checks of So3::from_quaternion
-  // hold already; skipping its heap-allocating re-check halves the time of a large log.
-  return lie::Se3d(lie::So3d::unchecked(q.toRotationMatrix()), t);
-}
-
-// The orthogonal polar factor of R (the nearest rotation when det R > 0, the same matrix that
-// So3::project's SVD gives) by Newton's iteration R <- (R + R^-T) / 2, which converges
-// quadratically: a file rounded to 6 digits (|R^T R - I| ~ 1e-6) needs 3 steps. It is ~10x
-// cheaper than a 3x3 SVD, which matters for 1e6-line logs.
-Eigen::Matrix3d polar_factor(Eigen::Matrix3d R) {
-  for (int k = 0; k < 8; ++k) {
-    if ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 4e-16) break;
-    R = 0.5 * (R + R.inverse().transpose());
-  }
-  return R;
 }
 
 lie::Se3d matrix_pose(const double* v, int columns, const std::string& file, int line,
                       const ReadOptions& opt, Repairs* rep) {
-  Eigen::Matrix3d R;
-  Eigen::Vector3d t;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) R(i, j) = v[4 * i + j];
-    t(i) = v[4 * i + 3];
+  Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+  for (int i = 0; i < columns / 4; ++i) {
+    for (int j = 0; j < 4; ++j) M(i, j) = v[4 * i + j];
   }
-  if (columns == 16) {
-    const double dev =
-        std::max({std::abs(v[12]), std::abs(v[13]), std::abs(v[14]), std::abs(v[15] - 1)});
-    if (dev > opt.matrix_reject_tolerance) {
-      throw ParseError(file, line,
-                       "not a rigid motion: bottom row (" + num(v[12]) + " " + num(v[13]) + " " +
-                           num(v[14]) + " " + num(v[15]) + ") is not (0 0 0 1)");
+  double dev = 0;
+  try {
+    const lie::Se3d H = rigid_from_matrix(M, "", opt.matrix_reject_tolerance, &dev);
+    if (dev > opt.matrix_warn_tolerance) {
+      ++rep->matrices_projected;
+      rep->max_matrix_dev = std::max(rep->max_matrix_dev, dev);
     }
+    return H;
+  } catch (const InvalidArgument& e) {
+    throw ParseError(file, line, e.what());
   }
-  const double dev = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
-  if (!(R.determinant() > 0) || !(dev <= opt.matrix_reject_tolerance)) {
-    // So3::from_matrix gives the message (det <= 0, or |R^T R - I|_F above the tolerance).
-    try {
-      lie::So3d::from_matrix(R, opt.matrix_reject_tolerance);
-    } catch (const InvalidArgument& e) {
-      throw ParseError(file, line, e.what());
-    }
-    throw ParseError(file, line, "rotation matrix is not a rotation");  // unreachable in practice
-  }
-  if (dev > opt.matrix_warn_tolerance) {
-    ++rep->matrices_projected;
-    rep->max_matrix_dev = std::max(rep->max_matrix_dev, dev);
-  }
-  return lie::Se3d(lie::So3d::unchecked(polar_factor(R)), t);
 }
 
 std::string columns_expected() {

@@ -3,3 +3,4 @@
 
 #include "axxb/io/file.h"
 #include "axxb/io/pose_io.h"
+#include "axxb/io/rigid.h"
