@@ -51,8 +51,10 @@ T unwrap(Result<T> r) {
   return std::move(r).value();
 }
 
-// (n, 4, 4) array -> rigid motions. Each matrix must be rigid to within Se3::from_matrix's
-// tolerance (it then is projected onto SE(3)); anything else is the caller's bug: ValueError.
+// (n, 4, 4) array -> rigid motions, checked and repaired exactly as the pose-file reader does
+// (io::rigid_from_matrix: rotations off orthonormal by up to 1e-3 are projected, |x| > 1e150 is
+// refused), so an array and a file of the same numbers give the same answer; anything else is
+// the caller's bug: ValueError.
 std::vector<lie::Se3d> poses_from_array(const py::handle& obj, const char* name) {
   Array a;
   try {
@@ -75,11 +77,7 @@ std::vector<lie::Se3d> poses_from_array(const py::handle& obj, const char* name)
     for (int r = 0; r < 4; ++r) {
       for (int c = 0; c < 4; ++c) M(r, c) = v(k, r, c);
     }
-    try {
-      out.push_back(lie::Se3d::from_matrix(M));
-    } catch (const InvalidArgument& e) {
-      throw InvalidArgument(std::string(name) + "[" + std::to_string(k) + "]: " + e.what());
-    }
+    out.push_back(io::rigid_from_matrix(M, std::string(name) + "[" + std::to_string(k) + "]"));
   }
   return out;
 }
@@ -152,16 +150,28 @@ py::list methods() {
 }
 
 #ifdef AXXB_PYTHON_HAS_CALIBRATE
+// os.fspath(obj) as a C++ string. A NUL byte would end the name early for the C library, so
+// another file than the one named would be read: ValueError instead.
+std::string checked_path(const py::handle& obj, const char* name) {
+  const std::string path = py::str(py::module_::import("os").attr("fspath")(obj));
+  if (path.find('\0') != std::string::npos) {
+    throw InvalidArgument(std::string(name) + ": the path contains a NUL byte");
+  }
+  return path;
+}
+
 // A stamped pose log from a path (any format io reads; it must carry stamps) or an (n, 8) array
 // of TUM rows t x y z qx qy qz qw.
 invariants::PoseStream stream_from(const py::handle& obj, const char* name,
                                    const std::string& format, bool invert,
                                    std::vector<std::string>* warnings) {
   invariants::PoseStream s;
+  // The name is checked whatever the input is, so a typo is never silently ignored.
+  const io::PoseFormat parsed = io::parse_format_name(format);
   if (py::isinstance<py::str>(obj) || py::hasattr(obj, "__fspath__")) {
-    const std::string path = py::str(py::module_::import("os").attr("fspath")(obj));
+    const std::string path = checked_path(obj, name);
     io::ReadOptions ro;
-    ro.format = io::parse_format_name(format);
+    ro.format = parsed;
     ro.invert = invert;
     ro.min_poses = 2;
     const io::PoseLog log = io::read_pose_file(path, ro);
@@ -174,6 +184,11 @@ invariants::PoseStream stream_from(const py::handle& obj, const char* name,
     s.pose = log.poses;
     warnings->insert(warnings->end(), log.warnings.begin(), log.warnings.end());
   } else {
+    if (parsed != io::PoseFormat::kAuto && parsed != io::PoseFormat::kTum8) {
+      throw InvalidArgument(std::string(name) + "_format '" + format +
+                            "' does not apply to an array: arrays are (n, 8) TUM rows (use "
+                            "'auto' or 'tum')");
+    }
     Array a;
     try {
       a = py::cast<Array>(obj);
@@ -186,16 +201,18 @@ invariants::PoseStream stream_from(const py::handle& obj, const char* name,
     }
     const auto v = a.unchecked<2>();
     for (py::ssize_t k = 0; k < a.shape(0); ++k) {
-      const Eigen::Quaterniond q(v(k, 7), v(k, 4), v(k, 5), v(k, 6));
-      try {
-        // The io readers' tolerance: normalize quaternions off 1 by less than 10%.
-        const lie::Se3d H(lie::So3d::from_quaternion(q, 0.1),
-                          Eigen::Vector3d(v(k, 1), v(k, 2), v(k, 3)));
-        s.t.push_back(v(k, 0));
-        s.pose.push_back(invert ? H.inverse() : H);
-      } catch (const InvalidArgument& e) {
-        throw InvalidArgument(std::string(name) + " row " + std::to_string(k) + ": " + e.what());
+      // The reader's checks and repairs (io/rigid.h), for the stamp too.
+      const std::string where = std::string(name) + " row " + std::to_string(k);
+      const double t = v(k, 0);
+      if (!std::isfinite(t) || std::abs(t) > io::kMaxPoseMagnitude) {
+        throw InvalidArgument(where + ": stamp " + std::to_string(t) +
+                              " is not a finite number with |t| <= 1e150");
       }
+      const lie::Se3d H = io::rigid_from_quaternion(
+          Eigen::Vector3d(v(k, 1), v(k, 2), v(k, 3)),
+          Eigen::Quaterniond(v(k, 7), v(k, 4), v(k, 5), v(k, 6)), where);
+      s.t.push_back(t);
+      s.pose.push_back(invert ? H.inverse() : H);
     }
   }
   try {

@@ -11,7 +11,7 @@ set(env "PYTHONPATH=$<TARGET_FILE_DIR:axxb_python>" "AXXB_BUILD_DIR=${PROJECT_BI
 if(TARGET axxb)
   list(APPEND env "AXXB_EXE=$<TARGET_FILE:axxb>")
 endif()
-foreach(cls ImportTest SolveTest ErrorTest MeanCovTest QuaternionHelperTest CalibrateTest
+foreach(cls ImportTest SolveTest ErrorTest SameValidationAsFilesTest MeanCovTest QuaternionHelperTest CalibrateTest
             CliKeysTest InstallTest)
   add_test(NAME python.${cls}
            COMMAND ${AXXB_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_axxb.py ${cls})

@@ -185,6 +185,33 @@ class ErrorTest(unittest.TestCase):
             axxb.solve(A, B, method="batch", unordered=True)
 
 
+class SameValidationAsFilesTest(unittest.TestCase):
+    """Arrays are checked and repaired as the pose-file reader does (io::rigid_from_matrix)."""
+
+    def test_rotations_printed_with_6_digits_are_repaired(self):
+        A, B = exact_motions(10, seed=4)
+        A6, B6 = A.copy(), B.copy()
+        A6[:, :3, :3] = np.round(A[:, :3, :3], 6)
+        B6[:, :3, :3] = np.round(B[:, :3, :3], 6)
+        dev = max(np.linalg.norm(R.T @ R - np.eye(3)) for R in A6[:, :3, :3])
+        self.assertGreater(dev, 1e-6)  # beyond So3::from_matrix's default tolerance
+        X = axxb.solve(A6, B6)
+        self.assertLess(rotation_error(TRUE_X[:3, :3], X[:3, :3]), 1e-4)
+        with self.assertRaisesRegex(ValueError, r"A\[0\].*not orthonormal"):
+            A6[0, :3, :3] *= 1.01  # |R^T R - I|_F ~ 0.035 > 1e-3, as the reader refuses
+            axxb.solve(A6, B6)
+
+    def test_translations_above_1e150_are_refused(self):
+        A, B = exact_motions(10, seed=4)
+        A[1, 0, 3] = 1e300
+        with self.assertRaisesRegex(ValueError, r"A\[1\].*1e150"):
+            axxb.solve(A, B)
+        H = np.tile(np.eye(4), (3, 1, 1))
+        H[2, 1, 3] = -1e151
+        with self.assertRaisesRegex(ValueError, r"H\[2\].*1e150"):
+            axxb.mean_cov(H)
+
+
 class MeanCovTest(unittest.TestCase):
     def test_matches_numpy_definition(self):
         rng = np.random.default_rng(3)
@@ -330,6 +357,25 @@ class CalibrateTest(unittest.TestCase):
             axxb.calibrate(hand[::-1], eye)  # stamps must increase
         with self.assertRaises(ValueError):
             axxb.calibrate(hand, eye, loss="square")
+
+    def test_paths_and_format_names_are_checked(self):
+        hand, eye = self.logs()
+        if "no axxb::calibrate" in (axxb.calibrate.__doc__ or ""):
+            self.skipTest("no calibrate module")
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "hand.tum")
+            np.savetxt(path, hand, fmt="%.17g")
+            # The C library would stop at the NUL and read hand.tum: refuse instead.
+            with self.assertRaisesRegex(ValueError, "NUL"):
+                axxb.calibrate(path + "\0.ignored", eye)
+        with self.assertRaisesRegex(ValueError, "unknown pose format 'bogus'"):
+            axxb.calibrate(hand, eye, hand_format="bogus")
+        with self.assertRaisesRegex(ValueError, "eye_format 'kitti' does not apply to an array"):
+            axxb.calibrate(hand, eye, eye_format="kitti")
+        big = hand.copy()
+        big[5, 2] = 1e300
+        with self.assertRaisesRegex(ValueError, r"hand row 5: ty = 1e\+300 is too large"):
+            axxb.calibrate(big, eye)
 
 
 def key_tree(obj):
