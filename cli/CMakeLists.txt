@@ -15,4 +15,10 @@ foreach(m IN LISTS AXXB_PRESENT_MODULES)
 endforeach()
 target_link_libraries(axxb PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json axxb_json_values Threads::Threads
                       axxb_warnings)
+# Ceres logs through glog; main.cc silences it under --quiet.
+find_package(glog CONFIG QUIET)
+if(TARGET glog::glog)
+  target_link_libraries(axxb PRIVATE glog::glog)
+  target_compile_definitions(axxb PRIVATE AXXB_CLI_HAS_GLOG=1)
+endif()
 install(TARGETS axxb RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

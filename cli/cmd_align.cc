@@ -1,6 +1,7 @@
 // `axxb align --hand H --eye E`: the time offset (and with --drift a linear clock drift) between
 // two stamped pose logs from invariant signals alone (no X needed; MATH.md 7 (ii),
 // axxb/invariants/time_alignment.h).
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -9,6 +10,7 @@
 #include "axxb/invariants/time_alignment.h"
 #include "commands.h"
 #include "common.h"
+#include "option_limits.h"
 #include "progress.h"
 
 namespace axxb::cli {
@@ -21,27 +23,64 @@ struct AlignCliOptions {
   double max_offset = std::numeric_limits<double>::infinity();
   double window = 0.1;
   double step = 0.005;
+  double max_drift_ppm = invariants::TimeAlignmentOptions{}.max_drift * 1e6;
+  bool max_drift_given = false;
 };
+
+std::string num(double x) {
+  std::ostringstream s;
+  s.precision(6);
+  s << x;
+  return s.str();
+}
+
+// Refuses (exit 2), once the logs' spans are known and before any signal is sampled, a --step
+// whose grid would exceed limits::kMaxGridPoints, and a --drift search with more candidates
+// than limits::kMaxDriftCandidates (each candidate is a full offset search).
+void check_grid_size(const invariants::PoseStream& hand, const invariants::PoseStream& eye,
+                     const invariants::TimeAlignmentOptions& ao) {
+  const double span = std::max(hand.back() - hand.front(), eye.back() - eye.front());
+  const double points = span / ao.step;
+  if (points > limits::kMaxGridPoints) {
+    throw InvalidArgument("--step " + num(ao.step) + ": the logs span " + num(span) +
+                          " s, a grid of " + num(points) + " points (at most " +
+                          num(limits::kMaxGridPoints) + "); use --step >= " +
+                          num(span / limits::kMaxGridPoints));
+  }
+  if (!ao.estimate_drift) return;
+  // The library's drift grid step: step / (2 T), T the searched part of the eye signal.
+  const double searched = std::min(eye.back() - eye.front(), ao.drift_search_duration);
+  const double dstep = ao.step / (2 * searched);
+  const double candidates = 2 * std::ceil(ao.max_drift / dstep) + 1;
+  if (candidates > limits::kMaxDriftCandidates) {
+    throw InvalidArgument("--max-drift " + num(ao.max_drift * 1e6) + " ppm with --step " +
+                          num(ao.step) + " s: " + num(candidates) +
+                          " drift candidates (at most " + num(limits::kMaxDriftCandidates) +
+                          "); lower --max-drift or raise --step");
+  }
+}
 
 nlohmann::json finite_or_null(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json();
 }
 
 int run_align(const AlignCliOptions& o) {
-  check_output(o.out);
-  if (!o.write_aligned.empty()) check_output(o.write_aligned);
+  std::vector<FileArg> outputs = {{"--out", o.out}};
+  if (!o.write_aligned.empty()) outputs.push_back({"--write-aligned", o.write_aligned});
+  check_files({{"--hand", o.hand.path}, {"--eye", o.eye.path}}, outputs);
+  if (o.max_drift_given && !o.drift) throw InvalidArgument("--max-drift needs --drift");
   invariants::TimeAlignmentOptions ao;
   ao.window = o.window;
   ao.step = o.step;
   ao.estimate_drift = o.drift;
-  if (std::isfinite(o.max_offset)) {
-    if (!(o.max_offset > 0)) throw InvalidArgument("--max-offset must be positive");
-    ao.max_offset = o.max_offset;
-  }
+  ao.max_drift = o.max_drift_ppm * 1e-6;
+  // Infinite (the default, not given): every offset; a given bound is finite (its check).
+  if (std::isfinite(o.max_offset)) ao.max_offset = o.max_offset;
   const io::PoseLog hl = read_poses(o.hand, 2);
   const io::PoseLog el = read_poses(o.eye, 2);
   const invariants::PoseStream hand = stamped_stream(hl, o.hand.path);
   const invariants::PoseStream eye = stamped_stream(el, o.eye.path);
+  check_grid_size(hand, eye, ao);
   Progress progress("align", is_terminal(2) && !quiet(), std::cerr);  // cli/progress.h
   progress.update(o.drift ? "time offset and drift" : "time offset", -1);
   const invariants::TimeAlignment a =
@@ -55,6 +94,7 @@ int run_align(const AlignCliOptions& o) {
   j["drift_std"] = o.drift ? finite_or_null(a.drift_sigma) : nlohmann::json();
   j["drift_ppm"] = a.drift * 1e6;
   j["drift_estimated"] = o.drift;
+  if (o.drift) j["max_drift_ppm"] = o.max_drift_ppm;
   j["reference_time"] = a.reference_time;
   j["model"] =
       "an eye pose stamped s was taken at hand-log time s + time_offset + drift (s - "
@@ -122,10 +162,22 @@ void setup_align(CLI::App& app) {
                 "Estimate a linear clock drift too: hand time = s + offset + drift (s - s0)");
   sub->add_option("--max-offset", o->max_offset,
                   "Search only offsets |time_offset| <= S seconds (default: every offset with "
-                  "enough overlap)");
-  sub->add_option("--window", o->window, "Window D (s) of the invariant signals")->default_val(0.1);
-  sub->add_option("--step", o->step, "Grid step h (s) of the invariant signals")
-      ->default_val(0.005);
+                  "enough overlap)")
+      ->check(positive_up_to(limits::kMaxSeconds));
+  sub->add_option("--max-drift", o->max_drift_ppm,
+                  "With --drift: search drifts |drift| <= PPM (parts per million)")
+      ->capture_default_str()
+      ->check(positive_up_to(limits::kMaxDriftPpm))
+      ->each([o](const std::string&) { o->max_drift_given = true; });
+  sub->add_option("--window", o->window, "Window D (s) of the invariant signals")
+      ->default_val(0.1)
+      ->check(positive_up_to(limits::kMaxSeconds));
+  sub->add_option("--step", o->step,
+                  "Grid step h (s) of the invariant signals (at most " +
+                      std::to_string(static_cast<long>(limits::kMaxGridPoints)) +
+                      " grid points over the logs)")
+      ->default_val(0.005)
+      ->check(positive_up_to(limits::kMaxSeconds));
   on_run(sub, [o] { return run_align(*o); });
 }
 

@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "common.h"
 #include "conventions_cli.h"
+#include "option_limits.h"
 #include "progress.h"
 
 namespace axxb::cli {
@@ -29,16 +30,15 @@ struct CalibrateCliOptions {
 };
 
 int run_calibrate(const CalibrateCliOptions& o) {
-  check_output(o.out);
   if (o.report == "-") throw InvalidArgument("--report needs a file name (the report is HTML)");
-  check_output(o.report);
+  std::vector<FileArg> outputs = {{"--out", o.out}};
+  if (!o.report.empty()) outputs.push_back({"--report", o.report});
+  check_files({{"--hand", o.hand.path}, {"--eye", o.eye.path}}, outputs);
   calibrate::CalibrateOptions co;
   co.window = o.window;
   co.alignment.window = o.alignment_window;
-  if (std::isfinite(o.max_offset)) {
-    if (!(o.max_offset > 0)) throw InvalidArgument("--max-offset must be positive");
-    co.alignment.max_offset = o.max_offset;
-  }
+  // Infinite (the default, not given): every offset; a given bound is finite (its check).
+  if (std::isfinite(o.max_offset)) co.alignment.max_offset = o.max_offset;
   if (o.loss == "cauchy") {
     co.loss = calibrate::RobustLoss::kCauchy;
   } else if (o.loss == "huber") {
@@ -100,12 +100,15 @@ void setup_calibrate(CLI::App& app) {
   add_conventions_option(sub, &o->conventions);
   sub->add_option("--max-offset", o->max_offset,
                   "Search only offsets |time_offset| <= S seconds (default: every offset with "
-                  "enough overlap)");
+                  "enough overlap)")
+      ->check(positive_up_to(limits::kMaxSeconds));
   sub->add_option("--window", o->window, "Window D (s) of the relative motions for the initial X")
-      ->default_val(0.5);
+      ->default_val(0.5)
+      ->check(positive_up_to(limits::kMaxSeconds));
   sub->add_option("--alignment-window", o->alignment_window,
                   "Window (s) of the invariant signals for the time alignment")
-      ->default_val(0.1);
+      ->default_val(0.1)
+      ->check(positive_up_to(limits::kMaxSeconds));
   sub->add_option("--loss", o->loss,
                   "Robust loss of the first refinement stage: cauchy, huber, none")
       ->default_val("cauchy");

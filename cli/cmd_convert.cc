@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "common.h"
+#include "option_limits.h"
 
 namespace axxb::cli {
 namespace {
@@ -20,9 +21,13 @@ struct ConvertOptions {
 int run_convert(const ConvertOptions& o) {
   const io::PoseFormat to = io::parse_format_name(o.to);
   if (to == io::PoseFormat::kAuto) throw InvalidArgument("--to needs a format, not auto");
-  if (o.rate < 0) throw InvalidArgument("--rate must be positive");
-  check_output(o.out);
+  check_files({{"IN", o.input.path}}, {{"OUT", o.out}});
   const io::PoseLog log = read_poses(o.input);
+  if (o.rate > 0 && (to != io::PoseFormat::kTum8 || log.has_stamps)) {
+    throw InvalidArgument("--rate applies only when IN has no stamps and --to is tum; " +
+                          o.input.path + (log.has_stamps ? " has stamps" : "") +
+                          (to != io::PoseFormat::kTum8 ? " (--to " + o.to + ")" : ""));
+  }
   std::vector<double> stamps = log.stamps;
   if (to == io::PoseFormat::kTum8 && !log.has_stamps) {
     if (!(o.rate > 0)) {
@@ -42,8 +47,7 @@ int run_convert(const ConvertOptions& o) {
                                        (o.input.invert ? ", every pose inverted" : "") + ")"};
   const std::string text = io::format_pose_text(log.poses, stamps, to, comments);
   if (o.out == "-") {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    std::fflush(stdout);
+    write_stdout(text);
   } else {
     io::write_file_atomic(o.out, text);
   }
@@ -62,7 +66,8 @@ void setup_convert(CLI::App& app) {
   sub->add_option("--to", o->to, "Output layout: tum, xyzquat, kitti or matrix")
       ->default_val("tum");
   sub->add_option("--rate", o->rate,
-                  "Stamp rate in Hz when IN has no stamps and --to tum (pose i at i / rate s)");
+                  "Stamp rate in Hz when IN has no stamps and --to tum (pose i at i / rate s)")
+      ->check(in_range(limits::kMinRate, limits::kMaxRate));
   on_run(sub, [o] { return run_convert(*o); });
 }
 

@@ -19,6 +19,7 @@
 #include "commands.h"
 #include "common.h"
 #include "conventions_cli.h"
+#include "option_limits.h"
 #include "progress.h"
 
 namespace axxb::cli {
@@ -111,8 +112,50 @@ Json batch_diagnostics_json(const batch::BatchDiagnostics& d) {
   return j;
 }
 
-int run_solve(const SolveCliOptions& o) {
-  check_output(o.out);
+// Options that apply to one input mode only, refused (exit 2) in the others rather than ignored;
+// and the two-number options, whose first number is an angle.
+void check_option_use(const SolveCliOptions& o, const CLI::App* sub, bool motions) {
+  auto given = [sub](const char* name) { return sub->get_option(name)->count() > 0; };
+  if (given("--pairs") && (motions || o.unordered)) {
+    throw InvalidArgument(motions ? "--pairs applies to --hand/--eye; --a/--b are paired by row"
+                                  : "--pairs applies to paired logs; --unordered uses none");
+  }
+  if (given("--vq-clusters") && o.pairs != "vq") {
+    throw InvalidArgument("--vq-clusters applies only with --pairs vq");
+  }
+  using Named = std::pair<const char*, const std::vector<double>*>;
+  const Named two_numbers[] = {
+      {"--noise-a", &o.noise_a}, {"--noise-b", &o.noise_b}, {"--sigma", &o.sigma}};
+  for (const auto& [name, v] : two_numbers) {
+    if (v->empty()) continue;
+    const std::string what = name;
+    if (what == "--sigma") {
+      require_positive_up_to((*v)[0], limits::kMaxRotationSigma, what + " sigma_rot");
+      require_positive_up_to((*v)[1], limits::kMaxTranslationSigma, what + " sigma_trans");
+    } else {
+      require_in_range((*v)[0], 0, limits::kMaxRotationSigma, what + " sigma_rot");
+      require_in_range((*v)[1], 0, limits::kMaxTranslationSigma, what + " sigma_trans");
+    }
+  }
+}
+
+// Refuses (exit 2) paired logs whose --pairs mode would form more than limits::kMaxMotionPairs
+// motions (park-martin on all pairs never forms them: solvers::solve_poses).
+void check_pair_count(std::size_t n, const SolveCliOptions& o, const std::string& method) {
+  if (o.pairs == "consecutive" || (o.pairs == "all" && method == "park-martin")) return;
+  const double pairs = 0.5 * static_cast<double>(n) * (static_cast<double>(n) - 1);
+  if (pairs > limits::kMaxMotionPairs) {
+    throw InvalidArgument("--pairs " + o.pairs + " on " + std::to_string(n) + " poses forms " +
+                          std::to_string(static_cast<long long>(pairs)) + " motions (at most " +
+                          std::to_string(static_cast<long long>(limits::kMaxMotionPairs)) +
+                          "); use --pairs consecutive or fewer poses");
+  }
+}
+
+int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
+  check_files(
+      {{"--a", o.a.path}, {"--b", o.b.path}, {"--hand", o.hand.path}, {"--eye", o.eye.path}},
+      {{"--out", o.out}});
   const bool motions = !o.a.path.empty() || !o.b.path.empty();
   const bool logs = !o.hand.path.empty() || !o.eye.path.empty();
   if (motions == logs || (motions && (o.a.path.empty() || o.b.path.empty())) ||
@@ -120,6 +163,7 @@ int run_solve(const SolveCliOptions& o) {
     throw InvalidArgument(
         "give either --a and --b (relative motions) or --hand and --eye (absolute poses)");
   }
+  check_option_use(o, sub, motions);
   const std::string method = !o.method.empty() ? o.method : (o.unordered ? "batch" : "park-martin");
   if (o.unordered != (method == "batch")) {
     throw InvalidArgument(
@@ -157,6 +201,7 @@ int run_solve(const SolveCliOptions& o) {
             " has " + std::to_string(Q.poses.size()) +
             " (row i pairs with row i; for unsynchronized logs use axxb calibrate)");
       }
+      check_pair_count(P.poses.size(), o, method);
       Pc = P.poses;
       Qc = Q.poses;
       conventions = check_paired_poses(&Pc, &Qc, o.conventions, o.hand.invert, o.eye.invert);
@@ -244,13 +289,19 @@ void setup_solve(CLI::App& app) {
   add_pose_format_options(sub, &o->hand, "hand", "--hand");
   add_pose_format_options(sub, &o->eye, "eye", "--eye");
   sub->add_option("--method", o->method,
-                  "Solver (see `axxb methods`); default park-martin, or batch with --unordered");
+                  "Solver (see `axxb methods`); default park-martin, or batch with --unordered")
+      ->check(CLI::Validator(
+          [](std::string& name) -> std::string {
+            return name.empty() ? "must name a solver (see `axxb methods`), got ''" : "";
+          },
+          "NAME"));
   sub->add_option("--pairs", o->pairs,
                   "With --hand/--eye: consecutive (i, i+1), all (i < j), selected (all pairs with "
                   "hand rotation angle in [0.2, pi - 0.2] rad, review 4.1), or vq (selected, then "
                   "Schmidt et al.'s vector quantization of the axes)")
       ->check(CLI::IsMember({"consecutive", "all", "selected", "vq"}));
-  sub->add_option("--vq-clusters", o->vq_clusters, "Clusters (motions kept) for --pairs vq");
+  sub->add_option("--vq-clusters", o->vq_clusters, "Clusters (motions kept) for --pairs vq")
+      ->check(count_in(1, static_cast<unsigned long long>(limits::kMaxClusters)));
   sub->add_flag("--unordered", o->unordered,
                 "The two sets have no correspondence (sizes may differ): Batch method");
   sub->add_flag("--force", o->force,
@@ -272,7 +323,7 @@ void setup_solve(CLI::App& app) {
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   add_out_option(sub, &o->out);
   add_conventions_option(sub, &o->conventions);
-  on_run(sub, [o] { return run_solve(*o); });
+  on_run(sub, [o, sub] { return run_solve(*o, sub); });
 }
 
 }  // namespace

@@ -15,7 +15,7 @@ struct StatsOptions {
 };
 
 int run_stats(const StatsOptions& o) {
-  check_output(o.out);
+  check_files({{"FILE", o.input.path}}, {{"--out", o.out}});
   const io::PoseLog log = read_poses(o.input);
   stats::MeanOptions mo;
   mo.smooth_weights = o.smooth_weights;

@@ -1,13 +1,23 @@
 // Shared CLI helpers (see common.h) and the subcommand registry (see commands.h).
 #include "common.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <new>
+#include <optional>
+#include <sstream>
 
 #include "commands.h"
 
@@ -60,12 +70,32 @@ void warn(const std::string& text) {
 void set_quiet(bool q) { g_quiet = q; }
 bool quiet() { return g_quiet; }
 
+namespace {
+
+// The library's advice names its option fields (TimeAlignmentOptions::max_drift); on the command
+// line the same setting is a flag. Every advice a library message gives maps to a real option.
+std::string with_cli_option_names(std::string text) {
+  static const std::pair<const char*, const char*> kNames[] = {
+      {"widen max_offset", "widen --max-offset"},
+      {"widen max_drift", "widen --max-drift (ppm)"},
+  };
+  for (const auto& [library, cli] : kNames) {
+    for (std::size_t at = text.find(library); at != std::string::npos;
+         at = text.find(library, at + std::strlen(cli))) {
+      text.replace(at, std::strlen(library), cli);
+    }
+  }
+  return text;
+}
+
+}  // namespace
+
 int run_guarded(const std::function<int()>& body) {
   // Order matters: ParseError and IoError are InvalidArgument, which is std::invalid_argument.
   try {
     return body();
   } catch (const DataError& e) {
-    print_error(e.what());
+    print_error(with_cli_option_names(e.what()));
     return kExitData;
   } catch (const BadResultAccess& e) {
     print_error(e.what());
@@ -157,10 +187,13 @@ CLI::Option* add_out_option(CLI::App* sub, std::string* out) {
   if (sub->get_option_no_throw("--parent-frame") == nullptr) {
     sub->add_option("--parent-frame", f->parent,
                     "Parent frame for --format ros (X = T_parent_child)")
-        ->default_val("hand");
+        ->default_val("hand")
+        ->check(frame_name());
   }
   if (sub->get_option_no_throw("--child-frame") == nullptr) {
-    sub->add_option("--child-frame", f->child, "Child frame for --format ros")->default_val("eye");
+    sub->add_option("--child-frame", f->child, "Child frame for --format ros")
+        ->default_val("eye")
+        ->check(frame_name());
   }
   return opt;
 }
@@ -171,6 +204,203 @@ void check_output(const std::string& out) {
 }
 
 namespace {
+
+bool is_std_stream(const std::string& path) { return path.empty() || path == "-"; }
+
+// What a path refers to: the file (device, inode) when it exists, else the directory it would
+// be created in plus its name, so two spellings of one new output still compare equal.
+struct FileId {
+  dev_t dev = 0;
+  ino_t ino = 0;
+  std::string new_name;  // empty: an existing file
+  bool operator==(const FileId& o) const {
+    return dev == o.dev && ino == o.ino && new_name == o.new_name;
+  }
+};
+
+// Only regular files (and outputs still to be created) are compared: a terminal or /dev/null
+// read and written in one run is no clobbering.
+std::optional<FileId> file_id(const std::string& path, int std_fd, bool output) {
+  struct stat st {};
+  if (is_std_stream(path)) {
+    if (::fstat(std_fd, &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
+    return FileId{st.st_dev, st.st_ino, ""};
+  }
+  if (::stat(path.c_str(), &st) == 0) {
+    if (!S_ISREG(st.st_mode)) return std::nullopt;
+    return FileId{st.st_dev, st.st_ino, ""};
+  }
+  if (!output || errno != ENOENT) return std::nullopt;
+  const std::size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash + 1);
+  const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  if (name.empty() || ::stat(dir.c_str(), &st) != 0) return std::nullopt;
+  return FileId{st.st_dev, st.st_ino, name};
+}
+
+std::string described(const FileArg& f, bool output) {
+  const std::string std_name = output ? "<stdout>" : "<stdin>";
+  return (is_std_stream(f.path) ? std_name : f.path) + " (" + f.option + ")";
+}
+
+}  // namespace
+
+void check_files(const std::vector<FileArg>& inputs, const std::vector<FileArg>& outputs) {
+  std::vector<std::pair<FileId, const FileArg*>> seen;
+  for (const FileArg& in : inputs) {
+    if (const auto id = file_id(in.path, STDIN_FILENO, false)) seen.emplace_back(*id, &in);
+  }
+  const std::size_t n_inputs = seen.size();
+  for (const FileArg& out : outputs) {
+    const auto id = file_id(out.path, STDOUT_FILENO, true);
+    if (!id) continue;
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      if (!(seen[k].first == *id)) continue;
+      const FileArg& other = *seen[k].second;
+      throw InvalidArgument(described(out, true) + ": output is the same file as " +
+                            (k < n_inputs ? "input " : "output ") +
+                            described(other, k >= n_inputs) +
+                            "; writing it would destroy " +
+                            (k < n_inputs ? "the input" : "the other output"));
+    }
+    seen.emplace_back(*id, &out);
+  }
+  for (const FileArg& out : outputs) check_output(out.path);
+}
+
+void write_stdout(const std::string& text) {
+  errno = 0;
+  const bool ok = std::fwrite(text.data(), 1, text.size(), stdout) == text.size() &&
+                  std::fflush(stdout) == 0;
+  if (!ok) {
+    const int err = errno != 0 ? errno : EIO;
+    std::clearerr(stdout);
+    throw io::IoError("<stdout>", std::string("cannot write: ") + std::strerror(err));
+  }
+}
+
+void reserve_standard_streams() {
+  for (const int fd : {STDIN_FILENO, STDOUT_FILENO, STDERR_FILENO}) {
+    if (::fcntl(fd, F_GETFD) != -1 || errno != EBADF) continue;
+    const int flags = fd == STDERR_FILENO ? O_WRONLY : O_RDONLY;
+    const int got = ::open("/dev/null", flags);
+    if (got >= 0 && got != fd) {
+      ::dup2(got, fd);
+      ::close(got);
+    }
+  }
+}
+
+int finish_stdout(int status) {
+  errno = 0;
+  const bool flushed = std::fflush(stdout) == 0 && !std::ferror(stdout);
+  int err = errno;
+  // fclose reports a write error that only the final close detects (e.g. on NFS).
+  errno = 0;
+  const bool closed = std::fclose(stdout) == 0;
+  if (err == 0) err = errno;
+  if (flushed && closed) return status;
+  if (status != kExitOk) return status;
+  std::cerr << "axxb: error: <stdout>: cannot write: " << std::strerror(err != 0 ? err : EIO)
+            << std::endl;
+  return kExitBadInput;
+}
+
+namespace {
+
+// Shortest round-trip form: the bound a message names is exactly the one checked.
+std::string number_text(double x) {
+  char buf[40];
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
+std::string range_text(double lo, double hi, bool open_low) {
+  return std::string(open_low ? "(" : "[") + number_text(lo) + ", " + number_text(hi) + "]";
+}
+
+// The reason a value is refused (empty when it is accepted); `open_low`: lo itself is refused.
+std::string range_reason(double x, double lo, double hi, bool open_low) {
+  const bool ok = std::isfinite(x) && (open_low ? x > lo : x >= lo) && x <= hi;
+  if (ok) return "";
+  return "must be a finite number in " + range_text(lo, hi, open_low) + ", got " + number_text(x);
+}
+
+CLI::Validator number_validator(double lo, double hi, bool open_low) {
+  return CLI::Validator(
+      [lo, hi, open_low](std::string& text) -> std::string {
+        // std::stod also throws for results that overflow or underflow (1e400, 1e-320).
+        std::size_t used = 0;
+        double x = 0;
+        try {
+          x = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size()) {
+          return "must be a finite number in " + range_text(lo, hi, open_low) + ", got '" + text +
+                 "'";
+        }
+        return range_reason(x, lo, hi, open_low);
+      },
+      "NUMBER in " + range_text(lo, hi, open_low));
+}
+
+}  // namespace
+
+CLI::Validator in_range(double lo, double hi) { return number_validator(lo, hi, false); }
+
+CLI::Validator positive_up_to(double hi) { return number_validator(0, hi, true); }
+
+CLI::Validator count_in(unsigned long long lo, unsigned long long hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& text) -> std::string {
+        unsigned long long v = 0;
+        const char* end = text.data() + text.size();
+        const bool digits = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+          return c >= '0' && c <= '9';
+        });
+        const auto r = std::from_chars(text.data(), end, v);
+        if (!digits || r.ec != std::errc() || r.ptr != end || v < lo || v > hi) {
+          return "must be an integer in " + range + ", got '" + text + "'";
+        }
+        return "";
+      },
+      "INTEGER in " + range);
+}
+
+CLI::Validator frame_name() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool bad = text.empty() || std::any_of(text.begin(), text.end(), [](char c) {
+          const auto u = static_cast<unsigned char>(c);
+          return u <= 0x20 || u == 0x7f;
+        });
+        if (!bad) return "";
+        return "must be a non-empty frame name without spaces or control characters (it is one "
+               "field of the 'x y z qx qy qz qw parent child' line)";
+      },
+      "FRAME");
+}
+
+void require_in_range(double x, double lo, double hi, const std::string& what) {
+  const std::string reason = range_reason(x, lo, hi, false);
+  if (!reason.empty()) throw InvalidArgument(what + ": " + reason);
+}
+
+void require_positive_up_to(double x, double hi, const std::string& what) {
+  const std::string reason = range_reason(x, 0, hi, true);
+  if (!reason.empty()) throw InvalidArgument(what + ": " + reason);
+}
+
+namespace {
+
+// Every dump for output goes through here: file names come from the command line and need not
+// be UTF-8, which plain dump() throws on (type_error 316) after the whole computation.
+std::string dump_scalar(const Json& j) {
+  return j.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
 
 bool is_scalar_array(const Json& j) {
   if (!j.is_array()) return false;
@@ -188,7 +418,7 @@ void dump_compact(const Json& j, int indent, std::string* out) {
     *out += "{\n";
     size_t k = 0;
     for (auto it = j.begin(); it != j.end(); ++it, ++k) {
-      *out += inner + Json(it.key()).dump() + ": ";
+      *out += inner + dump_scalar(Json(it.key())) + ": ";
       dump_compact(it.value(), indent + 2, out);
       *out += k + 1 < j.size() ? ",\n" : "\n";
     }
@@ -205,11 +435,11 @@ void dump_compact(const Json& j, int indent, std::string* out) {
     *out += "[";
     for (size_t k = 0; k < j.size(); ++k) {
       if (k > 0) *out += ", ";
-      *out += j[k].dump();
+      *out += dump_scalar(j[k]);
     }
     *out += "]";
   } else {
-    *out += j.dump();
+    *out += dump_scalar(j);
   }
 }
 
@@ -227,7 +457,7 @@ namespace {
 
 std::string yaml_scalar(const Json& j) {
   // JSON scalars are valid YAML flow scalars (double-quoted strings, true/false, null, numbers).
-  return j.dump();
+  return dump_scalar(j);
 }
 
 // Plain identifiers stay bare (easy_handeye style); anything else is double-quoted.
@@ -235,7 +465,7 @@ std::string yaml_key(const std::string& key) {
   bool plain = !key.empty() && (std::isalpha(static_cast<unsigned char>(key[0])) || key[0] == '_');
   for (const char c : key)
     plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
-  return plain ? key : Json(key).dump();
+  return plain ? key : dump_scalar(Json(key));
 }
 
 void dump_yaml(const Json& j, int indent, std::string* out);
@@ -296,8 +526,8 @@ std::string ros_line(const Json& j, const std::string& parent, const std::string
     throw InvalidArgument("--format ros needs a result with an \"X\" pose; this one has none");
   }
   std::string line;
-  for (const Json& x : j["X"]["translation"]) line += x.dump() + " ";
-  for (const Json& x : j["X"]["quaternion_xyzw"]) line += x.dump() + " ";
+  for (const Json& x : j["X"]["translation"]) line += dump_scalar(x) + " ";
+  for (const Json& x : j["X"]["quaternion_xyzw"]) line += dump_scalar(x) + " ";
   return line + parent + " " + child + "\n";
 }
 
@@ -308,8 +538,7 @@ void write_json_output(const Json& j, const std::string& out) {
                            : f.format == "ros" ? ros_line(j, f.parent, f.child)
                                                : json_text(j);
   if (out.empty() || out == "-") {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-    std::fflush(stdout);
+    write_stdout(text);
     return;
   }
   io::write_file_atomic(out, text);

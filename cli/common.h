@@ -109,6 +109,56 @@ CLI::Option* add_out_option(CLI::App* sub, std::string* out);
 /// Throws io::IoError (exit 2) unless `out` is empty, "-", or can be written. Call before work.
 void check_output(const std::string& out);
 
+/// A file named on the command line: the option that named it ("--out", or a positional name
+/// such as "FILE") and its path ("-" or empty: standard input or output).
+struct FileArg {
+  std::string option;
+  std::string path;
+};
+
+/// Every subcommand calls this before any work, with all the files it reads and writes.
+/// Throws InvalidArgument (exit 2) when an output is the same file as an input, or as another
+/// output: `OUT (--out): output is the same file as input IN (FILE)`. Files are compared by
+/// device and inode (stat, following links), so "o/./x", hard links and symbolic links of one
+/// file are caught; an output that does not exist yet is compared by its directory's device and
+/// inode and its name. Standard output ("-" or empty) is compared by what fd 1 refers to, so
+/// `>> IN` is caught too. Then checks that each output can be written (check_output).
+void check_files(const std::vector<FileArg>& inputs, const std::vector<FileArg>& outputs);
+
+/// Writes `text` to standard output and flushes it. Throws io::IoError (exit 2)
+/// `<stdout>: cannot write: REASON` when the write or the flush fails (full disk, /dev/full,
+/// a closed stdout, a closed pipe).
+void write_stdout(const std::string& text);
+
+/// For main.cc, once at start: a closed standard stream (`>&-`) would let the next open()
+/// take its descriptor, so output meant for stdout could land in a file axxb opened. Closed
+/// fds 0 and 2 get /dev/null; a closed fd 1 gets /dev/null opened read-only, so every write to
+/// stdout still fails (EBADF) and is reported.
+void reserve_standard_streams();
+
+/// For main.cc, after the command: flushes and closes stdout, checking both. Returns `status`,
+/// or kExitBadInput after printing `axxb: error: <stdout>: cannot write: REASON` when output
+/// was lost (only if `status` was kExitOk: an earlier error was printed already).
+int finish_stdout(int status);
+
+/// CLI11 checks of option values, shared by every subcommand. A failed check exits 2 with
+/// `OPTION: REASON`, where REASON names the accepted range (cli/option_limits.h holds the bounds).
+///   in_range(lo, hi)     a finite number in [lo, hi]
+///   positive_up_to(hi)   a finite number in (0, hi]
+///   count_in(lo, hi)     a decimal integer (digits only: no sign, fraction or exponent, so
+///                        "-1" and "1e23" are refused instead of wrapping) in [lo, hi]
+///   frame_name()         a non-empty ROS frame name without whitespace or control characters
+///                        (it is written into a space-separated line)
+CLI::Validator in_range(double lo, double hi);
+CLI::Validator positive_up_to(double hi);
+CLI::Validator count_in(unsigned long long lo, unsigned long long hi);
+CLI::Validator frame_name();
+
+/// The same check as in_range / positive_up_to for a value known only at run time (e.g. one of
+/// the two numbers of --noise-a): throws InvalidArgument `WHAT: REASON` when `x` is outside.
+void require_in_range(double x, double lo, double hi, const std::string& what);
+void require_positive_up_to(double x, double hi, const std::string& what);
+
 /// Writes `j` (indented, numbers in shortest round-trip form, i.e. up to 17 significant digits)
 /// to stdout when `out` is empty or "-", else atomically to `out` (io::write_file_atomic), in the
 /// --format chosen for `out` (add_out_option; JSON when `out` was not registered). Throws

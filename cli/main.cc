@@ -3,6 +3,10 @@
 // themselves from cli/cmd_<name>.cc (cli/commands.h); this file needs no edit to add one.
 #include <iostream>
 
+#ifdef AXXB_CLI_HAS_GLOG
+#include <glog/logging.h>
+#endif
+
 #include "commands.h"
 #include "common.h"
 
@@ -10,7 +14,30 @@
 #define AXXB_VERSION "unknown"
 #endif
 
+namespace {
+
+// --quiet: Ceres writes its warnings through glog straight to stderr, past warn(). Without
+// InitGoogleLogging glog logs to stderr only (no log files), so raising the minimum level is all
+// it takes; FATAL still prints (it aborts).
+void silence_library_logging() {
+#ifdef AXXB_CLI_HAS_GLOG
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  FLAGS_stderrthreshold = google::GLOG_FATAL;
+#endif
+}
+
+int run_command(int argc, char** argv);
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  axxb::cli::reserve_standard_streams();
+  return axxb::cli::finish_stdout(run_command(argc, argv));
+}
+
+namespace {
+
+int run_command(int argc, char** argv) {
   using namespace axxb::cli;
   CLI::App app{
       "axxb: hand-eye calibration (AX = XB), with or without correspondence between the hand "
@@ -59,6 +86,7 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   set_quiet(quiet);
+  if (quiet) silence_library_logging();
   for (const CLI::App* sub : app.get_subcommands()) {
     const std::function<int()> runner = runner_for(sub);
     if (runner) return run_guarded(runner);
@@ -66,3 +94,5 @@ int main(int argc, char** argv) {
   print_error("no runnable subcommand was given");
   return kExitBadInput;
 }
+
+}  // namespace

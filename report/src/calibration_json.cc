@@ -126,7 +126,9 @@ std::string calibration_json(const calibrate::Calibration& c, const CalibrationJ
   j["diagnostics"] = dj;
   if (in.hand_path) j["hand"] = *in.hand_path;
   if (in.eye_path) j["eye"] = *in.eye_path;
-  return j.dump();
+  // File names need not be UTF-8; plain dump() would throw (type_error 316) after the whole
+  // calibration. Invalid bytes become U+FFFD.
+  return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
 }  // namespace axxb::report

@@ -33,3 +33,7 @@ target_link_libraries(cli_solve_test PRIVATE axxb::lie)
 # Issue 7 end to end: the convention check and degenerate motion (calibrate and solve).
 axxb_add_cli_test(cli_robustness_test robustness_test.cc)
 target_link_libraries(cli_robustness_test PRIVATE axxb::lie)
+
+# Refusals before any work and checked output: same-file outputs, stdout write errors, option
+# ranges and grid bounds, non-UTF-8 names (docs/robustness.md, "Outputs and options").
+axxb_add_cli_test(cli_guard_test guard_test.cc)
