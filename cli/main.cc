@@ -16,9 +16,11 @@
 
 namespace {
 
-// --quiet: Ceres writes its warnings through glog straight to stderr, past warn(). Without
-// InitGoogleLogging glog logs to stderr only (no log files), so raising the minimum level is all
-// it takes; FATAL still prints (it aborts).
+// Ceres writes its warnings through glog straight to stderr, past warn() and --quiet (e.g.
+// "Covariance matrix is near rank deficient", with a glog preamble about InitGoogleLogging). The
+// library reports every such failure itself (an Error, a verdict check, a diagnostics warning),
+// so the CLI never shows glog's lines. Without InitGoogleLogging glog logs to stderr only (no log
+// files), so raising the minimum level is all it takes; FATAL still prints (it aborts).
 void silence_library_logging() {
 #ifdef AXXB_CLI_HAS_GLOG
   FLAGS_minloglevel = google::GLOG_FATAL;
@@ -86,7 +88,7 @@ int run_command(int argc, char** argv) {
     return kExitBadInput;
   }
   set_quiet(quiet);
-  if (quiet) silence_library_logging();
+  silence_library_logging();
   for (const CLI::App* sub : app.get_subcommands()) {
     const std::function<int()> runner = runner_for(sub);
     if (runner) return run_guarded(runner);

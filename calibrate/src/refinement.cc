@@ -238,6 +238,8 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
   f.log = detail::log_noise(hand, eye, f.c, tau0, o);
   d.eye_stamp_jitter = f.log.jitter_eye;
   d.hand_stamp_jitter = f.log.jitter_hand;
+  d.hand_noise_rotation = std::sqrt(f.log.hand_var.first);
+  d.hand_noise_translation = std::sqrt(f.log.hand_var.second);
   detail::to_parameters(initial.X, f.p.x);
   detail::to_parameters(initial.W ? *initial.W : average_world(eye, f.c, initial.X), f.p.w);
   f.p.tau[0] = tau0;

@@ -123,7 +123,8 @@ Check excitation(const Spread& hand, const Calibration& cal, const VerdictOption
   Check c;
   c.name = "excitation";
   c.value = 2 * percentile(hand.angle, kRangePercentile) * kRadToDeg;
-  c.limit = std::max(v.min_rotation_range_deg, v.min_range_to_noise * cal.sigma_rotation * kRadToDeg);
+  c.limit = std::max(v.min_rotation_range_deg,
+                     v.min_range_to_noise * cal.diagnostics.hand_noise_rotation * kRadToDeg);
   c.ok = c.value >= c.limit;
   c.message = "the hand's rotation range over the fitted samples is " + fmt(c.value) +
               " deg (at least " + fmt(c.limit) + " deg needed)";
@@ -142,8 +143,9 @@ Check rotation_axes(const std::vector<Se3d>& A, const Calibration& cal) {
   Check c;
   c.name = "rotation_axes";
   c.value = std::sqrt(std::max(es.eigenvalues()(1), 0.0)) * kRadToDeg;
-  c.limit = std::max(kMinSecondAxisDeg,
-                     kMinSecondAxisToNoise * std::sqrt(2.0) * cal.sigma_rotation * kRadToDeg);
+  // A relative rotation between two noisy hand poses carries sqrt(2) times their noise.
+  c.limit = std::max(kMinSecondAxisDeg, kMinSecondAxisToNoise * std::sqrt(2.0) *
+                                            cal.diagnostics.hand_noise_rotation * kRadToDeg);
   c.ok = c.value >= c.limit;
   const Eigen::Vector3d main_axis = es.eigenvectors().col(2);
   c.message = "the hand's " + std::to_string(A.size()) + " motions over " + fmt(kPairWindow) +

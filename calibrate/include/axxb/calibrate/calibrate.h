@@ -205,6 +205,10 @@ struct CalibrationDiagnostics {
   /// Stamp jitter std (s) estimated from each log's stamp intervals (0 with model_stamp_jitter
   /// off or exactly regular stamps).
   double eye_stamp_jitter = 0, hand_stamp_jitter = 0;
+  /// Per-component pose noise of the hand log from the log alone (its samples against the
+  /// geodesic through their neighbours): rad, length unit. The verdict's excitation limits use
+  /// it (the fit's residual sigma would grow with a wrong fit and excuse no motion).
+  double hand_noise_rotation = 0, hand_noise_translation = 0;
   /// The two estimates behind Calibration::time_offset_std (s; NaN when not computed): the
   /// sandwich variance of the final stage, and the spread of tau refitted on up to 20 contiguous
   /// blocks of >= 30 inliers with X and W fixed (information-weighted; NaN below 120 inliers).

@@ -26,8 +26,8 @@ struct VerdictOptions {
   /// rotation of X is set by the noise, not by the motion; hand-eye guides ask for tens of
   /// degrees about two or more axes.
   double min_rotation_range_deg = 5.0;
-  /// The rotation range must also exceed this many times the per-sample rotation noise of the fit:
-  /// a range made of noise alone is no motion.
+  /// The rotation range must also exceed this many times the hand log's own per-component
+  /// rotation noise: a range made of noise alone is no motion.
   double min_range_to_noise = 20.0;
   /// Largest 1-sigma (deg) of X's rotation in any direction.
   double max_sigma_rotation_deg = 1.0;
