@@ -3,6 +3,7 @@ add_library(axxb_stats
   src/gaussian.cc
   src/mean.cc
   src/propagation.cc
+  src/robust.cc
 )
 add_library(axxb::stats ALIAS axxb_stats)
 set_target_properties(axxb_stats PROPERTIES EXPORT_NAME stats)
