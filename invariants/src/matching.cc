@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "axxb/invariants/screw_invariants.h"
+#include "axxb/stats/robust.h"
 
 namespace axxb::invariants {
 namespace {
@@ -79,13 +80,6 @@ double rms(const std::vector<double>& x) {
   double ss = 0;
   for (double v : x) ss += v * v;
   return std::sqrt(ss / static_cast<double>(x.size()));
-}
-
-double median_abs(std::vector<double> x) {
-  for (double& v : x) v = std::abs(v);
-  const std::size_t mid = x.size() / 2;
-  std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(mid), x.end());
-  return x[mid];
 }
 
 }  // namespace
@@ -169,9 +163,10 @@ Result<Match> match_by_invariants(const std::vector<lie::Se3d>& A, const std::ve
     rt.push_back(tha[i] - thb[static_cast<std::size_t>(j)]);
     rd.push_back(slide_diff(i, static_cast<std::size_t>(j)));
   }
-  // Noise per motion: given, or 1.4826 MAD of the assigned differences / sqrt(2).
+  // Noise per motion: given, or the MAD sigma of the assigned differences (about zero: a
+  // correct pair's difference has mean 0) / sqrt(2), a difference holding two motions' noise.
   const auto sigma = [&](double given, const std::vector<double>& r, double scale) {
-    const double est = given > 0 ? given : 1.4826 * median_abs(r) / std::sqrt(2.0);
+    const double est = given > 0 ? given : stats::mad_sigma_about_zero(r) / std::sqrt(2.0);
     return std::max(est, o.relative_sigma_floor * std::max(scale, 1e-300));
   };
   out.sigma_theta = sigma(o.sigma_theta, rt, out.scale_theta);

@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
+
+#include "axxb/stats/robust.h"
 
 namespace axxb::invariants {
 
@@ -69,18 +72,14 @@ bool contains(const PoseStream& stream, double s) {
 double median_period(const PoseStream& stream) {
   std::vector<double> dt(stream.t.size() - 1);
   for (std::size_t k = 0; k + 1 < stream.t.size(); ++k) dt[k] = stream.t[k + 1] - stream.t[k];
-  const std::size_t mid = dt.size() / 2;
-  std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(mid), dt.end());
-  return dt[mid];
+  return stats::median(std::move(dt));
 }
 
 namespace {
-double median_of(std::vector<double> x) {
-  if (x.empty()) return 0;
-  const std::size_t mid = x.size() / 2;
-  std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(mid), x.end());
-  return x[mid];
-}
+// Relative floor of the robust residual scale in reject_outlier_poses: rounding of the
+// interpolated prediction is ~1e-15 relative, so 1e-9 (1 + m) is far above it and far below
+// any real pose noise.
+constexpr double kRoundingScale = 1e-9;
 }  // namespace
 
 OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold, double max_gap,
@@ -123,12 +122,11 @@ OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold
         qv.push_back(q[k]);
       }
     }
+    if (rv.empty()) break;  // every sample sits next to a gap: nothing to compare
     const auto limit = [threshold](const std::vector<double>& v) {
-      const double m = median_of(v);
-      std::vector<double> dev(v.size());
-      for (std::size_t k = 0; k < v.size(); ++k) dev[k] = std::abs(v[k] - m);
+      const double m = stats::median(v);
       // The floor keeps exact (noise-free, uniform-motion) streams from rejecting rounding.
-      return m + threshold * std::max(1.4826 * median_of(dev), 1e-9 * (1 + m));
+      return m + threshold * std::max(stats::mad_sigma(v), kRoundingScale * (1 + m));
     };
     const double lr = limit(rv), lq = limit(qv);
     std::vector<double> z(n, 0.0);

@@ -59,7 +59,9 @@ TEST(PoseStream, SegmentIndexAndRange) {
   EXPECT_TRUE(contains(s, 0.0));
   EXPECT_TRUE(contains(s, 3.0));
   EXPECT_FALSE(contains(s, 3.0001));
-  EXPECT_DOUBLE_EQ(median_period(s), 2.0);
+  // Intervals {1, 2}: the median of an even count is the mean of the two middle values
+  // (stats/robust.h), not the upper one (2) that the former private copy returned.
+  EXPECT_DOUBLE_EQ(median_period(s), 1.5);
 }
 
 TEST(PoseStream, InterpolationHitsSamplesAndFollowsTheScrew) {

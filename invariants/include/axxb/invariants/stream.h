@@ -48,7 +48,8 @@ lie::Se3d interpolate(const PoseStream& stream, double s);
 /// True when s lies in [t_0, t_{n-1}].
 bool contains(const PoseStream& stream, double s);
 
-/// Median of t_{k+1} - t_k (s): the nominal sample period. Precondition: size() >= 2.
+/// Median of t_{k+1} - t_k (s; stats::median, the mean of the two middle intervals for an even
+/// count): the nominal sample period. Precondition: size() >= 2.
 double median_period(const PoseStream& stream);
 
 /// The result of reject_outlier_poses.
@@ -60,7 +61,8 @@ struct OutlierRejection {
 /// Removes isolated outlier poses (spikes) from a stream. Each sample k is predicted by the
 /// geodesic through its two nearest neighbours (interpolated for interior samples, extrapolated
 /// for the two ends), and its residual log^v(prediction^-1 H_k) is split into an angle r_k (rad)
-/// and a translation norm q_k (m). With robust scales m + threshold * 1.4826 MAD of each, a sample
+/// and a translation norm q_k (m). With robust scales m + threshold * stats::mad_sigma of each (m
+/// the median; docs/math.md 11 (a)), a sample
 /// is rejected when its larger normalized residual exceeds 1 and is the largest of its
 /// neighbourhood (k-1..k+1): a spike also raises its neighbours' residuals by about half, and
 /// those must stay. Up to three passes, until none is rejected. Neighbours across a gap (a stamp
