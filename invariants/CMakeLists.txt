@@ -10,6 +10,7 @@ add_library(axxb_invariants
   src/time_alignment.cc
   src/matching.cc
   src/selection.cc
+  src/zncc.cc
 )
 add_library(axxb::invariants ALIAS axxb_invariants)
 set_target_properties(axxb_invariants PROPERTIES EXPORT_NAME invariants)

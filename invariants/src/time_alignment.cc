@@ -11,6 +11,8 @@
 #include <numeric>
 #include <sstream>
 
+#include "axxb/invariants/zncc.h"
+
 namespace axxb::invariants {
 namespace {
 
@@ -136,34 +138,11 @@ SignalStats signal_stats(const SampledSignal& s) {
   return st;
 }
 
-// ZNCC at one lag by direct sums over the valid overlap (two-pass, centred: exact to rounding).
+// ZNCC at one lag by direct sums over the valid overlap (zncc.h): eye sample j against hand
+// sample j + lag.
 double zncc_direct(const SampledSignal& a, const SampledSignal& b, long lag,
                    std::size_t min_overlap, std::size_t* overlap = nullptr) {
-  const long na = static_cast<long>(a.value.size()), nb = static_cast<long>(b.value.size());
-  const long j0 = std::max(0L, -lag), j1 = std::min(nb, na - lag);
-  double sa = 0, sb = 0;
-  std::size_t n = 0;
-  for (long j = j0; j < j1; ++j) {
-    if (b.valid[j] && a.valid[j + lag]) {
-      sa += a.value[j + lag];
-      sb += b.value[j];
-      ++n;
-    }
-  }
-  if (overlap) *overlap = n;
-  if (n < min_overlap || n == 0) return -kInf;
-  const double ma = sa / n, mb = sb / n;
-  double sab = 0, saa = 0, sbb = 0;
-  for (long j = j0; j < j1; ++j) {
-    if (b.valid[j] && a.valid[j + lag]) {
-      const double x = a.value[j + lag] - ma, y = b.value[j] - mb;
-      sab += x * y;
-      saa += x * x;
-      sbb += y * y;
-    }
-  }
-  if (!(saa > 0) || !(sbb > 0)) return -kInf;
-  return sab / std::sqrt(saa * sbb);
+  return zncc_at_lag(a.value, a.valid, b.value, b.valid, lag, min_overlap, overlap);
 }
 
 // FFTW's planner is not thread-safe (FFTW manual, "Thread safety"): plans are made and destroyed
@@ -268,16 +247,18 @@ std::vector<double> zncc_fft(const SampledSignal& a, const SampledSignal& b, lon
                             s_bb = fft.correlate(A0, B2), s_ab = fft.correlate(A1, B1);
   // Variances below this are rounding noise of the FFT (absolute error ~ eps n max|x|^2).
   const double floor_a = 1e-10 * sa.std * sa.std, floor_b = 1e-10 * sb.std * sb.std;
-  std::vector<double> c(static_cast<std::size_t>(lag_max - lag_min + 1), -kInf);
+  std::vector<double> c(static_cast<std::size_t>(lag_max - lag_min + 1));
   for (long L = lag_min; L <= lag_max; ++L) {
     const std::size_t idx = static_cast<std::size_t>(L >= 0 ? L : static_cast<long>(n) + L);
-    const double m = std::round(cnt[idx]);
-    if (m < static_cast<double>(std::max<std::size_t>(min_overlap, 1))) continue;
-    const double va = s_aa[idx] - s_a[idx] * s_a[idx] / m;
-    const double vb = s_bb[idx] - s_b[idx] * s_b[idx] / m;
-    if (!(va > floor_a * m) || !(vb > floor_b * m)) continue;
-    const double r = (s_ab[idx] - s_a[idx] * s_b[idx] / m) / std::sqrt(va * vb);
-    c[static_cast<std::size_t>(L - lag_min)] = std::clamp(r, -1.0, 1.0);
+    // The pair count is an integer carried through the FFT with rounding error.
+    ZnccMoments m;
+    m.count = std::round(cnt[idx]);
+    m.sx = s_a[idx];
+    m.sy = s_b[idx];
+    m.sxx = s_aa[idx];
+    m.syy = s_bb[idx];
+    m.sxy = s_ab[idx];
+    c[static_cast<std::size_t>(L - lag_min)] = zncc_from_moments(m, min_overlap, floor_a, floor_b);
   }
   return c;
 }
@@ -501,16 +482,7 @@ double continuous_refine(const Context& ctx, const SampledSignal& b, double tau0
         y.push_back(b.value[j]);
       }
     }
-    if (x.size() < o.min_overlap_samples) return -kInf;
-    const double mx = std::accumulate(x.begin(), x.end(), 0.0) / x.size();
-    const double my = std::accumulate(y.begin(), y.end(), 0.0) / y.size();
-    double sxy = 0, sxx = 0, syy = 0;
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      sxy += (x[i] - mx) * (y[i] - my);
-      sxx += (x[i] - mx) * (x[i] - mx);
-      syy += (y[i] - my) * (y[i] - my);
-    }
-    return sxy / std::sqrt(sxx * syy);
+    return zncc(x, y, o.min_overlap_samples);
   };
   const double g = 0.5 * (std::sqrt(5.0) - 1);
   double lo = tau0 - o.step, hi = tau0 + o.step;
