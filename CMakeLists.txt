@@ -52,7 +52,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 add_library(axxb_warnings INTERFACE)
 target_compile_options(axxb_warnings INTERFACE -Wall -Wextra -Wpedantic)
 
-# Each module folder adds its own target axxb::<module>; the list is in dependency order.
+# Each module folder declares its own target axxb::<module> with axxb_add_module, which also
+# declares the modules it may depend on and include (the module_graph test checks the includes).
+# The list is in dependency order: a module may only name modules before it.
+include(cmake/axxb_add_module.cmake)
 set(AXXB_MODULES lie stats io solvers batch invariants sim calibrate report)
 foreach(m IN LISTS AXXB_MODULES)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${m}/CMakeLists.txt)
@@ -60,6 +63,8 @@ foreach(m IN LISTS AXXB_MODULES)
     list(APPEND AXXB_PRESENT_MODULES ${m})
   endif()
 endforeach()
+set(AXXB_MODULE_GRAPH_FILE ${PROJECT_BINARY_DIR}/axxb_module_graph.cmake)
+axxb_write_module_graph(${AXXB_MODULE_GRAPH_FILE} ${AXXB_PRESENT_MODULES})
 
 # Umbrella target axxb::axxb and <axxb/axxb.h>.
 add_library(axxb_axxb INTERFACE)

@@ -1,4 +1,5 @@
-# axxb::solvers: hand-eye solvers with known correspondence (review Sections 3.1-3.6).
+# axxb::solvers: hand-eye solvers with known correspondence (docs/math.md 13; Ma and
+# Chirikjian's review, Sections 3.1-3.7).
 # Ceres (horaud_nonlinear.cc, ml.cc, se3_manifold.cc), SUNDIALS CVODE (gradient.cc) and CSDP
 # (csdp_problem.cc, for heller_global.cc and zhao_linf.cc) are private dependencies, never in
 # public headers.
@@ -16,38 +17,33 @@ if(NOT TARGET CSDP::CSDP)
                         INTERFACE_INCLUDE_DIRECTORIES "${CSDP_INCLUDE_DIR}"
                         INTERFACE_LINK_LIBRARIES "${LAPACK_LIBRARIES};m")
 endif()
-add_library(axxb_solvers
-  src/common.cc
-  src/registry.cc
-  src/poses.cc
-  src/shiu_ahmad.cc
-  src/park_martin.cc
-  src/chou_kamel.cc
-  src/horaud_dornaika.cc
-  src/tsai_lenz.cc
-  src/daniilidis.cc
-  src/andreff.cc
-  src/horaud_nonlinear.cc
-  src/ml.cc
-  src/gradient.cc
-  src/se3_manifold.cc
-  src/csdp_problem.cc
-  src/heller_global.cc
-  src/zhao_linf.cc
+# SUNDIALS RAII (internal/sundials_raii.h) is shared with the other CVODE user, sim; never
+# installed.
+axxb_add_module(solvers
+  SOURCES
+    src/common.cc
+    src/registry.cc
+    src/poses.cc
+    src/shiu_ahmad.cc
+    src/park_martin.cc
+    src/chou_kamel.cc
+    src/horaud_dornaika.cc
+    src/tsai_lenz.cc
+    src/daniilidis.cc
+    src/andreff.cc
+    src/horaud_nonlinear.cc
+    src/ml.cc
+    src/gradient.cc
+    src/se3_manifold.cc
+    src/csdp_problem.cc
+    src/heller_global.cc
+    src/zhao_linf.cc
+  DEPENDS lie stats
+  PRIVATE_LIBS Ceres::ceres SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense
+               SUNDIALS::sunmatrixdense CSDP::CSDP
+  PRIVATE_INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/internal
 )
-add_library(axxb::solvers ALIAS axxb_solvers)
-set_target_properties(axxb_solvers PROPERTIES EXPORT_NAME solvers)
-target_include_directories(axxb_solvers PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(axxb_solvers PUBLIC axxb::lie axxb::stats PRIVATE Ceres::ceres SUNDIALS::cvode SUNDIALS::nvecserial
-                      SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense CSDP::CSDP axxb_warnings)
-install(TARGETS axxb_solvers EXPORT axxbTargets)
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-
-# SUNDIALS RAII shared with the other CVODE user (internal/, never installed).
-target_include_directories(axxb_solvers PRIVATE ${PROJECT_SOURCE_DIR}/internal)
 
 # The SE(3) Ceres manifold (src/se3_manifold.h) for the other Ceres user, axxb::calibrate:
 # build-only, never installed (Ceres stays out of public headers).
-add_library(axxb_solvers_internal INTERFACE)
-target_include_directories(axxb_solvers_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+axxb_add_internal_target(axxb_solvers_internal MODULE solvers INCLUDE_DIRS src)
