@@ -11,8 +11,8 @@ if(TARGET axxb::io)
   target_link_libraries(batch_speed PRIVATE axxb::batch axxb::io axxb_warnings)
 endif()
 
-# Every axxb solver with correspondence vs OpenCV's calibrateHandEye (issue 5). OpenCV is linked
-# only here, never by the library or the CLI.
+# Every axxb solver with correspondence vs OpenCV's calibrateHandEye (docs/benchmarks.md). OpenCV
+# is linked only here, never by the library or the CLI.
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)
 add_executable(solvers_vs_opencv solvers_vs_opencv.cc)
 target_compile_definitions(solvers_vs_opencv PRIVATE AXXB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -20,7 +20,7 @@ target_link_libraries(solvers_vs_opencv PRIVATE axxb::solvers axxb::io ${OpenCV_
 target_include_directories(solvers_vs_opencv SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # The unsynchronized-streams pipeline (axxb::calibrate) against the ML oracle with the true
-# correspondence (Ceres), its Cramer-Rao bound and OpenCV's calibrateHandEye (issue 4).
+# correspondence (Ceres), its Cramer-Rao bound and OpenCV's calibrateHandEye (docs/benchmarks.md).
 find_package(Ceres 2.1 REQUIRED)
 add_executable(streams_accuracy streams_accuracy.cc)
 target_link_libraries(streams_accuracy PRIVATE axxb::calibrate axxb::sim Ceres::ceres

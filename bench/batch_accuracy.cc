@@ -1,8 +1,8 @@
-// batch_accuracy: accuracy of axxb::batch::solve_batch on the MATH.md 6 setup, printed as
+// batch_accuracy: accuracy of axxb::batch::solve_batch on the docs/math.md 6 setup, printed as
 // Markdown tables (docs/benchmarks.md, section "Batch method accuracy").
 //
 // Usage: batch_accuracy [--trials N] [--quick] [--wrong-candidate-trials N]
-// Each cell: T seeded trials of the MATH.md 6 data (random X, |t_X| = 0.5, mean motion
+// Each cell: T seeded trials of the docs/math.md 6 data (random X, |t_X| = 0.5, mean motion
 // exp(0.8 n, 0.3 u), rotation stds k (1, 2, 3), noise eta ~ N(0, diag(s^2 I, (0.1 s)^2 I)) on
 // B, B shuffled). Errors: rotation |log(R_true^T R_est)| (rad), translation |dt| / |t_true|.
 #include <algorithm>
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
   std::printf(
       "Rotation error (rad) and translation error (relative): RMS / median over the answered "
       "trials; "
-      "law = 1.1 s / (k sqrt n) (MATH.md 6); wrong = rotation error > 0.5 rad.\n\n");
+      "law = 1.1 s / (k sqrt n) (docs/math.md 6); wrong = rotation error > 0.5 rad.\n\n");
   std::printf(
       "| n | s | dispersion | rot RMS | rot median | law | RMS/law | tran RMS | tran median | "
       "wrong | refused |\n|---|---|---|---|---|---|---|---|---|---|---|\n");

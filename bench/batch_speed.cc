@@ -3,7 +3,7 @@
 //
 // Usage: batch_speed [--n N] [--repeats R] [--dir DIR]
 // Writes DIR/batch_speed_A.txt and _B.txt (xyz + quaternion, 7 columns, shortest round-trip
-// digits) from the MATH.md 6 data (k = 0.15, noise 0.01 on B), then reports the best of R runs
+// digits) from the docs/math.md 6 data (k = 0.15, noise 0.01 on B), then reports the best of R runs
 // of: parse both files (axxb::io::read_pose_file), solve (axxb::batch::solve_batch, default
 // options), and both in sequence. Wall-clock times; the machine's other load is not controlled.
 #include <algorithm>

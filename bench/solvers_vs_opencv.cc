@@ -1,6 +1,6 @@
 // solvers_vs_opencv: every axxb solver with correspondence (axxb::solvers) against OpenCV 4.6's
 // cv::calibrateHandEye on the same poses, with the Cramer-Rao bound of the noise model, printed as
-// Markdown tables (docs/benchmarks.md, section "Solvers with correspondence vs OpenCV (issue 5)").
+// Markdown tables (docs/benchmarks.md, section "Solvers with correspondence vs OpenCV").
 //
 // Usage: solvers_vs_opencv [--quick] [--trials T] [--trials-100 T] [--trials-1000 T] [--sizes LIST]
 // [--noise LIST] [--data DIR]
@@ -60,12 +60,12 @@
 // sqrt(mean_trials tr C_v / |t_X|^2) (relative). Motions formed from the poses carry no more
 // information than the poses, so this bounds every method here (unbiased, first order).
 //
-// Errors: rotation |log(R_true^T R_est)| (rad, review Eq. 70), translation |t_true - t_est| /
-// |t_true| (Eq. 71). Time per call: std::chrono::steady_clock around the solver call (both
-// from the same absolute poses, each forming its own pairs; "ml (motion model)" gets the motions
-// formed beforehand), repeated r times per trial (r = 20 for N = 10, 1 for N >= 100), median
-// over trials of time / r. The park-martin speed table re-times axxb (median of 7 calls) from
-// the poses and, for reference, with the motions given.
+// Errors: rotation |log(R_true^T R_est)| (rad, Ma and Chirikjian's review, Eq. 70), translation
+// |t_true - t_est| / |t_true| (Eq. 71). Time per call: std::chrono::steady_clock around the solver
+// call (both from the same absolute poses, each forming its own pairs; "ml (motion model)" gets the
+// motions formed beforehand), repeated r times per trial (r = 20 for N = 10, 1 for N >= 100),
+// median over trials of time / r. The park-martin speed table re-times axxb (median of 7 calls)
+// from the poses and, for reference, with the motions given.
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
@@ -289,7 +289,8 @@ bool check_conventions() {
     std::string err;
     const Errors e = errors(d.X, run(m, in, opt, &err));
     std::printf("| %s | %.2e | %.2e |\n", m.name.c_str(), e.rot, e.tra);
-    // The SDP / SOCP methods are exact to their interior-point tolerance (issue 5: <= 1e-6).
+    // The SDP / SOCP methods are exact to their interior-point tolerance (required: <= 1e-6;
+    // the closed forms: <= 1e-9).
     const double tol = m.name == "heller-global" || m.name == "zhao-linf" ? 1e-6 : 1e-9;
     if (!(e.rot <= tol && e.tra <= tol)) {
       ok = false;

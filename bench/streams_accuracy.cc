@@ -3,7 +3,7 @@
 // offset (with its Cramer-Rao bound) and against OpenCV 4.6's cv::calibrateHandEye given the true
 // correspondence, on logs simulated by axxb::sim; plus the time offset, large offsets,
 // corruptions, clock drift and speed. Prints Markdown for docs/benchmarks.md, section
-// "Unsynchronized streams (issue 4)".
+// "Unsynchronized streams".
 //
 // Usage: streams_accuracy [--quick] [--trials T] [--duration S] [--noise LIST] [--offset-trials T]
 //                         [--drift-trials T] [--seed N]
@@ -16,11 +16,11 @@
 //   --drift-trials   trials per drift sign of the drift cell (default 10)
 //   --seed N         first seed (default 1000); trial t of every cell uses seed N + t
 //
-// Simulated logs (axxb::sim::simulate, defaults unless stated): general motion from the MATH.md 7
-// profile, hand P = T_base_hand at 100 Hz, eye Q = T_world_eye = W P X at 30 Hz on its own
-// clock, tau = 0.1234 s (eye stamp s was taken at hand time s + tau), X and W drawn at random per
-// trial, pose noise exp(eta) on the right of BOTH streams' poses, eta ~ N(0, diag(s^2 I3,
-// s^2 I3)) (rad, m). s = 0.001 is the "1 mrad / 1 mm" setup of the goals.
+// Simulated logs (axxb::sim::simulate, defaults unless stated): general motion from the
+// docs/math.md 7 profile, hand P = T_base_hand at 100 Hz, eye Q = T_world_eye = W P X at 30 Hz on
+// its own clock, tau = 0.1234 s (eye stamp s was taken at hand time s + tau), X and W drawn at
+// random per trial, pose noise exp(eta) on the right of BOTH streams' poses, eta ~ N(0, diag(s^2
+// I3, s^2 I3)) (rad, m). s = 0.001 is the "1 mrad / 1 mm" setup of the goals.
 //
 // (a) calibrate(hand, eye) with default options: it is told nothing (offset, correspondence,
 //     noise levels); wall time around the call (alignment, Batch, Park-Martin, three Ceres

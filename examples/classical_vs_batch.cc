@@ -1,7 +1,8 @@
-// examples/classical_vs_batch.cc: the classical paired solver (Park-Martin, review 3.2) against
-// the Batch method (review 3.8) on the same motions. Park-Martin needs the correspondence
-// A_i <-> B_i; Batch gets the eye set shuffled. With exact pairs both recover X to rounding; with
-// noise Park-Martin uses the pairing and is more accurate, Batch pays for not knowing it.
+// examples/classical_vs_batch.cc: the classical paired solver (Park-Martin, Ma and Chirikjian's
+// review, Section 3.2) against the Batch method (docs/math.md 2-4; Ma and Chirikjian's review,
+// Section 3.8) on the same motions. Park-Martin needs the correspondence A_i <-> B_i; Batch gets
+// the eye set shuffled. With exact pairs both recover X to rounding; with noise Park-Martin uses
+// the pairing and is more accurate, Batch pays for not knowing it.
 //
 // Prints both errors per noise level; exits 1 if either is off.
 #include <algorithm>

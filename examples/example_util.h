@@ -18,7 +18,7 @@ inline lie::Se3d true_hand_eye() {
 }
 
 /// n hand motions A_i = exp(mu + diag(s) n_i), n_i ~ N(0, I). The three rotation spreads differ,
-/// as the Batch method needs distinct eigenvalues of the rotation covariance (MATH.md 4).
+/// as the Batch method needs distinct eigenvalues of the rotation covariance (docs/math.md 4).
 inline std::vector<lie::Se3d> hand_motions(std::size_t n, std::mt19937_64& rng) {
   const Vector6d mu = (Vector6d() << 0.3, 0.2, -0.1, 0.1, 0.0, 0.05).finished();
   const Vector6d s = (Vector6d() << 0.25, 0.45, 0.7, 0.1, 0.2, 0.3).finished();

@@ -1,7 +1,7 @@
-// examples/mean_and_covariance.cc: group mean and covariance on SE(3) (review Eqs. 50-51,
-// MATH.md 2). Poses H_i = M exp(L n_i), n_i ~ N(0, I6), are drawn around a known mean M
-// (T_world_body, rad and m) with covariance Sigma = L L^T in (omega, v) order; the estimate must
-// recover both, up to the sampling error of n = 5000 draws.
+// examples/mean_and_covariance.cc: group mean and covariance on SE(3) (docs/math.md 2; Ma and
+// Chirikjian's review, Eqs. 50-51, docs/math.md 2). Poses H_i = M exp(L n_i), n_i ~ N(0, I6), are
+// drawn around a known mean M (T_world_body, rad and m) with covariance Sigma = L L^T in (omega, v)
+// order; the estimate must recover both, up to the sampling error of n = 5000 draws.
 //
 // Prints the mean's error and the covariance's diagonal; exits 1 if either is off.
 #include <cmath>

@@ -1,8 +1,8 @@
 // examples/online_calibration.cc: X updated as motion pairs arrive one by one, with the gradient
-// flow of Ackerman et al. (review 3.7; solvers::OnlineCalibrator). Each add(A_i, B_i) (A_i in the
-// hand frame, B_i = X^-1 A_i X exp(eta) in the eye frame, 1 mrad / 1 mm noise) integrates the flow
-// on the cost of the pairs so far; converge() finishes it. Park-Martin on all pairs is the
-// reference.
+// flow of Ackerman et al. (docs/math.md 13 (l); Ma and Chirikjian's review, Section 3.7;
+// solvers::OnlineCalibrator). Each add(A_i, B_i) (A_i in the hand frame, B_i = X^-1 A_i X exp(eta)
+// in the eye frame, 1 mrad / 1 mm noise) integrates the flow on the cost of the pairs so far;
+// converge() finishes it. Park-Martin on all pairs is the reference.
 //
 // Prints the error of X after each batch of arrivals; exits 1 if the final X is off.
 #include <cstdio>

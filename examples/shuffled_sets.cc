@@ -1,7 +1,8 @@
 // examples/shuffled_sets.cc: hand-eye calibration WITHOUT correspondence (the Batch method,
-// review 3.8, MATH.md 4). The hand motions A_i (hand frame) and eye motions B_j (eye frame) come
-// as two unordered sets: the eye set is shuffled, so no B_j is known to pair with any A_i. The
-// Batch method uses only the group means and covariances of the two sets.
+// Ma and Chirikjian's review, Section 3.8, docs/math.md 4). The hand motions A_i (hand frame) and
+// eye motions B_j (eye frame) come as two unordered sets: the eye set is shuffled, so no B_j is
+// known to pair with any A_i. The Batch method uses only the group means and covariances of the two
+// sets.
 //
 // Prints the error of X = T_hand_eye on exact and on noisy sets; exits 1 if it is off.
 #include <algorithm>

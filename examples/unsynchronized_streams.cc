@@ -3,7 +3,7 @@
 // W P(s + tau) X at 30 Hz whose stamps s are offset by tau (an eye pose stamped s was taken at
 // hand time s + tau), with 1 mrad / 1 mm noise. Then:
 //  1. invariants::estimate_time_offset finds tau from invariant signals of both streams, which
-//     need neither X nor W (MATH.md 7 (ii));
+//     need neither X nor W (docs/math.md 7 (ii));
 //  2. (when the calibrate module is built) calibrate::calibrate runs the whole pipeline and
 //     returns X = T_hand_eye, W = T_world_base and the refined tau.
 //

@@ -47,7 +47,7 @@ Vector3d solve_skew_equation(const Matrix3d& S, const Matrix3d& C) {
   const Matrix3d N = S2.trace() * Matrix3d::Identity() - S2;
   const Matrix3d SC = S * C;
   const Vector3d rhs(SC(2, 1) - SC(1, 2), SC(0, 2) - SC(2, 0), SC(1, 0) - SC(0, 1));
-  // N is symmetric with eigenvalues lambda_j^2 + lambda_k^2 (MATH.md 4): LDLT is enough, and
+  // N is symmetric with eigenvalues lambda_j^2 + lambda_k^2 (docs/math.md 4): LDLT is enough, and
   // its pivots tell a rank < 2 S apart.
   Eigen::SelfAdjointEigenSolver<Matrix3d> es(N);
   const double top = es.eigenvalues()(2);
@@ -89,7 +89,7 @@ Side make_side(stats::MeanResult&& m, const std::optional<Matrix6d>& noise) {
   Eigen::SelfAdjointEigenSolver<Matrix3d> es(block1(s.Sigma));
   s.lam = es.eigenvalues();
   s.Q = es.eigenvectors();
-  // Eq. 65 needs det Q_A = det Q_B = +1 (MATH.md 8.9): flip the last column if needed.
+  // Eq. 65 needs det Q_A = det Q_B = +1 (docs/math.md 8.9): flip the last column if needed.
   if (s.Q.determinant() < 0) s.Q.col(2) = -s.Q.col(2);
   const Vector3d w = s.xi.head<3>();
   s.angle = w.norm();
@@ -128,7 +128,7 @@ Vector3d translation_ls(const Matrix3d& R, TranslationFrame frame, const Side& a
 }
 
 /// s in t = s u + p from Eq. 63b by least squares over the 9 equations:
-/// s = <S hat(u), C - S hat(p)> / |S hat(u)|^2 (MATH.md 4 (d) step 4), in the chosen frame.
+/// s = <S hat(u), C - S hat(p)> / |S hat(u)|^2 (docs/math.md 4 (d) step 4), in the chosen frame.
 Vector3d translation_along(const Matrix3d& R, const Vector3d& u, const Vector3d& p,
                            TranslationFrame frame, const Side& a, const Side& b) {
   Matrix3d S, C;
@@ -193,7 +193,7 @@ struct Trig2 {
   }
 };
 
-/// Algorithm (d) (MATH.md 4): the local optima of the one-parameter family, best first.
+/// Algorithm (d) (docs/math.md 4): the local optima of the one-parameter family, best first.
 std::vector<BatchCandidate> solve_mean_axis(TranslationFrame frame, double L, const Side& a,
                                             const Side& b) {
   // Eq. 59, robust at n_A = -n_B: Eigen's FromTwoVectors picks a pi rotation about an axis
@@ -204,7 +204,7 @@ std::vector<BatchCandidate> solve_mean_axis(TranslationFrame frame, double L, co
   const Matrix3d SB = block1(b.Sigma);
   const auto rot = [&](double phi) { return So3d::exp(phi * b.axis).matrix(); };
   // Minimising |S_B - E^T S_A0 E|_F^2 = const - 2 g(phi), g = tr(S_B E^T S_A0 E), a degree-2
-  // trigonometric polynomial in phi (MATH.md 4 (d) step 3): 8 equispaced samples give its 5
+  // trigonometric polynomial in phi (docs/math.md 4 (d) step 3): 8 equispaced samples give its 5
   // coefficients exactly (discrete Fourier transform).
   constexpr int kSamples = 8;
   std::array<double, kSamples> g{};
@@ -349,7 +349,7 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
     return Error{ErrorCode::kTooFewSamples, msg.str()};
   }
 
-  // 1. Means and covariances (MATH.md 2); the equivariant start keeps them corresponding.
+  // 1. Means and covariances (docs/math.md 2); the equivariant start keeps them corresponding.
   //    The two means are independent: for large sets the B mean runs on a second thread
   //    (future.get() rethrows anything it threw), which halves the wall time of the solve.
   const auto mean_of = [&options](const std::vector<Se3d>& H) {
@@ -448,7 +448,7 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   }
   dg.mean_noise_variance = nu;
 
-  // 4. Translation frame: S1 of the less noisy side (MATH.md 6, translation-equation bias).
+  // 4. Translation frame: S1 of the less noisy side (docs/math.md 6, translation-equation bias).
   TranslationFrame frame = options.translation_frame;
   if (frame == TranslationFrame::kAuto) {
     frame = block1(a.Sigma).trace() <= block1(b.Sigma).trace() ? TranslationFrame::kA
@@ -521,7 +521,7 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
                                              : kInf;
   }
 
-  // 7. Refusals (MATH.md 4 and 6), in order of how fundamental they are.
+  // 7. Refusals (docs/math.md 4 and 6), in order of how fundamental they are.
   if (!std::isfinite(predicted) || predicted > options.max_predicted_error) {
     std::ostringstream msg;
     msg << "rotation-covariance eigenvalues too close for the noise: eigenvalues " << fmt(clean.lam)

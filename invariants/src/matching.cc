@@ -1,4 +1,4 @@
-// Hungarian assignment and invariant matching (matching.h, MATH.md 7 (i)).
+// Hungarian assignment and invariant matching (matching.h, docs/math.md 7 (i)).
 #include "axxb/invariants/matching.h"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Screw invariants (MATH.md 7).
+// Screw invariants (docs/math.md 7).
 #include "axxb/invariants/screw_invariants.h"
 
 #include <cmath>

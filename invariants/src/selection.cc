@@ -1,4 +1,4 @@
-// Data selection (selection.h, review 4.1).
+// Data selection (selection.h, Ma and Chirikjian's review, Section 4.1).
 #include "axxb/invariants/selection.h"
 
 #include <Eigen/Eigenvalues>

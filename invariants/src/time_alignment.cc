@@ -1,4 +1,4 @@
-// Time offset and clock drift from invariant signals (MATH.md 7 (ii)); see time_alignment.h.
+// Time offset and clock drift from invariant signals (docs/math.md 7 (ii)); see time_alignment.h.
 #include "axxb/invariants/time_alignment.h"
 
 #include <fftw3.h>
@@ -283,7 +283,7 @@ double second_peak(const std::vector<double>& c, std::size_t p, double lobe_drop
   return best;
 }
 
-// Parabola through (-1, ym), (0, y0), (1, yp): the vertex offset (MATH.md 7 (ii) step 5).
+// Parabola through (-1, ym), (0, y0), (1, yp): the vertex offset (docs/math.md 7 (ii) step 5).
 double parabola_vertex(double ym, double y0, double yp) {
   const double den = ym - 2 * y0 + yp;
   if (!(den < 0)) return 0;  // not a maximum: keep the integer lag

@@ -1,7 +1,8 @@
 // Andreff, Horaud and Espiau 2001, "Robot hand-eye calibration using structure-from-motion"
-// (review 3.5, Eqs. 29-33; observability: review 4.1 and the paper's Table 1).
+// (docs/math.md 13 (g); Ma and Chirikjian's review, Section 3.5, Eqs. 29-33; observability: Ma and
+// Chirikjian's review, Section 4.1 and the paper's Table 1).
 //
-// With column stacking, vec(R_A R_X R_B^T) = (R_B (x) R_A) vec(R_X) (MATH.md 8, item 14), so
+// With column stacking, vec(R_A R_X R_B^T) = (R_B (x) R_A) vec(R_X) (docs/math.md 8, item 14), so
 // R_A R_X = R_X R_B is (I9 - R_B (x) R_A) vec(R_X) = 0 (Eq. 29, first block row). Stacking all
 // pairs (Eq. 30), vec(R_X) is the null vector: the eigenvector of the smallest eigenvalue of
 // the 9x9 normal matrix sum K_i^T K_i (its eigenvalues are the squared singular values of the

@@ -1,5 +1,5 @@
 // Chou and Kamel 1991, "Finding the position and orientation of a sensor on a robot manipulator
-// using quaternions" (review 3.3.1, Eqs. 13-17).
+// using quaternions" (docs/math.md 13 (c); Ma and Chirikjian's review, Section 3.3.1, Eqs. 13-17).
 //
 // Rotation. q_A q_X = q_X q_B (Eq. 13) is E q_X = 0 with E = L(q_A) - R(q_B) (Eq. 15). Since
 // q_A and q_B share the scalar cos(theta/2), E = sin(theta/2) E_0 with E_0 = L(n_A) - R(n_B)

@@ -1,4 +1,5 @@
-// Daniilidis 1999, "Hand-eye calibration using dual quaternions" (review 3.4, Eqs. 21-28).
+// Daniilidis 1999, "Hand-eye calibration using dual quaternions" (docs/math.md 13 (f); Ma and
+// Chirikjian's review, Section 3.4, Eqs. 21-28).
 //
 // A X = X B is a = q_X b conj(q_X) for unit dual quaternions (Eq. 21), i.e. a q = q b for the
 // real parts and a q' + a' q = q b' + q' b for the dual parts. Both need the scalar parts to

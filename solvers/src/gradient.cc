@@ -1,6 +1,6 @@
 // Ackerman, Cheng, Boctor and Chirikjian 2014, "Online ultrasound sensor calibration using
-// gradient descent on the Euclidean group" (ICRA; review ref. [37], Section 3.7, Eqs. 42-46),
-// as a gradient flow integrated with SUNDIALS CVODE.
+// gradient descent on the Euclidean group" (ICRA; ref. [37] of Ma and Chirikjian's review,
+// Section 3.7, Eqs. 42-46), as a gradient flow integrated with SUNDIALS CVODE.
 //
 // Why a flow: Eq. 44 with the velocity of Eq. 45 is an explicit Euler step of
 // dX/dt = -X hat(alpha grad C(X)). CVODE (BDF, dense Newton) integrates it with error control,

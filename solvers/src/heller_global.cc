@@ -1,6 +1,7 @@
 // Heller, Henrion and Pajdla 2014, "Hand-eye and robot-world calibration by global polynomial
-// optimization", ICRA (review 3.6.2, Eqs. 35-38): X globally optimal in the L2 sense of Eq. 35,
-// with no initial guess, through a convex (LMI) relaxation solved by CSDP, with a certificate.
+// optimization", ICRA (docs/math.md 13 (i); Ma and Chirikjian's review, Section 3.6.2, Eqs. 35-38):
+// X globally optimal in the L2 sense of Eq. 35, with no initial guess, through a convex (LMI)
+// relaxation solved by CSDP, with a certificate.
 //
 // Formulation. For 4x4 matrices, |A_i X - X B_i|_F^2 = |R_A R - R R_B|_F^2 +
 // |R_A t + t_A - R t_B - t|^2 (the bottom rows cancel), so Eq. 35's cost is, with r = vec(R_X)

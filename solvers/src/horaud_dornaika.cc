@@ -1,4 +1,5 @@
-// Horaud and Dornaika 1995, "Hand-eye calibration" (review 3.3.2, Eqs. 18-20), linear form.
+// Horaud and Dornaika 1995, "Hand-eye calibration" (docs/math.md 13 (d); Ma and Chirikjian's
+// review, Section 3.3.2, Eqs. 18-20), linear form.
 //
 // With unit axes n_A = R_X n_B as pure quaternions, n_A q_X = q_X n_B, i.e. Q_i q_X = 0 with
 // Q_i = L(n_A,i) - R(n_B,i) (lie::quaternion_left_matrix / quaternion_right_matrix, scalar

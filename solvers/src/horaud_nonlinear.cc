@@ -1,4 +1,5 @@
-// Horaud and Dornaika 1995, simultaneous nonlinear form (review 3.6.1, Eq. 34), with Ceres.
+// Horaud and Dornaika 1995, simultaneous nonlinear form (docs/math.md 13 (h); Ma and Chirikjian's
+// review, Section 3.6.1, Eq. 34), with Ceres.
 //
 // f(q, t) = lambda_1 sum |R(q) t_B - (R_A - I) t_X - t_A|^2 + lambda_2 sum |n_A - R(q) n_B|^2
 //           + lambda_3 (1 - q^T q)^2.

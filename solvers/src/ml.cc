@@ -1,5 +1,5 @@
-// Maximum-likelihood hand-eye refinement on SE(3) (review Eq. 4 with d = the whitened
-// geodesic residual), with Ceres.
+// Maximum-likelihood hand-eye refinement on SE(3) (docs/math.md 13 (k); Ma and Chirikjian's review,
+// Eq. 4 with d = the whitened geodesic residual), with Ceres.
 //
 // Noise model: B_i = X^-1 A_i X exp(eta_i), eta_i ~ N(0, diag(sigma_r^2 I3, sigma_t^2 I3)).
 // Then r_i(X) = log^v(B_i^-1 X^-1 A_i X) = -eta_i exactly at the true X, so minimizing

@@ -1,5 +1,5 @@
 // Park and Martin 1994, "Robot sensor calibration: solving AX = XB on the Euclidean group"
-// (review 3.2, Eqs. 10-12).
+// (docs/math.md 13 (b); Ma and Chirikjian's review, Section 3.2, Eqs. 10-12).
 //
 // Rotation: for exact data alpha_i = R_X beta_i (log^v R_A = R_X log^v R_B), so
 // M = sum beta alpha^T = (sum beta beta^T) R_X^T and R_X = (M^T M)^-1/2 M^T (Eq. 11). We take

@@ -1,5 +1,6 @@
 // Shiu and Ahmad 1989, "Calibration of wrist-mounted robotic sensors by solving homogeneous
-// transform equations of the form AX = XB" (review 3.1, Eqs. 5-9).
+// transform equations of the form AX = XB" (docs/math.md 13 (a); Ma and Chirikjian's review,
+// Section 3.1, Eqs. 5-9).
 //
 // Each pair confines R_X to a one-parameter family (Eq. 5):
 //   R_X = Rot(n_A, beta) R_p = K0 + cos(beta) Kc + sin(beta) Ks,
@@ -40,7 +41,7 @@ using lie::So3d;
 namespace {
 
 // The rotation about u x v taking unit u to unit v. For v = -u exactly any half-turn about an
-// axis perpendicular to u does (MATH.md 4, Eq. 59 remark).
+// axis perpendicular to u does (docs/math.md 4, Eq. 59 remark).
 So3d rotation_taking(const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
   const Eigen::Vector3d c = u.cross(v);
   const double s = c.norm();

@@ -1,5 +1,6 @@
 // Tsai and Lenz 1989, "A new technique for fully autonomous and efficient 3D robotics hand/eye
-// calibration" (review ref. [1]; OpenCV's CALIB_HAND_EYE_TSAI, the default of calibrateHandEye).
+// calibration" (ref. [1] of Ma and Chirikjian's review; OpenCV's CALIB_HAND_EYE_TSAI, the default
+// of calibrateHandEye).
 //
 // Rotation. With modified Rodrigues vectors P = 2 sin(theta/2) n (twice the quaternion's vector
 // part, w >= 0), P_A = R_X P_B. For a rotation with Cayley (Gibbs) vector g = tan(phi/2) k,

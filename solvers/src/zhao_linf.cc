@@ -1,6 +1,6 @@
-// Zhao 2011, "Hand-eye calibration using convex optimization", ICRA (review 3.6.3, Eqs. 39-40):
-// the L-infinity (minimax) form of the Kronecker system of Eq. 29 as a second-order cone
-// program, solved with CSDP.
+// Zhao 2011, "Hand-eye calibration using convex optimization", ICRA (docs/math.md 13 (j); Ma and
+// Chirikjian's review, Section 3.6.3, Eqs. 39-40): the L-infinity (minimax) form of the Kronecker
+// system of Eq. 29 as a second-order cone program, solved with CSDP.
 //
 // Eq. 40: min delta s.t. |C_i x - d_i| <= delta (i = 1..n), x = (vec(R_X), t_X), with C_i, d_i
 // of Eq. 29 (lie::kronecker_system: C_i = [I9 - R_B (x) R_A, 0; t_B^T (x) I3, I3 - R_A],

@@ -24,7 +24,7 @@ Error too_spread(const std::string& why) {
                    "motions, e.g. a shorter window, or enable smooth weights)"};
 }
 
-// log^v of the rotation of a unit quaternion, theta in [0, pi] (as So3::log, MATH.md 1).
+// log^v of the rotation of a unit quaternion, theta in [0, pi] (as So3::log, docs/math.md 1).
 Eigen::Vector3d quaternion_log(Eigen::Quaterniond r) {
   if (r.w() < 0) r.coeffs() = -r.coeffs();
   const double n2 = r.vec().squaredNorm(), w = r.w();
@@ -53,7 +53,7 @@ Result<MeanResult> mean_and_covariance(const std::vector<Se3d>& poses, const Mea
     throw InvalidArgument("mean_and_covariance: all weights are zero");
   const auto base_weight = [&](std::size_t i) { return weights.empty() ? 1.0 : weights[i]; };
 
-  // 1. Polar start. Equivariant: polar(sum G^T R_i G) = G^T polar(sum R_i) G (MATH.md 3).
+  // 1. Polar start. Equivariant: polar(sum G^T R_i G) = G^T polar(sum R_i) G (docs/math.md 3).
   Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
   for (std::size_t i = 0; i < n; ++i) S += base_weight(i) * poses[i].rotation();
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(S, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -149,7 +149,7 @@ Result<MeanResult> mean_and_covariance(const std::vector<Se3d>& poses, const Mea
     out.warnings.push_back(msg.str());
   }
 
-  // 4. Closed-form translation given R (MATH.md 2): the symmetric part of J^-1 is positive
+  // 4. Closed-form translation given R (docs/math.md 2): the symmetric part of J^-1 is positive
   //    definite for angles < pi, so the weighted sum is invertible.
   const Eigen::Matrix3d Rt = R.matrix().transpose();
   Eigen::Matrix3d Jsum = Eigen::Matrix3d::Zero();

@@ -12,8 +12,8 @@ using lie::Se3d;
 
 namespace {
 
-// A zero covariance is legal here (a Dirac delta, review Eqs. 49-55), so only semidefiniteness
-// is required; the tolerance admits rounding in covariances built as products.
+// A zero covariance is legal here (a Dirac delta, Ma and Chirikjian's review, Eqs. 49-55), so only
+// semidefiniteness is required; the tolerance admits rounding in covariances built as products.
 void validate_psd(const Matrix6d& S, const char* what) {
   if (!S.allFinite()) {
     throw InvalidArgument(std::string(what) + ": covariance has a NaN or infinite entry");

@@ -1,4 +1,4 @@
-// Synthetic unordered AX = XB data for the batch tests and benchmarks (MATH.md 6 setup).
+// Synthetic unordered AX = XB data for the batch tests and benchmarks (docs/math.md 6 setup).
 #pragma once
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Statistical tests of axxb::batch::solve_batch on noisy data (MATH.md 6 setup, seeded).
+// Statistical tests of axxb::batch::solve_batch on noisy data (docs/math.md 6 setup, seeded).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,13 +19,13 @@ double rot_err(const lie::Se3d& a, const lie::Se3d& b) {
 }
 
 /// Signed relative translation error along t_true: the S1 noise bias of Eq. 63b shrinks t_X
-/// (MATH.md 6), so its mean is clearly negative when the bias is present.
+/// (docs/math.md 6), so its mean is clearly negative when the bias is present.
 double parallel_error(const lie::Se3d& truth, const lie::Se3d& est) {
   const Eigen::Vector3d t = truth.translation();
   return (est.translation() - t).dot(t) / t.squaredNorm();
 }
 
-// E_rot ~ 1.1 s / (k sqrt n) (MATH.md 6) for the stds k (1, 2, 3) and noise s on B. Over 80
+// E_rot ~ 1.1 s / (k sqrt n) (docs/math.md 6) for the stds k (1, 2, 3) and noise s on B. Over 80
 // trials the RMS has a relative sampling std of about 1/sqrt(6 * 80) ~ 5%; 200 trials gave
 // RMS/law = 1.01 (k = 0.05) and 1.02 (k = 0.15). Each trial also checks that no wrong
 // candidate was chosen (a wrong one is about pi away).
@@ -80,7 +80,7 @@ TEST(NoisyData, PredictedErrorMatchesActual) {
 }
 
 // Noise on both sides: without the noise covariances t_X is biased by ~s^2/lambda; with them
-// subtracted it is unbiased (MATH.md 6: RMS 0.165 -> 0.0165 at n = 10000).
+// subtracted it is unbiased (docs/math.md 6: RMS 0.165 -> 0.0165 at n = 10000).
 TEST(NoisyData, TranslationUnbiasedWhenNoiseCovariancesGiven) {
   constexpr int kTrials = 12;
   constexpr double kNoise = 0.05;
@@ -177,7 +177,7 @@ TEST(NoisyData, IsotropicDataRefused) {
 }
 
 // Near-repeated eigenvalues (stds (1, 1.1, 3) k): auto switches to (d), which is far better
-// there (MATH.md 6: (c) 2.2e-2, (d) 3.3e-3 at n = 1000).
+// there (docs/math.md 6: (c) 2.2e-2, (d) 3.3e-3 at n = 1000).
 TEST(NoisyData, AutoUsesMeanAxisForNearRepeatedEigenvalues) {
   std::vector<double> automatic, eigen;
   for (int t = 0; t < 10; ++t) {

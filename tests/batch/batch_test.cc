@@ -20,7 +20,7 @@ using lie::So3d;
 using testing::BatchDataSpec;
 using testing::make_batch_data;
 
-// Exact data: X must come back to rounding error (the brief's bound is 1e-12; MATH.md 3 saw
+// Exact data: X must come back to rounding error (the brief's bound is 1e-12; docs/math.md 3 saw
 // <= 5.4e-15).
 constexpr double kExact = 1e-12;
 
@@ -119,7 +119,7 @@ TEST(ExactData, MeanAxisMethodRecoversX) {
 }
 
 // Smooth angle weights depend only on the conjugation-invariant residual angle, so exact data
-// stay exact (MATH.md 2); wide spread (stds up to 1.8 rad) puts samples in the weight ramp.
+// stay exact (docs/math.md 2); wide spread (stds up to 1.8 rad) puts samples in the weight ramp.
 TEST(ExactData, SmoothWeightsKeepExactness) {
   BatchDataSpec spec;
   spec.n = 2000;
@@ -304,7 +304,7 @@ TEST(Refusals, IsotropicExactDataRefused) {
   EXPECT_FALSE(f->diagnostics.forced_reason.empty());
 }
 
-/// MATH.md 6: {A_i, A_i^-1} about M_A = I is symmetric; all candidates fit equally (margin 1).
+/// docs/math.md 6: {A_i, A_i^-1} about M_A = I is symmetric; all candidates fit equally (margin 1).
 TEST(Refusals, SymmetricDataRefused) {
   for (std::uint64_t seed = 20; seed < 25; ++seed) {
     std::mt19937_64 rng(seed);
@@ -332,7 +332,7 @@ TEST(Refusals, SymmetricDataRefused) {
   }
 }
 
-/// MATH.md 6, second symmetric case: a screw mean along z and a sample closed under
+/// docs/math.md 6, second symmetric case: a screw mean along z and a sample closed under
 /// conjugation by G = Rz(pi), so X and G X explain the data equally (mean angle 0.8 rad, so (d)
 /// runs too). Both routes must refuse.
 TEST(Refusals, SampleClosedUnderConjugationRefused) {

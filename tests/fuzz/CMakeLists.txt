@@ -1,4 +1,5 @@
-# libFuzzer targets for every parser of user text (issue 7; docs/robustness.md "Fuzzing").
+# libFuzzer targets for every parser of user text (malformed input must be refused, never crash;
+# docs/robustness.md "Fuzzing").
 # Added by the top-level CMakeLists.txt when -DAXXB_FUZZ=ON, which needs clang:
 #   cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DAXXB_FUZZ=ON -DAXXB_BUILD_TESTS=OFF
 #   cmake --build build-fuzz --target axxb_fuzz_targets

@@ -1,6 +1,6 @@
 // tests/fuzz/fuzz_pose_common.h: the invariants every pose-reader fuzz target checks on each
-// input (issue 7). A violated invariant calls std::abort(), which libFuzzer reports as a crash
-// and saves the input; a sanitizer finding does the same.
+// input (docs/robustness.md, "Fuzzing"). A violated invariant calls std::abort(), which libFuzzer
+// reports as a crash and saves the input; a sanitizer finding does the same.
 //
 // For each input the reader (io::parse_pose_text) must either
 //  * return a PoseLog where: poses is non-empty and has at least min_poses entries; every pose

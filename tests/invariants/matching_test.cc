@@ -1,4 +1,4 @@
-// Tests of the Hungarian assignment and invariant matching (matching.h, MATH.md 7 (i)).
+// Tests of the Hungarian assignment and invariant matching (matching.h, docs/math.md 7 (i)).
 #include "axxb/invariants/matching.h"
 
 #include <gtest/gtest.h>
@@ -89,7 +89,7 @@ TEST(Assignment, LargerPermutationIsRecovered) {
   EXPECT_EQ(solve_assignment(C).row_to_col, perm);
 }
 
-// A set of random motions (MATH.md 7 (i) dispersions), B = X^-1 A X exp(noise), shuffled.
+// A set of random motions (docs/math.md 7 (i) dispersions), B = X^-1 A X exp(noise), shuffled.
 struct Sets {
   std::vector<lie::Se3d> A, B;
   std::vector<std::size_t> truth;  // truth[i] = index in B of A_i's partner
@@ -138,7 +138,7 @@ TEST(Matching, NoiseFreeRecoversThePermutation) {
   EXPECT_EQ(fraction_correct(*m, s), 1.0);
 }
 
-// MATH.md 7 (i): n = 100, s = 1e-3 gave a fraction matched of 1.000.
+// docs/math.md 7 (i): n = 100, s = 1e-3 gave a fraction matched of 1.000.
 TEST(Matching, LowNoiseRecoversThePermutation) {
   const Sets s = make_sets(100, 1e-3, 2);
   const Result<Match> m = match_by_invariants(s.A, s.B);

@@ -1,4 +1,4 @@
-// Tests of the screw invariants (screw_invariants.h, MATH.md 7).
+// Tests of the screw invariants (screw_invariants.h, docs/math.md 7).
 #include "axxb/invariants/screw_invariants.h"
 
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 namespace axxb::invariants {
 namespace {
 
-// Tolerances for the conjugation checks below, against MATH.md 7's measured maxima
+// Tolerances for the conjugation checks below, against docs/math.md 7's measured maxima
 // (1.3e-15 for theta, 7e-15 for w . v, 1.8e-9 for d at theta = 1e-7): the products X^-1 A X are
 // formed in double, so a few ulp of the magnitudes involved (|t| up to ~5 m here).
 constexpr double kThetaTol = 4e-15;

@@ -1,4 +1,4 @@
-// Tests of data selection (selection.h, review 4.1).
+// Tests of data selection (selection.h, Ma and Chirikjian's review, Section 4.1).
 #include "axxb/invariants/selection.h"
 
 #include <gtest/gtest.h>

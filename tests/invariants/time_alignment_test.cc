@@ -1,4 +1,4 @@
-// Tests of the time offset / drift estimation (time_alignment.h, MATH.md 7 (ii)).
+// Tests of the time offset / drift estimation (time_alignment.h, docs/math.md 7 (ii)).
 #include "axxb/invariants/time_alignment.h"
 
 #include <gtest/gtest.h>
@@ -20,7 +20,8 @@ using axxb::invtest::test_W;
 using axxb::invtest::test_X;
 using axxb::invtest::Trajectory;
 
-// MATH.md 7 (ii) setup: 60 s, hand at 100 Hz, eye at 30 Hz with a 3.7 ms phase, tau = 0.1234 s.
+// docs/math.md 7 (ii) setup: 60 s, hand at 100 Hz, eye at 30 Hz with a 3.7 ms phase, tau = 0.1234
+// s.
 struct Scenario {
   double tau = 0.1234;
   double drift = 0;
@@ -56,7 +57,7 @@ TimeAlignmentOptions rotation_options() {
   return o;
 }
 
-// Noise-free: MATH.md measured 0.002 ms RMS; the bound 0.01 ms leaves a factor 5.
+// Noise-free: docs/math.md measured 0.002 ms RMS; the bound 0.01 ms leaves a factor 5.
 TEST(TimeAlignment, NoiseFreeOffsetWithinHundredthOfMillisecond) {
   const Streams s = make({});
   const Result<TimeAlignment> r = estimate_time_offset(s.hand, s.eye, rotation_options());
@@ -74,7 +75,7 @@ TEST(TimeAlignment, NoiseFreeOffsetWithinHundredthOfMillisecond) {
   EXPECT_EQ(r->drift, 0);
 }
 
-// s_p = 1e-3: MATH.md measured 0.046 ms RMS over 10 trials; each trial is asserted < 0.2 ms.
+// s_p = 1e-3: docs/math.md measured 0.046 ms RMS over 10 trials; each trial is asserted < 0.2 ms.
 TEST(TimeAlignment, NoisyOffsetWithinFifthOfMillisecond) {
   double ss = 0;
   const int trials = 4;
@@ -89,7 +90,7 @@ TEST(TimeAlignment, NoisyOffsetWithinFifthOfMillisecond) {
     ss += err * err;
     EXPECT_LT(std::abs(err), 2e-4) << "trial " << k;
     // The reported standard error must be of the right size (within a factor 10 of the error
-    // scale MATH.md measured).
+    // scale docs/math.md measured).
     EXPECT_GT(r->offset_sigma, 1e-6);
     EXPECT_LT(r->offset_sigma, 5e-4);
   }
@@ -257,7 +258,7 @@ TEST(TimeAlignment, GapsAreMaskedNotInterpolated) {
 }
 
 // 2% gross outlier poses in both logs and 2 ms stamp jitter, at s_p = 1e-3: the outliers are
-// removed before the signals are formed, and the error stays at the noise level (issue 4).
+// removed before the signals are formed, and the error stays at the noise level.
 TEST(TimeAlignment, OutliersAndJitterDoNotMoveTheOffset) {
   Scenario st;
   st.noise = 1e-3;
@@ -294,8 +295,8 @@ TEST(TimeAlignment, OutliersAndJitterDoNotMoveTheOffset) {
   EXPECT_TRUE(!raw.ok() || std::abs(raw->offset - st.tau) > std::abs(r->offset - st.tau));
 }
 
-// 200 ppm over 120 s (24 ms of offset change): recovered within 10 ppm (issue 4), noise-free and
-// at s_p = 1e-3.
+// 200 ppm over 120 s (24 ms of offset change): recovered within 10 ppm (the required drift
+// accuracy), noise-free and at s_p = 1e-3.
 TEST(TimeAlignment, DriftRecovered) {
   for (double noise : {0.0, 1e-3}) {
     Scenario st;

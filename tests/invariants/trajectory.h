@@ -1,4 +1,4 @@
-// tests/invariants/trajectory.h: the synthetic hand trajectory of MATH.md 7 (ii) and stream
+// tests/invariants/trajectory.h: the synthetic hand trajectory of docs/math.md 7 (ii) and stream
 // builders for the time-alignment tests.
 //
 // Each of the 3 rotation-vector and 3 position components is a sum of 3 sinusoids with

@@ -149,7 +149,7 @@ TEST(So3Jacobian, TaylorCheckRejectsAWrongJacobian) {
 TEST(So3Jacobian, IdentityAtZeroAndFiniteAtPi) {
   EXPECT_EQ(left_jacobian(Vector3d::Zero().eval()), Matrix3d::Identity());
   EXPECT_EQ(left_jacobian_inverse(Vector3d::Zero().eval()), Matrix3d::Identity());
-  // d = 1/pi^2 at theta = pi (MATH.md 1): J_l^-1(pi n) = I - W/2 + W^2 / pi^2.
+  // d = 1/pi^2 at theta = pi (docs/math.md 1): J_l^-1(pi n) = I - W/2 + W^2 / pi^2.
   const Vector3d n = Vector3d(1, 2, -2).normalized();
   const Matrix3d W = hat(Vector3d(kPi * n));
   const Matrix3d expected = Matrix3d::Identity() - 0.5 * W + W * W / (kPi * kPi);

@@ -1,5 +1,5 @@
-// Tests of axxb/lie/metrics.h (review Section 4.2.1, Eqs. 67-73; Eq. 69 corrected per MATH.md
-// 8.16): each metric against its closed form in the error angle theta.
+// Tests of axxb/lie/metrics.h (Ma and Chirikjian's review, Section 4.2.1, Eqs. 67-73; Eq. 69
+// corrected per docs/math.md 8.16): each metric against its closed form in the error angle theta.
 #include "axxb/lie/metrics.h"
 
 #include <gtest/gtest.h>
@@ -33,7 +33,7 @@ RC_GTEST_PROP(MetricsProperty, RotationMetricsMatchTheirClosedForms, ()) {
   const double chord = 2 * std::sqrt(2.0) * std::sin(theta / 2);
   RC_ASSERT(std::abs(axxb::lie::rotation_error_matrix(R_true, R_est) - chord) <= 1e-14);
   RC_ASSERT(std::abs(axxb::lie::rotation_error_relative(R_true, R_est) - chord) <= 1e-14);
-  // Eq. 68 with the sign chosen: 2 sin(theta/4) (MATH.md 8.17).
+  // Eq. 68 with the sign chosen: 2 sin(theta/4) (docs/math.md 8.17).
   RC_ASSERT(std::abs(axxb::lie::rotation_error_quaternion(R_true, R_est) -
                      2 * std::sin(theta / 4)) <= 1e-14);
 }
@@ -49,7 +49,7 @@ RC_GTEST_PROP(MetricsProperty, RotationMetricsAreSymmetricAndInvariant, ()) {
 }
 
 TEST(Metrics, Eq69AsPrintedIsConstantTheCorrectedFormIsNot) {
-  // MATH.md 8.16: |R_true^T R_est|_F = sqrt(3) for every pair; the corrected metric is not.
+  // docs/math.md 8.16: |R_true^T R_est|_F = sqrt(3) for every pair; the corrected metric is not.
   const So3d R1 = So3d::exp(Vector3d(0.1, 0.2, 0.3)), R2 = So3d::exp(Vector3d(-1.0, 0.5, 2.0));
   EXPECT_NEAR((R1.matrix().transpose() * R2.matrix()).norm(), std::sqrt(3.0), 1e-15);
   EXPECT_GT(axxb::lie::rotation_error_relative(R1, R2), 1.0);

@@ -213,7 +213,7 @@ TEST(DualQuaternion, RejectsNonUnit) {
 }
 
 RC_GTEST_PROP(KroneckerProperty, VecOfProductIsKroneckerTimesVec, ()) {
-  // vec(A X B) = (B^T (x) A) vec(X), column stacking (MATH.md 8.14), with non-square shapes.
+  // vec(A X B) = (B^T (x) A) vec(X), column stacking (docs/math.md 8.14), with non-square shapes.
   const int m = *rc::gen::inRange(1, 5), n = *rc::gen::inRange(1, 5), p = *rc::gen::inRange(1, 5),
             q = *rc::gen::inRange(1, 5);
   const Eigen::MatrixXd A = Eigen::MatrixXd::Random(m, n), X = Eigen::MatrixXd::Random(n, p),

@@ -86,7 +86,8 @@ RC_GTEST_PROP(Se3Property, GroupAxiomsAndAction, ()) {
 }
 
 RC_GTEST_PROP(Se3Property, AdjointIsConjugation, ()) {
-  // Ad(H) xi = vee6(H hat6(xi) H^-1) (MATH.md 1; review Eq. 53 corrected).
+  // Ad(H) xi = vee6(H hat6(xi) H^-1) (docs/math.md 1; Ma and Chirikjian's review, Eq. 53
+  // corrected).
   const Se3d H = *gen_pose();
   const Vector6d xi = *gen_vector6(2.0);
   const Vector6d expected = vee6<double>(H.matrix() * hat6(xi) * H.inverse().matrix());
@@ -106,7 +107,7 @@ RC_GTEST_PROP(Se3Property, AdjointOfInverseIsInverseOfAdjoint, ()) {
 }
 
 RC_GTEST_PROP(Se3Property, AdjointOfExpIsExpOfSmallAd, ()) {
-  // Ad(exp x) = expm(ad x) (MATH.md 1), against Eigen's 6x6 MatrixExponential.
+  // Ad(exp x) = expm(ad x) (docs/math.md 1), against Eigen's 6x6 MatrixExponential.
   const Vector6d x = *gen_tangent(gen_angle());
   const Matrix6d expected = ad(x).exp();
   RC_ASSERT((adjoint(Se3d::exp(x)) - expected).norm() <= 1e-13);
@@ -120,7 +121,7 @@ RC_GTEST_PROP(Se3Property, SmallAdIsTheCommutator, ()) {
 }
 
 RC_GTEST_PROP(Se3Property, ExpCommutesWithConjugation, ()) {
-  // exp(Ad(H) xi) = H exp(xi) H^-1, and log(H Y H^-1) = Ad(H) log(Y) below pi (MATH.md 3).
+  // exp(Ad(H) xi) = H exp(xi) H^-1, and log(H Y H^-1) = Ad(H) log(Y) below pi (docs/math.md 3).
   const Se3d H = *gen_pose();
   const Vector6d xi = *gen_tangent(gen_uniform(0.0, 3.0));
   const Se3d Y = Se3d::exp(xi);

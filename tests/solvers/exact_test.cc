@@ -18,14 +18,16 @@ using testing::spread_angles;
 using testing::translation_error;
 
 // Exact data: the closed forms are exact up to rounding amplified by the conditioning of their
-// linear systems (measured <= 1e-12 here); 1e-9 is the contract of issue 5.
+// linear systems (measured <= 1e-12 here); 1e-9 is the accuracy the closed forms
+// must meet on exact data.
 constexpr double kExact = 1e-9;
 constexpr double kDeg = kPi / 180;
 
-// The gradient flow is a local method (review 3.7: convergence "depends on how good the
-// initial guesses are"). From the identity it converges on rich data (gradient_test.cc), but not
-// on minimal sets or when every motion turns by more than 120 deg, so where a test is about the
-// data rather than the start it gets a rough guess: X perturbed by 0.3 rad and 5 cm.
+// The gradient flow is a local method (docs/math.md 13 (l); Ma and Chirikjian's review,
+// Section 3.7: convergence "depends on how good the initial guesses are"). From the identity it
+// converges on rich data (gradient_test.cc), but not on minimal sets or when every motion turns by
+// more than 120 deg, so where a test is about the data rather than the start it gets a rough guess:
+// X perturbed by 0.3 rad and 5 cm.
 SolveOptions options_for(const std::string& method, const Se3d& X) {
   SolveOptions o;
   if (method == "gradient") {

@@ -1,7 +1,7 @@
-// The global methods of review 3.6.2-3.6.3 (heller-global: Shor SDP relaxation of Eq. 35;
-// zhao-linf: the SOCP of Eq. 40), both solved with CSDP: exact recovery (X near half-turns
-// too), global optimality of their own objectives against other methods' answers, the
-// certificate, refusals, silence on stdout (also with a param.csdp in the working directory),
+// The global methods of Ma and Chirikjian's review, Sections 3.6.2-3.6.3 (heller-global: Shor SDP
+// relaxation of Eq. 35; zhao-linf: the SOCP of Eq. 40), both solved with CSDP: exact recovery (X
+// near half-turns too), global optimality of their own objectives against other methods' answers,
+// the certificate, refusals, silence on stdout (also with a param.csdp in the working directory),
 // unit equivariance and concurrent calls.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -31,7 +31,7 @@ using testing::rotation_error;
 using testing::spread_angles;
 using testing::translation_error;
 
-// Issue 5: SDP methods exact to their solver tolerance, <= 1e-6. (Measured <= 1e-14 for
+// Required: SDP methods exact to their solver tolerance, <= 1e-6. (Measured <= 1e-14 for
 // heller-global, whose SDP point is refined by Newton on the same cost, and <= 1e-12 for
 // zhao-linf.)
 constexpr double kSdpExact = 1e-6;

@@ -1,4 +1,5 @@
-// The gradient flow (review 3.7): online updates, convergence, refusals.
+// The gradient flow (docs/math.md 13 (l); Ma and Chirikjian's review, Section 3.7): online updates,
+// convergence, refusals.
 #include <gtest/gtest.h>
 
 #include "axxb/solvers/solvers.h"

@@ -1,4 +1,5 @@
-// Tests of the Gaussians on SO(3) and SE(3) (axxb/stats/gaussian.h; review Section 3.8.1).
+// Tests of the Gaussians on SO(3) and SE(3) (axxb/stats/gaussian.h; Ma and Chirikjian's review,
+// Section 3.8.1).
 #include "axxb/stats/gaussian.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Tests of the group mean and covariance (axxb/stats/mean.h; MATH.md sections 2 and 3).
+// Tests of the group mean and covariance (axxb/stats/mean.h; docs/math.md sections 2 and 3).
 #include "axxb/stats/mean.h"
 
 #include <gtest/gtest.h>
@@ -22,7 +22,7 @@ using testing::pose_distance;
 using testing::relative_error;
 using testing::shuffled;
 
-// The exactness claims of MATH.md 3 (measured there <= 4.7e-15) with head room for n up to 150
+// The exactness claims of docs/math.md 3 (measured there <= 4.7e-15) with head room for n up to 150
 // and residual angles close to pi.
 constexpr double kExact = 1e-12;
 
@@ -40,7 +40,7 @@ Matrix6d conjugated_covariance(const Se3d& X, const Matrix6d& Sigma_A) {
   return Ad * Sigma_A * Ad.transpose();
 }
 
-// MATH.md 3: B_i = X^-1 A_i X (any order) gives M_B = X^-1 M_A X and
+// docs/math.md 3: B_i = X^-1 A_i X (any order) gives M_B = X^-1 M_A X and
 // Sigma_B = Ad(X^-1) Sigma_A Ad(X^-1)^T exactly, for any dispersion; with and without the
 // smooth weights (they depend only on the conjugation-invariant residual angle).
 RC_GTEST_PROP(MeanProperty, ExactlyEquivariantUnderConjugation, ()) {
@@ -132,8 +132,9 @@ RC_GTEST_PROP(MeanProperty, IntegerWeightsEqualRepetition, ()) {
   RC_ASSERT(relative_error(rw->covariance, rs->covariance) <= 1e-11);
 }
 
-// The defining equations (review Eq. 51) hold at the returned mean: sum_i w_i x_i = 0, and the
-// covariance is the weighted second moment of x_i = log^v(M^-1 H_i).
+// The defining equations (docs/math.md 2; Ma and Chirikjian's review, Eq. 51) hold at the returned
+// mean: sum_i w_i x_i = 0, and the covariance is the weighted second moment of x_i = log^v(M^-1
+// H_i).
 RC_GTEST_PROP(MeanProperty, SolvesTheMeanEquation, ()) {
   const std::uint64_t seed = *gen_seed();
   const double kappa = *gen_log_real(0.02, 1.0);
@@ -190,7 +191,7 @@ TEST(Mean, SymmetricSetHasKnownMeanAndCovariance) {
   EXPECT_LE(relative_error(r->covariance, Matrix6d(C / 40.0)), 1e-12);
 }
 
-// Iteration counts as MATH.md 2 reports them: about 4 for rotation stds <= 0.06 rad, 6-7 for
+// Iteration counts as docs/math.md 2 reports them: about 4 for rotation stds <= 0.06 rad, 6-7 for
 // <= 0.3, 12-13 for <= 0.9 (the limits below leave room for other spectra and seeds).
 TEST(Mean, IterationCountsAreReported) {
   std::mt19937_64 rng(17);
@@ -211,7 +212,8 @@ TEST(Mean, IterationCountsAreReported) {
   }
 }
 
-// Uniform SO(3) data have no meaningful mean (MATH.md 2): refused with kTooSpread and a reason.
+// Uniform SO(3) data have no meaningful mean (docs/math.md 2): refused with kTooSpread and a
+// reason.
 TEST(Mean, RefusesUniformRotations) {
   std::mt19937_64 rng(23);
   std::vector<Se3d> H;
@@ -228,7 +230,7 @@ TEST(Mean, RefusesUniformRotations) {
   EXPECT_EQ(rs.error().code, ErrorCode::kTooSpread);
 }
 
-// Bimodal data at +-pi/2 about one axis have two fixed points (MATH.md 2): refused, exactly
+// Bimodal data at +-pi/2 about one axis have two fixed points (docs/math.md 2): refused, exactly
 // symmetric and with a little noise.
 TEST(Mean, RefusesBimodalHalfPiData) {
   std::mt19937_64 rng(29);
@@ -262,7 +264,7 @@ TEST(Mean, RefusesBimodalHalfPiData) {
 }
 
 // Concentrated data with one sample at a residual angle near pi: answered, with a warning
-// about the cut locus (MATH.md 6).
+// about the cut locus (docs/math.md 6).
 TEST(Mean, WarnsNearPi) {
   std::mt19937_64 rng(31);
   const Se3d M = random_pose(rng);
@@ -285,7 +287,7 @@ TEST(Mean, WarnsNearPi) {
   EXPECT_TRUE(r2->unique);
 }
 
-// Smooth weights (MATH.md 2): a sample beyond weight_end has weight 0, so it changes nothing
+// Smooth weights (docs/math.md 2): a sample beyond weight_end has weight 0, so it changes nothing
 // once the iteration has left its influence; samples inside weight_start weigh 1.
 TEST(Mean, SmoothWeightsIgnoreFarSamples) {
   EXPECT_EQ(smooth_angle_weight(0.5, 1.0, 2.0), 1.0);

@@ -1,5 +1,5 @@
-// Tests of convolution covariance propagation (axxb/stats/propagation.h; review Eq. 52;
-// MATH.md section 5).
+// Tests of convolution covariance propagation (axxb/stats/propagation.h; Ma and Chirikjian's
+// review, Eq. 52; docs/math.md section 5).
 #include "axxb/stats/propagation.h"
 
 #include <gtest/gtest.h>
@@ -89,7 +89,7 @@ RC_GTEST_PROP(PropagationProperty, CorrectionIsBilinearAndMatchesEnumeration, ()
   RC_ASSERT((expected_ad_squared(A) - Ead2).norm() <= 1e-13 * Ead2.norm());
 }
 
-// MATH.md 6: under isotropic rotational noise B = diag(s^2 I, 0) the rotation block of the
+// docs/math.md 6: under isotropic rotational noise B = diag(s^2 I, 0) the rotation block of the
 // correction is -(5/12) s^2 A_rr + (s^2/12) tr(A_rr) I (so it keeps A_rr's eigenvectors). By
 // hand: sum_ij A_ij hat(e_i) hat(e_j)^T = tr(A) I - A, A'' = A - tr(A) I, B'' = -2 s^2 I.
 RC_GTEST_PROP(PropagationProperty, IsotropicRotationNoiseKeepsEigenvectors, ()) {
@@ -105,7 +105,7 @@ RC_GTEST_PROP(PropagationProperty, IsotropicRotationNoiseKeepsEigenvectors, ()) 
   RC_ASSERT((got - expected).norm() <= 1e-14 * s * s * A.norm());
 }
 
-// The bilinear part of E[z z^T], z = log^v(exp(a) exp(b)), is exactly the MATH.md 5 formula:
+// The bilinear part of E[z z^T], z = log^v(exp(a) exp(b)), is exactly the docs/math.md 5 formula:
 // with symmetric discrete laws for a and b (covariances s^2 A, s^2 B), enumerated exactly, the
 // first-order residual falls as s^4 and the second-order residual as s^6 (the odd moments
 // vanish, so the next terms are of degree (2, 4) and (4, 2)).
@@ -144,9 +144,9 @@ TEST(Propagation, SecondOrderIsTheExactBilinearTerm) {
   EXPECT_LT(r2[2], 1e-2 * r1[2]);
 }
 
-// Monte Carlo agreement at MATH.md 5's setup (seed 11): m1, m2, Sigma_k = s^2 D C_k D,
+// Monte Carlo agreement at docs/math.md 5's setup (seed 11): m1, m2, Sigma_k = s^2 D C_k D,
 // antithetic quadruples (+-x1, +-x2), predictions from the sample covariances of x1 and x2,
-// relative Frobenius error against the group covariance of the samples. MATH.md reports
+// relative Frobenius error against the group covariance of the samples. docs/math.md reports
 // first order ~0.23 s^2 and second order ~0.06 s^4 above a sampling floor.
 TEST(Propagation, MonteCarloRatesMatchMath5) {
   std::mt19937_64 rng(11);
@@ -190,7 +190,7 @@ TEST(Propagation, MonteCarloRatesMatchMath5) {
     EXPECT_LT(e1, 2.0 * 0.23 * s * s) << "s = " << s;
     EXPECT_LT(e2, 0.2 * e1) << "s = " << s;
     EXPECT_LT(mean_shift, 0.1 * s * s * s * s) << "s = " << s;
-    // The orderings the review does not use are far off (MATH.md 5: 0.89 and 0.85).
+    // The orderings the review does not use are far off (docs/math.md 5: 0.89 and 0.85).
     const Matrix6d Ad2 = lie::adjoint<double>(M2), Ad1 = lie::adjoint<double>(M1);
     EXPECT_GT(relative_error(Matrix6d(Ad2 * S1 * Ad2.transpose() + S2), mc->covariance), 0.3);
     EXPECT_GT(relative_error(Matrix6d(S1 + Ad1 * S2 * Ad1.transpose()), mc->covariance), 0.3);

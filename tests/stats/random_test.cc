@@ -163,7 +163,7 @@ TEST(Random, PosesAndScrews) {
   EXPECT_THROW((void)principal_covariance(Eigen::Vector3d(1, 0, 1), So3d()), InvalidArgument);
 }
 
-// MATH.md 5's covariance generator: E[C] = I + 0.2 I, so E[Sigma] = 1.2 s^2 D^2.
+// docs/math.md 5's covariance generator: E[C] = I + 0.2 I, so E[Sigma] = 1.2 s^2 D^2.
 TEST(Random, WishartCovarianceHasTheDocumentedMean) {
   std::mt19937_64 rng(73);
   Matrix6d sum = Matrix6d::Zero();

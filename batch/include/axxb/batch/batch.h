@@ -1,11 +1,11 @@
 // axxb/batch/batch.h: the Batch method for AX = XB WITHOUT correspondence (Ackerman and
-// Chirikjian; review Section 3.8), as corrected and verified in ../shared/design/MATH.md
+// Chirikjian; Ma and Chirikjian's review, Section 3.8), as corrected and verified in docs/math.md
 // sections 2-4 and 6.
 //
 // Given two UNORDERED sets of relative motions {A_i} (hand, T_h1_h2) and {B_j} (eye, T_c1_c2)
 // whose sizes may differ, with B_j = X^-1 A_i X for some unknown pairing, the group means and
 // covariances (stats::mean_and_covariance, right perturbations, xi = (omega, v)) obey exactly
-//   M_A = X M_B X^-1                                   (review Eq. 54; MATH.md 3)
+//   M_A = X M_B X^-1                                   (the review's Eq. 54; docs/math.md 3)
 //   log^v(M_A) = Ad(X) log^v(M_B)                      (Eq. 56, the "mean equation")
 //   Sigma_B = Ad(X^-1) Sigma_A Ad(X^-1)^T               (Eq. 55, the "covariance equation")
 // and X = T_hand_eye is recovered from them. Units: radians and the caller's length unit.
@@ -23,7 +23,7 @@
 
 namespace axxb::batch {
 
-/// Which recovery route of MATH.md 4 to use.
+/// Which recovery route of docs/math.md 4 to use.
 enum class BatchMethod {
   /// (c) unless its predicted rotation error exceeds switch_ratio times that of (d), i.e. when
   /// the rotation-block eigenvalues are too close for the noise (near-repeated eigenvalues).
@@ -39,11 +39,11 @@ enum class BatchMethod {
 /// "auto", "eigen" or "mean_axis".
 const char* to_string(BatchMethod method);
 
-/// Frame of the translation equation (63b, MATH.md 4 (c) step 3):
+/// Frame of the translation equation (63b, docs/math.md 4 (c) step 3):
 ///   A frame: Sigma_A^1 hat(t_X) = R_X Sigma_B^2 R_X^T - Sigma_A^2,
 ///   B frame: Sigma_B^1 hat(y) = Sigma_B^2 - R_X^T Sigma_A^2 R_X, t_X = R_X y.
 /// Isotropic rotational sensor noise adds s^2 I to the S1 block of its own side and biases t_X
-/// by about s^2/lambda (MATH.md 6), so S1 must come from the less noisy side.
+/// by about s^2/lambda (docs/math.md 6), so S1 must come from the less noisy side.
 enum class TranslationFrame {
   kAuto,  ///< the side whose (noise-corrected) S1 has the smaller trace, i.e. the less noisy
   kA,
@@ -55,11 +55,12 @@ const char* to_string(TranslationFrame frame);
 
 struct BatchOptions {
   BatchMethod method = BatchMethod::kAuto;
-  /// Options of both group means (MATH.md 2). mean.smooth_weights = true enables the smooth
-  /// angle weights recommended for widely spread data (rotation stds above ~0.5 rad, MATH.md 6).
+  /// Options of both group means (docs/math.md 2). mean.smooth_weights = true enables the smooth
+  /// angle weights recommended for widely spread data (rotation stds above ~0.5 rad, docs/math.md
+  /// 6).
   stats::MeanOptions mean{};
   /// Known sensor-noise covariances Sigma_eta (6x6, (omega, v), right perturbation: a measured
-  /// motion is A exp(eta)). Subtracted from the sample covariance of the same side (MATH.md 6:
+  /// motion is A exp(eta)). Subtracted from the sample covariance of the same side (docs/math.md 6:
   /// Sigma_meas ~ Sigma + Sigma_eta to first order). Must be symmetric positive semidefinite.
   std::optional<Matrix6d> noise_A;
   std::optional<Matrix6d> noise_B;
@@ -76,7 +77,7 @@ struct BatchOptions {
   double length_scale = 0;
   /// Fewer motions than this on either side: kTooFewSamples.
   std::size_t min_motions = 10;
-  /// Runner-up margin J_(2)/J_(1) below this: kAmbiguous (MATH.md 4: margin >= 4.7 in every
+  /// Runner-up margin J_(2)/J_(1) below this: kAmbiguous (docs/math.md 4: margin >= 4.7 in every
   /// non-degenerate run, exactly 1 for symmetric data).
   double min_margin = 2.0;
   /// Relative eigen-gaps |lambda_i - lambda_j| / lambda_max of S1 below this are treated as
@@ -131,7 +132,7 @@ struct BatchDiagnostics {
   /// Relative gaps (l2 - l1, l3 - l2, l3 - l1) / l3 of each side.
   Eigen::Vector3d relative_gaps_A = Eigen::Vector3d::Zero(),
                   relative_gaps_B = Eigen::Vector3d::Zero();
-  /// Invariants of the means (MATH.md 7): angle th = |log R_M| (rad) and pitch d = (w . v)/th
+  /// Invariants of the means (docs/math.md 7): angle th = |log R_M| (rad) and pitch d = (w . v)/th
   /// (length). For exact data th_A = th_B and d_A = d_B.
   double mean_angle_A = 0, mean_angle_B = 0, pitch_A = 0, pitch_B = 0;
   double length_scale = 0;  ///< L used in the selection cost (length per radian)
@@ -148,8 +149,8 @@ struct BatchDiagnostics {
   double noise_variance_difference = 0;
   /// First-order predicted rotation errors (rad) of (c) and (d): for (c),
   /// sqrt(sum_{i<j} nu (lambda_i + lambda_j) / (lambda_i - lambda_j)^2), nu the per-sample noise
-  /// variance divided by n (this gives 1.1 s / (k sqrt n) for the MATH.md 6 spectrum); infinite
-  /// for a gap below min_relative_gap, or for (d) where it is unavailable.
+  /// variance divided by n (this gives 1.1 s / (k sqrt n) for the docs/math.md 6 spectrum);
+  /// infinite for a gap below min_relative_gap, or for (d) where it is unavailable.
   double predicted_error_c = 0, predicted_error_d = 0;
   /// Rotation angle between the (c) and (d) answers when both were computed (cross-check), else
   /// a negative value.
@@ -174,9 +175,9 @@ struct BatchSolution {
   BatchDiagnostics diagnostics;
 };
 
-/// Solves AX = XB from UNORDERED sets (MATH.md 4, algorithms (c) and (d)):
+/// Solves AX = XB from UNORDERED sets (docs/math.md 4, algorithms (c) and (d)):
 ///  1. M_A, Sigma_A, M_B, Sigma_B by stats::mean_and_covariance (options.mean); the known noise
-///     covariances are subtracted (MATH.md 6).
+///     covariances are subtracted (docs/math.md 6).
 ///  2. (c): S1_A = Q_A Lam Q_A^T, S1_B = Q_B Lam Q_B^T (ascending, det Q = +1); for each of the
 ///     4 D in {diag(1,1,1), diag(-1,-1,1), diag(-1,1,-1), diag(1,-1,-1)}: R = Q_A D Q_B^T
 ///     (Eq. 66 corrected), t from Eq. 63b by least squares (solve_skew_equation), cost
@@ -200,7 +201,8 @@ struct BatchSolution {
                                                 const std::vector<lie::Se3d>& B,
                                                 const BatchOptions& options = {});
 
-/// Least-squares solution of S hat(t) = C over its 9 equations (Eq. 63b, MATH.md 4 (c) step 3):
+/// Least-squares solution of S hat(t) = C over its 9 equations (Eq. 63b, docs/math.md 4 (c) step
+/// 3):
 ///   (tr(S^2) I - S^2) t = vee(S C - (S C)^T),  vee(M - M^T) = (M32 - M23, M13 - M31, M21 - M12).
 /// S symmetric; the 3x3 matrix has eigenvalues lambda_j^2 + lambda_k^2, invertible unless S has
 /// rank < 2. Throws InvalidArgument if the matrix is singular.

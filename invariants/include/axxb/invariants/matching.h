@@ -1,5 +1,6 @@
 // axxb/invariants/matching.h: correspondence recovery for unordered motion sets by matching
-// their screw invariants (MATH.md 7 (i); Ackerman et al.), with a clean O(n^3) Hungarian solver.
+// their screw invariants (docs/math.md 7 (i); Ackerman et al.), with a clean O(n^3) Hungarian
+// solver.
 #pragma once
 
 #include <Eigen/Core>
@@ -38,7 +39,7 @@ struct MatchOptions {
   /// <= gate_chi2. Default: the 0.999 quantile of chi-square with 2 degrees of freedom.
   double gate_chi2 = 13.8155;
   /// When either motion's angle is within near_pi of pi, the slides are compared as |d| (the
-  /// sign of d flips with n -> -n at pi, MATH.md 7). With noise the axis sign is unreliable
+  /// sign of d flips with n -> -n at pi, docs/math.md 7). With noise the axis sign is unreliable
   /// already at some distance from pi; 0.05 rad covers noise up to ~0.01 rad.
   double near_pi = 0.05;
 };
@@ -57,7 +58,7 @@ struct Match {
 ///  1. (theta, d) of each motion (screw_invariants; |t| for pure translations);
 ///  2. scale each coordinate by its standard deviation over A (s_theta, s_d);
 ///  3. C_ij = ((theta_i - theta_j) / s_theta)^2 + ((d_i - d_j) / s_d)^2, |d| where either angle is
-///     near pi (MATH.md 7 (i));
+///     near pi (docs/math.md 7 (i));
 ///  4. Hungarian assignment on C; its residuals give the noise estimate (when not given);
 ///  5. gated assignment: Hungarian again on the chi-square costs of the gate, augmented with one
 ///     "no partner" column per motion of A at cost gate_chi2, so no kept pair exceeds the gate and

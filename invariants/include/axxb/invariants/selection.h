@@ -1,12 +1,12 @@
-// axxb/invariants/selection.h: data selection for AX = XB (review 4.1): well-conditioned motions
-// and motion pairs, and vector-quantization selection (Schmidt, Vogt and Niemann 2004; Schmidt and
-// Niemann 2008, IJRR 27(9)).
+// axxb/invariants/selection.h: data selection for AX = XB (Ma and Chirikjian's review,
+// Section 4.1): well-conditioned motions and motion pairs, and vector-quantization selection
+// (Schmidt, Vogt and Niemann 2004; Schmidt and Niemann 2008, IJRR 27(9)).
 //
-// Why (review 4.1; Tsai and Lenz's error analysis): X is determined by two motions whose rotation
-// axes are neither parallel nor anti-parallel and whose angles are neither 0 nor pi (Shiu and
-// Ahmad). The rotation error of X grows like 1/sin(angle between the axes), and the axis of a
-// motion with angle theta is known to about sigma / theta, so small angles and nearly parallel axes
-// are to be avoided. At theta = pi the axis sign is lost (MATH.md 7).
+// Why (Ma and Chirikjian's review, Section 4.1; Tsai and Lenz's error analysis): X is determined by
+// two motions whose rotation axes are neither parallel nor anti-parallel and whose angles are
+// neither 0 nor pi (Shiu and Ahmad). The rotation error of X grows like 1/sin(angle between the
+// axes), and the axis of a motion with angle theta is known to about sigma / theta, so small angles
+// and nearly parallel axes are to be avoided. At theta = pi the axis sign is lost (docs/math.md 7).
 #pragma once
 
 #include <cstddef>
@@ -38,11 +38,11 @@ double axis_angle(const lie::Se3d& A1, const lie::Se3d& A2);
 bool well_conditioned(const lie::Se3d& A, const SelectionOptions& options = {});
 
 /// Every pair (i, j), i < j, of well-conditioned motions whose axes are at least min_axis_angle
-/// apart: the pairs that determine X (Shiu and Ahmad's condition, review 4.1).
-/// Throws InvalidArgument on bad thresholds (min_angle <= 0, max_angle > pi, min_angle >
-/// max_angle, min_axis_angle outside (0, pi/2]).
-/// Returns kDegenerateMotion when no pair qualifies (the message has the number of
-/// well-conditioned motions and the largest axis angle among them).
+/// apart: the pairs that determine X (Shiu and Ahmad's condition, Ma and Chirikjian's review,
+/// Section 4.1). Throws InvalidArgument on bad thresholds (min_angle <= 0, max_angle > pi,
+/// min_angle > max_angle, min_axis_angle outside (0, pi/2]). Returns kDegenerateMotion when no pair
+/// qualifies (the message has the number of well-conditioned motions and the largest axis angle
+/// among them).
 [[nodiscard]] Result<std::vector<std::pair<std::size_t, std::size_t>>> well_conditioned_pairs(
     const std::vector<lie::Se3d>& A, const SelectionOptions& options = {});
 

@@ -1,14 +1,14 @@
 // axxb/invariants/stream.h: a stamped pose log and its piecewise-geodesic interpolation on SE(3).
 //
-// Used by the time alignment (MATH.md 7 (ii) step 1) and by the calibrate pipeline. A stream is
-// (t_k, H_k), k = 0..n-1, stamps in seconds on the stream's own clock, strictly increasing.
+// Used by the time alignment (docs/math.md 7 (ii) step 1) and by the calibrate pipeline. A stream
+// is (t_k, H_k), k = 0..n-1, stamps in seconds on the stream's own clock, strictly increasing.
 //
 // Why the SE(3) geodesic (screw interpolation) and not rotation geodesic + linear translation:
 // the SE(3) geodesic commutes with fixed left and right factors,
 //   interp(W H_k X, W H_{k+1} X, u) = W interp(H_k, H_{k+1}, u) X,
 // because log(X^-1 M X) = Ad(X^-1) log(M) on the principal branch. So an eye stream
 // Q = W P X interpolates exactly like W P X, and every invariant of relative motions (angle and
-// translation alike) is the same function of time for both streams (MATH.md 7 (ii) step 2).
+// translation alike) is the same function of time for both streams (docs/math.md 7 (ii) step 2).
 #pragma once
 
 #include <cstddef>

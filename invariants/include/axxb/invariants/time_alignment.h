@@ -1,5 +1,5 @@
 // axxb/invariants/time_alignment.h: time offset (and optional linear clock drift) between two
-// asynchronous pose streams, from invariant signals (MATH.md 7 (ii); Ackerman et al.).
+// asynchronous pose streams, from invariant signals (docs/math.md 7 (ii); Ackerman et al.).
 //
 // Model and sign convention (docs/conventions.md): an eye pose stamped s (eye clock) was taken
 // at hand-log time
@@ -9,7 +9,7 @@
 // over a window D are conjugate, Q(s)^-1 Q(s+D) = X^-1 [P(s+tau)^-1 P(s+tau+D)] X, so every
 // conjugacy invariant g of them satisfies g_eye(s) = g_hand(s + tau) without knowing X or W.
 //
-// Method (MATH.md 7 (ii)):
+// Method (docs/math.md 7 (ii)):
 //  0. remove isolated outlier poses (reject_outlier_poses, stream.h) unless disabled;
 //  1. interpolate each stream piecewise-geodesically on SE(3) (stream.h);
 //  2. invariant signal g(s) = angle(H(s)^-1 H(s+D)) (kRotation) or |t(H(s)^-1 H(s+D))|
@@ -47,7 +47,7 @@ enum class InvariantSignal {
 
 /// How the sub-sample peak is found.
 enum class PeakRefinement {
-  kParabola,    ///< MATH.md 7 (ii) step 5 (default: measured as accurate as kContinuous)
+  kParabola,    ///< docs/math.md 7 (ii) step 5 (default: measured as accurate as kContinuous)
   kContinuous,  ///< maximize ZNCC(tau) over continuous tau in [L*-1, L*+1] h by golden-section
                 ///< search, with the hand signal recomputed from the interpolated poses at
                 ///< each candidate tau
@@ -140,8 +140,8 @@ inline double to_hand_time(const TimeAlignment& a, double s) {
 }
 
 /// Estimates the time offset (and, with options.estimate_drift, a linear drift) between the hand
-/// stream (reference clock) and the eye stream (MATH.md 7 (ii), steps above). Frames and X, W do
-/// not matter (conjugacy invariants); units are seconds on each stream's own clock.
+/// stream (reference clock) and the eye stream (docs/math.md 7 (ii), steps above). Frames and X, W
+/// do not matter (conjugacy invariants); units are seconds on each stream's own clock.
 ///
 /// Uncertainty (documented method): the overlap is cut into K segments (options.segments, each
 /// at least min_segment_duration long); in each, a local ZNCC around the global peak with the
@@ -149,7 +149,7 @@ inline double to_hand_time(const TimeAlignment& a, double s) {
 /// offset_sigma = std(tau_k) / sqrt(K). With drift, the least-squares line
 /// tau_k = tau + drift (c_k - s0) gives drift and both standard errors from its residuals
 /// (offset_sigma is the intercept's, at s0); the reported offset then comes from a whole-overlap
-/// ZNCC on the grid stretched by that drift. Measured on the MATH.md setup (10 trials), the
+/// ZNCC on the grid stretched by that drift. Measured on the docs/math.md setup (10 trials), the
 /// reported sigma is 1.3-1.8 times the RMS error: conservative.
 /// Drift search: a coarse grid over drift (the eye signal resampled linearly on each stretched
 /// grid, an FFT search over every lag), the best peak, then two passes of the segment fit on the
@@ -157,8 +157,8 @@ inline double to_hand_time(const TimeAlignment& a, double s) {
 /// With drift d the eye window is D / (1 + d) eye-seconds, so both windows span the same hand
 /// time.
 ///
-/// Measured (MATH.md 7 (ii) setup, 10 trials, parabola): RMS offset error 0.0035 / 0.0038 /
-/// 0.029 / 0.29 ms at s_p = 0 / 1e-4 / 1e-3 / 5e-3 (MATH.md: 0.002 / 0.004 / 0.046 / 0.27);
+/// Measured (docs/math.md 7 (ii) setup, 10 trials, parabola): RMS offset error 0.0035 / 0.0038 /
+/// 0.029 / 0.29 ms at s_p = 0 / 1e-4 / 1e-3 / 5e-3 (docs/math.md: 0.002 / 0.004 / 0.046 / 0.27);
 /// kContinuous gave 0.0034 / 0.0045 / 0.11 / 0.34 ms, so the parabola stays the default. Drift
 /// 200 ppm over 120 s: RMS drift error 0.04 ppm noise-free, 0.8 ppm at s_p = 1e-3.
 ///

@@ -1,5 +1,5 @@
 // axxb/lie/dual_quaternion.h: unit dual quaternions q + eps q' for rigid motions
-// (review Section 3.4, Eqs. 21-24; Daniilidis 1999).
+// (docs/math.md 13 (f); Ma and Chirikjian's review, Section 3.4, Eqs. 21-24; Daniilidis 1999).
 #pragma once
 
 #include <cmath>

@@ -1,4 +1,5 @@
-// axxb/lie/kronecker.h: vec and Kronecker forms of A X = X B (review Section 3.5, Eq. 29).
+// axxb/lie/kronecker.h: vec and Kronecker forms of A X = X B (docs/math.md 13 (g); Ma and
+// Chirikjian's review, Section 3.5, Eq. 29).
 #pragma once
 
 #include <Eigen/Core>
@@ -8,7 +9,7 @@
 namespace axxb::lie {
 
 /// Column stacking: vec(M) = (M(:,0); M(:,1); ...). With it, vec(A X B) = (B^T (x) A) vec(X)
-/// (MATH.md 8, item 14: the review's index list is inconsistent; column stacking is required).
+/// (docs/math.md 8, item 14: the review's index list is inconsistent; column stacking is required).
 template <typename Derived>
 Eigen::Matrix<typename Derived::Scalar, Eigen::Dynamic, 1> vec(
     const Eigen::MatrixBase<Derived>& M) {

@@ -1,4 +1,4 @@
-// axxb/lie/metrics.h: error metrics of review Section 4.2.1 (Eqs. 67-73).
+// axxb/lie/metrics.h: error metrics of Ma and Chirikjian's review, Section 4.2.1 (Eqs. 67-73).
 #pragma once
 
 #include <algorithm>
@@ -15,13 +15,13 @@ inline double rotation_error_matrix(const So3d& R_true, const So3d& R_est) {
 }
 
 /// Eq. 68: |q_true - q_est| with the sign of q_est chosen so that q_true . q_est >= 0
-/// (otherwise the metric is 2 for identical rotations). Equals 2 sin(theta/4) (MATH.md 8.17).
+/// (otherwise the metric is 2 for identical rotations). Equals 2 sin(theta/4) (docs/math.md 8.17).
 inline double rotation_error_quaternion(const So3d& R_true, const So3d& R_est) {
   const Eigen::Vector4d a = R_true.quaternion().coeffs(), b = R_est.quaternion().coeffs();
   return std::min((a - b).norm(), (a + b).norm());
 }
 
-/// Eq. 69, corrected (MATH.md 8.16): |R_true^T R_est - I|_F = 2 sqrt(2) sin(theta/2). The
+/// Eq. 69, corrected (docs/math.md 8.16): |R_true^T R_est - I|_F = 2 sqrt(2) sin(theta/2). The
 /// review's |R_true^T R_est| is the constant sqrt(3).
 inline double rotation_error_relative(const So3d& R_true, const So3d& R_est) {
   return (R_true.matrix().transpose() * R_est.matrix() - Eigen::Matrix3d::Identity()).norm();

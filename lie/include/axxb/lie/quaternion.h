@@ -2,7 +2,8 @@
 //
 // Files store quaternions as x y z w (TUM, ROS). In memory they are Eigen::Quaternion (which
 // stores x y z w and constructs from (w, x, y, z)). Vectors that the solvers build stack the
-// scalar first, (w, x, y, z), as the review's Sections 3.3-3.4 do.
+// scalar first, (w, x, y, z), as Ma and Chirikjian's review does in Sections 3.3-3.4
+// (docs/math.md 13 (c)-(f)).
 #pragma once
 
 #include "axxb/lie/so3.h"

@@ -2,9 +2,9 @@
 //
 // Tangent vectors are xi = (omega, v), rotation first. hat6(xi) = [hat(omega) v; 0 0].
 // Perturbations are on the right: H (+) xi = H exp(hat6(xi)), and log^v(M^-1 H) is the
-// deviation of H from M (the review's Eq. 50 convention). Ad(H) = [R 0; hat(t) R R].
-// References: MATH.md section 1 (corrected review Eq. 53), Sola et al. 2018, Barfoot 2017
-// (SE(3) Jacobian Q block, permuted to the (omega, v) order).
+// deviation of H from M (the convention of Ma and Chirikjian's review, Eq. 50). Ad(H) = [R 0;
+// hat(t) R R]. References: docs/math.md section 1 (the review's Eq. 53, corrected), Sola et al.
+// 2018, Barfoot 2017 (SE(3) Jacobian Q block, permuted to the (omega, v) order).
 #pragma once
 
 #include "axxb/lie/so3.h"
@@ -35,7 +35,7 @@ class Se3 {
   Se3() : t_(Vector3<T>::Zero()) {}
   Se3(const So3<T>& R, const Vector3<T>& t) : R_(R), t_(t) {}
 
-  /// exp(hat6(omega, v)) = [exp(omega) J_l(omega) v; 0 1]. [Sola Eq. 172; MATH.md 1]
+  /// exp(hat6(omega, v)) = [exp(omega) J_l(omega) v; 0 1]. [Sola Eq. 172; docs/math.md 1]
   static Se3 exp(const Vector6<T>& xi) {
     const Vector3<T> w = xi.template head<3>();
     return Se3(So3<T>::exp(w), left_jacobian<T>(w) * xi.template tail<3>());
@@ -69,7 +69,7 @@ class Se3 {
   }
 
   /// log^v(H) = (omega, J_l^-1(omega) t), omega = log(R). Principal branch: angle in [0, pi].
-  /// [Sola Eq. 173; MATH.md 1]
+  /// [Sola Eq. 173; docs/math.md 1]
   Vector6<T> log() const {
     const Vector3<T> w = R_.log();
     Vector6<T> xi;
@@ -97,7 +97,8 @@ class Se3 {
 using Se3d = Se3<double>;
 
 /// Adjoint Ad(H) = [R 0; hat(t) R R], so that Ad(H) xi = vee6(H hat6(xi) H^-1) and
-/// Ad(H1 H2) = Ad(H1) Ad(H2). (Review Eq. 53 as corrected in MATH.md 4: hat(t_H), not hat(x).)
+/// Ad(H1 H2) = Ad(H1) Ad(H2). (Ma and Chirikjian's review, Eq. 53 as corrected in docs/math.md 4:
+/// hat(t_H), not hat(x).)
 template <typename T>
 Matrix6<T> adjoint(const Se3<T>& H) {
   Matrix6<T> Ad;
@@ -107,7 +108,7 @@ Matrix6<T> adjoint(const Se3<T>& H) {
 }
 
 /// ad(xi) = [hat(omega) 0; hat(v) hat(omega)], so ad(x) y = vee6([hat6 x, hat6 y]) and
-/// Ad(exp(x)) = expm(ad(x)). (MATH.md 1)
+/// Ad(exp(x)) = expm(ad(x)). (docs/math.md 1)
 template <typename T>
 Matrix6<T> ad(const Vector6<T>& xi) {
   Matrix6<T> a;

@@ -3,7 +3,7 @@
 // Conventions (docs/conventions.md): hat(a) b = a x b; perturbations on the right,
 // R (+) d = R exp(hat(d)); rotation vectors w = theta n with theta in [0, pi].
 // Reference: Sola, Deray, Atchuthan 2018, "A micro Lie theory" (equation numbers cited below),
-// and ../shared/design/MATH.md section 1 (switch points, measured accuracy).
+// and docs/math.md section 1 (switch points, measured accuracy).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -47,7 +47,7 @@ inline constexpr double kTinyThetaSq = 1e-16;
 inline constexpr double kSeriesThetaSq = 2e-2;
 
 /// Coefficients of R = I + a W + b W^2 and J_l = I + b W + c W^2, W = hat(w), t2 = |w|^2.
-/// b is computed as 2 sin^2(theta/2)/theta^2, which does not cancel (MATH.md 1).
+/// b is computed as 2 sin^2(theta/2)/theta^2, which does not cancel (docs/math.md 1).
 template <typename T>
 struct Rodrigues {
   T a, b, c;
@@ -187,7 +187,7 @@ class So3 {
   }
 
   /// log^v(R) = theta n with theta in [0, pi]. Through the quaternion: omega = 2 atan2(s, w) q/s,
-  /// accurate at 0 and near pi (round trip <= 1e-15, MATH.md 1). At exactly pi both +-pi n
+  /// accurate at 0 and near pi (round trip <= 1e-15, docs/math.md 1). At exactly pi both +-pi n
   /// are valid; the one with the quaternion's sign convention is returned. [Sola Eq. 133]
   Vector3<T> log() const {
     using std::atan2;
@@ -200,7 +200,7 @@ class So3 {
     return (T(2) * atan2(n, w) / n) * q.vec();
   }
 
-  /// Rotation angle in [0, pi]: atan2(|vee(R - R^T)|/2, (tr R - 1)/2) (MATH.md 1), accurate
+  /// Rotation angle in [0, pi]: atan2(|vee(R - R^T)|/2, (tr R - 1)/2) (docs/math.md 1), accurate
   /// everywhere, unlike acos((tr R - 1)/2) near 0 and pi.
   T angle() const {
     using std::atan2;
@@ -224,7 +224,7 @@ class So3 {
 using So3d = So3<double>;
 
 /// Left Jacobian of SO(3): exp(w + d) ~ exp(J_l(w) d) exp(w); J_l = I + b W + c W^2.
-/// [Sola Eq. 145; MATH.md 1]
+/// [Sola Eq. 145; docs/math.md 1]
 template <typename T>
 Matrix3<T> left_jacobian(const Vector3<T>& w) {
   const detail::Rodrigues<T> k = detail::rodrigues<T>(w.squaredNorm());
@@ -233,7 +233,7 @@ Matrix3<T> left_jacobian(const Vector3<T>& w) {
 }
 
 /// J_l^-1(w) = I - W/2 + d W^2 with d = (1 - (theta/2)cot(theta/2))/theta^2. Defined for
-/// theta < 2 pi. [Sola Eq. 146; MATH.md 1]
+/// theta < 2 pi. [Sola Eq. 146; docs/math.md 1]
 template <typename T>
 Matrix3<T> left_jacobian_inverse(const Vector3<T>& w) {
   const Matrix3<T> W = hat(w);

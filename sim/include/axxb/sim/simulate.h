@@ -1,6 +1,6 @@
 // axxb/sim/simulate.h: simulated hand-eye logs from two unsynchronized pose streams.
 //
-// Model (docs/conventions.md, issue 4):
+// Model (docs/conventions.md; the calibration pipeline's model, docs/math.md 9 (a)):
 //   hand log  P(t) = T_base_hand, t on the hand clock (the trajectory of axxb/sim/trajectory.h);
 //   eye log   Q = T_world_eye = W P(h) X, X = T_hand_eye, W = T_world_base;
 //   an eye pose whose capture time on the eye clock is e was taken at hand-clock time

@@ -4,7 +4,7 @@
 //   dP/dt = P hat6(xi(t)),  P(t0) = P0,
 // with xi = (omega, v) the body velocity (rad/s, m/s), rotation first (docs/conventions.md). It is
 // integrated with SUNDIALS CVODE in local exponential coordinates around a moving anchor:
-//   P(t) = P_a exp(z(t)),  dz/dt = J_r(z)^-1 xi(t)   (MATH.md 1, right Jacobian),
+//   P(t) = P_a exp(z(t)),  dz/dt = J_r(z)^-1 xi(t)   (docs/math.md 1, right Jacobian),
 // which follows from exp(z + dz) = exp(z) exp(J_r(z) dz). When the rotation part of z exceeds
 // IntegratorOptions::reanchor_angle the anchor moves to the current pose and z restarts at 0,
 // so J_r^-1 stays far from its singularity at |omega_z| = 2 pi and exp/log stay accurate.
@@ -44,7 +44,7 @@ MotionKind motion_kind_from_string(const std::string& name);
 /// Options for random_profile. Frequencies are drawn uniformly in [min_frequency_hz,
 /// max_frequency_hz], phases uniformly in [0, 2 pi), amplitudes uniformly in the given ranges.
 /// Amplitudes are those of the displacement each sinusoid causes (rad, m): a term of amplitude A
-/// and frequency f has velocity amplitude 2 pi f A. The defaults are the setup of MATH.md 7 (3
+/// and frequency f has velocity amplitude 2 pi f A. The defaults are the setup of docs/math.md 7 (3
 /// sinusoids per component, 0.05-0.65 Hz, 0.2-0.6 rad and 0.05-0.25 m).
 struct ProfileOptions {
   MotionKind kind = MotionKind::kGeneral;

@@ -1,5 +1,5 @@
-// axxb/solvers/solvers.h: hand-eye solvers for AX = XB with known correspondence (review
-// Sections 3.1-3.6, ../shared/design/MATH.md).
+// axxb/solvers/solvers.h: hand-eye solvers for AX = XB with known correspondence (docs/math.md
+// 13; Ma and Chirikjian's review, Sections 3.1-3.7).
 //
 // Conventions (docs/conventions.md): A_i = P_i^-1 P_j is a hand motion (P = T_base_hand),
 // B_i = Q_i^-1 Q_j the matching eye motion (Q = T_world_eye), X = T_hand_eye, and the pairs
@@ -22,10 +22,10 @@
 //
 // Methods (see methods() for the list a CLI prints): shiu-ahmad, park-martin, chou-kamel,
 // horaud-dornaika, tsai-lenz, daniilidis, andreff, horaud-nonlinear, heller-global,
-// zhao-linf, ml, gradient. The global methods of review Sections 3.6.2-3.6.3 are reached
-// through solve() only: heller-global (Heller, Henrion and Pajdla 2014: the global minimizer of
-// Eq. 35, no initial guess, from a Shor SDP relaxation solved by CSDP, with its certificate in
-// the diagnostics: "rank_ratio", "sdp_relative_gap", "optimality_gap_bound",
+// zhao-linf, ml, gradient. The global methods of Ma and Chirikjian's review, Sections 3.6.2-3.6.3
+// are reached through solve() only: heller-global (Heller, Henrion and Pajdla 2014: the global
+// minimizer of Eq. 35, no initial guess, from a Shor SDP relaxation solved by CSDP, with its
+// certificate in the diagnostics: "rank_ratio", "sdp_relative_gap", "optimality_gap_bound",
 // "relaxation_tight"; refused when the relaxation is not tight) and zhao-linf (Zhao 2011: the
 // L-infinity optimum of Eq. 40 as a second-order cone program, CSDP; "delta", "duality_gap").
 // Both measure translations in units of the RMS motion translation ("length_scale"), print
@@ -92,7 +92,7 @@ struct SolveOptions {
   double lambda_translation = 1.0;
   double lambda_rotation = 1.0;
 
-  // --- gradient (review 3.7) ---
+  // --- gradient (docs/math.md 13 (l); Ma and Chirikjian's review, Section 3.7) ---
   /// alpha of the flow dX/dt = -X hat(alpha grad C(X)) (1 / pseudo-time).
   double gradient_rate = 1.0;
   /// Pseudo-time integrated after each arriving pair (OnlineCalibrator::add).
@@ -119,7 +119,8 @@ struct MethodInfo {
   std::string name;         ///< e.g. "park-martin"
   std::string description;  ///< one line
   std::string paper;        ///< the original paper
-  std::string section;      ///< review section and equations, e.g. "3.2, Eqs. 10-12"
+  std::string
+      section;  ///< section and equations of Ma and Chirikjian's review, e.g. "3.2, Eqs. 10-12"
 };
 
 /// The methods solve() accepts, in the order of the review. Each is implemented and tested.
@@ -200,67 +201,70 @@ struct MotionCheck {
 // "rotation_residual_rms" = sqrt(mean |log^v(R_A R_X R_B^T R_X^T)|^2) (rad) and
 // "translation_residual_rms" = sqrt(mean |R_A t_X + t_A - R_X t_B - t_X|^2). ---
 
-/// Shiu and Ahmad 1989 (review 3.1, Eqs. 5-9). For each pair, R_X = Rot(n_A, beta) R_p with
-/// R_p the rotation taking n_B to n_A (Eq. 5), linear in (cos beta, sin beta). Equating the
-/// families gives linear equations (Eq. 8: the paper's 9x4 system for two motions). For any
-/// number of motions axxb solves them jointly with a common R_bar = R_X (no reference motion),
-/// min sum_i w_i |R_i(c_i, s_i) - R_bar|_F^2, w_i = 2 (1 - cos theta_i), eliminating (c_i, s_i)
-/// exactly (9x9 normal equations, O(n)); for two motions this is the least squares of Eq. 8.
-/// R_X = SO(3) projection of R_bar; t_X from Eq. 9. Minimal case: 2 motions, non-parallel axes.
+/// Shiu and Ahmad 1989 (docs/math.md 13 (a); Ma and Chirikjian's review, Section 3.1, Eqs. 5-9).
+/// For each pair, R_X = Rot(n_A, beta) R_p with R_p the rotation taking n_B to n_A (Eq. 5), linear
+/// in (cos beta, sin beta). Equating the families gives linear equations (Eq. 8: the paper's 9x4
+/// system for two motions). For any number of motions axxb solves them jointly with a common R_bar
+/// = R_X (no reference motion), min sum_i w_i |R_i(c_i, s_i) - R_bar|_F^2, w_i = 2 (1 - cos
+/// theta_i), eliminating (c_i, s_i) exactly (9x9 normal equations, O(n)); for two motions this is
+/// the least squares of Eq. 8. R_X = SO(3) projection of R_bar; t_X from Eq. 9. Minimal case: 2
+/// motions, non-parallel axes.
 [[nodiscard]] Result<HandEyeSolution> shiu_ahmad(const std::vector<lie::Se3d>& A,
                                                  const std::vector<lie::Se3d>& B,
                                                  const SolveOptions& options = {});
 
-/// Park and Martin 1994 (review 3.2, Eqs. 10-12): M = sum_i beta_i alpha_i^T, alpha = log^v R_A,
-/// beta = log^v R_B; R_X = (M^T M)^-1/2 M^T (Eq. 11), computed as the SVD polar factor of M^T
-/// (equal when M is non-singular with det > 0; also defined for 2 motions, where M has rank 2,
-/// which makes Eq. 10's two-pair closed form a special case); t_X from Eq. 12. O(n), no heap
-/// allocation per motion.
+/// Park and Martin 1994 (docs/math.md 13 (b); Ma and Chirikjian's review, Section 3.2, Eqs. 10-12):
+/// M = sum_i beta_i alpha_i^T, alpha = log^v R_A, beta = log^v R_B; R_X = (M^T M)^-1/2 M^T (Eq.
+/// 11), computed as the SVD polar factor of M^T (equal when M is non-singular with det > 0; also
+/// defined for 2 motions, where M has rank 2, which makes Eq. 10's two-pair closed form a special
+/// case); t_X from Eq. 12. O(n), no heap allocation per motion.
 [[nodiscard]] Result<HandEyeSolution> park_martin(const std::vector<lie::Se3d>& A,
                                                   const std::vector<lie::Se3d>& B,
                                                   const SolveOptions& options = {});
 
-/// Chou and Kamel 1991 (review 3.3.1, Eqs. 13-17). Per pair, q_A q_X = q_X q_B is
-/// E q_X = 0 with E = sin(theta/2) E_0 (Eq. 15); the null space of E_0 is spanned by V_2
-/// (two right singular vectors, Eq. 16). q_X is the unit vector closest to every span(V_2,i):
-/// the smallest eigenvector of sum_i (I - V_2,i V_2,i^T) (for two pairs: the intersection of
-/// the two planes, the paper's solution). t_X: per pair Eq. 17's line of solutions
-/// t = t_p,i + z n_A,i with t_p,i = (1/2)(I - n n^T + cot(theta/2) hat(n)) (t_A - R_X t_B)
-/// (the pseudo-inverse of I - R_A); t_X is the point closest to all lines.
+/// Chou and Kamel 1991 (docs/math.md 13 (c); Ma and Chirikjian's review, Section 3.3.1, Eqs.
+/// 13-17). Per pair, q_A q_X = q_X q_B is E q_X = 0 with E = sin(theta/2) E_0 (Eq. 15); the null
+/// space of E_0 is spanned by V_2 (two right singular vectors, Eq. 16). q_X is the unit vector
+/// closest to every span(V_2,i): the smallest eigenvector of sum_i (I - V_2,i V_2,i^T) (for two
+/// pairs: the intersection of the two planes, the paper's solution). t_X: per pair Eq. 17's line of
+/// solutions t = t_p,i + z n_A,i with t_p,i = (1/2)(I - n n^T + cot(theta/2) hat(n)) (t_A - R_X
+/// t_B) (the pseudo-inverse of I - R_A); t_X is the point closest to all lines.
 [[nodiscard]] Result<HandEyeSolution> chou_kamel(const std::vector<lie::Se3d>& A,
                                                  const std::vector<lie::Se3d>& B,
                                                  const SolveOptions& options = {});
 
-/// Horaud and Dornaika 1995, linear form (review 3.3.2, Eqs. 18-20): q_X is the unit
-/// eigenvector of the smallest eigenvalue of K = sum_i Q_i^T Q_i, Q_i = L(n_A,i) - R(n_B,i)
-/// (quaternion multiplication matrices of the pure axis quaternions, so Q_i q = n_A q - q n_B);
-/// t_X from Eq. 12.
+/// Horaud and Dornaika 1995, linear form (docs/math.md 13 (d); Ma and Chirikjian's review,
+/// Section 3.3.2, Eqs. 18-20): q_X is the unit eigenvector of the smallest eigenvalue of K = sum_i
+/// Q_i^T Q_i, Q_i = L(n_A,i) - R(n_B,i) (quaternion multiplication matrices of the pure axis
+/// quaternions, so Q_i q = n_A q - q n_B); t_X from Eq. 12.
 [[nodiscard]] Result<HandEyeSolution> horaud_dornaika(const std::vector<lie::Se3d>& A,
                                                       const std::vector<lie::Se3d>& B,
                                                       const SolveOptions& options = {});
 
-/// Tsai and Lenz 1989 (review ref. [1], OpenCV's default). Modified Rodrigues vectors
-/// P = 2 sin(theta/2) n; hat(P_A + P_B) g = P_B - P_A in least squares for the Cayley vector
-/// g = tan(theta_X/2) n_X, R_X = ((1 - g.g) I + 2 g g^T + 2 hat(g)) / (1 + g.g); t_X from
-/// Eq. 12. The Cayley vector degrades as theta_X -> pi, so when the first solve gives
-/// theta_X > 90 deg the system is solved again in an eye frame rotated by that estimate
-/// (X' = X S near the identity; diagnostic "frame_conditioned" = 1); see tsai_lenz.cc.
+/// Tsai and Lenz 1989 (ref. [1] of Ma and Chirikjian's review, OpenCV's default). Modified
+/// Rodrigues vectors P = 2 sin(theta/2) n; hat(P_A + P_B) g = P_B - P_A in least squares for the
+/// Cayley vector g = tan(theta_X/2) n_X, R_X = ((1 - g.g) I + 2 g g^T + 2 hat(g)) / (1 + g.g); t_X
+/// from Eq. 12. The Cayley vector degrades as theta_X -> pi, so when the first solve gives theta_X
+/// > 90 deg the system is solved again in an eye frame rotated by that estimate (X' = X S near the
+/// identity; diagnostic "frame_conditioned" = 1); see tsai_lenz.cc.
 [[nodiscard]] Result<HandEyeSolution> tsai_lenz(const std::vector<lie::Se3d>& A,
                                                 const std::vector<lie::Se3d>& B,
                                                 const SolveOptions& options = {});
 
-/// Daniilidis 1999 (review 3.4, Eqs. 21-28). Each pair's unit dual quaternions a, b (signs
-/// aligned so that the real scalar parts agree, w >= 0, which keeps Eq. 26 valid for rotations
-/// beyond 120 deg) gives S_i (6x8, Eq. 26); T stacks them (Eq. 27); (q; q') = l1 v7 + l2 v8
-/// (Eq. 28) with l1, l2 from the paper's quadratic: q^T q' = 0 fixes l1/l2 (two roots), the
-/// root maximizing |q| is taken, and |q| = 1 fixes the scale. Diagnostics "singular_value_6",
-/// "singular_value_7" (the gap that makes the null space 2-dimensional).
+/// Daniilidis 1999 (docs/math.md 13 (f); Ma and Chirikjian's review, Section 3.4, Eqs. 21-28). Each
+/// pair's unit dual quaternions a, b (signs aligned so that the real scalar parts agree, w >= 0,
+/// which keeps Eq. 26 valid for rotations beyond 120 deg) gives S_i (6x8, Eq. 26); T stacks them
+/// (Eq. 27); (q; q') = l1 v7 + l2 v8 (Eq. 28) with l1, l2 from the paper's quadratic: q^T q' = 0
+/// fixes l1/l2 (two roots), the root maximizing |q| is taken, and |q| = 1 fixes the scale.
+/// Diagnostics "singular_value_6", "singular_value_7" (the gap that makes the null space
+/// 2-dimensional).
 [[nodiscard]] Result<HandEyeSolution> daniilidis(const std::vector<lie::Se3d>& A,
                                                  const std::vector<lie::Se3d>& B,
                                                  const SolveOptions& options = {});
 
 /// Which parts of X a set of motions determines, from the singular values of the stacked
-/// Kronecker systems of Andreff et al. 2001 (review 3.5, Eqs. 30-31).
+/// Kronecker systems of Andreff et al. 2001 (docs/math.md 13 (g); Ma and Chirikjian's review,
+/// Section 3.5, Eqs. 30-31).
 struct Observability {
   /// Singular values of the stacked 9n x 9 matrix of Eq. 30, ascending, divided by sqrt(n).
   Eigen::Matrix<double, 9, 1> rotation_singular_values;
@@ -284,29 +288,31 @@ struct Observability {
   std::vector<std::string> summary;
 };
 
-/// Observability analysis of Andreff et al. (review 3.5 and 4.1): never fails (works on
-/// degenerate data, which is its purpose). A direction counts as determined when its singular
-/// value exceeds observability_tolerance times the largest possible (2 for Eq. 30, 2 for
-/// Eq. 31) and sqrt of the noise floor 3 rotation_noise. Throws InvalidArgument on an empty set
-/// or A.size() != B.size().
+/// Observability analysis of Andreff et al. (docs/math.md 13 (g); Ma and Chirikjian's review,
+/// Section 3.5 and 4.1): never fails (works on degenerate data, which is its purpose). A direction
+/// counts as determined when its singular value exceeds observability_tolerance times the largest
+/// possible (2 for Eq. 30, 2 for Eq. 31) and sqrt of the noise floor 3 rotation_noise. Throws
+/// InvalidArgument on an empty set or A.size() != B.size().
 Observability observability(const std::vector<lie::Se3d>& A, const std::vector<lie::Se3d>& B,
                             const SolveOptions& options = {});
 
-/// Andreff, Horaud and Espiau 2001 (review 3.5, Eqs. 29-33). vec(R_X) (column stacking) is the
-/// null vector of the stacked I9 - R_B (x) R_A (Eq. 30, smallest eigenvector of the 9x9 normal
-/// matrix); its 3x3 reshape is orthogonalized (Eq. 32, SVD polar factor) and its sign fixed so
-/// that det = +1 (Eq. 33); t_X from Eq. 31. Diagnostics include the observability analysis
+/// Andreff, Horaud and Espiau 2001 (docs/math.md 13 (g); Ma and Chirikjian's review, Section 3.5,
+/// Eqs. 29-33). vec(R_X) (column stacking) is the null vector of the stacked I9 - R_B (x) R_A (Eq.
+/// 30, smallest eigenvector of the 9x9 normal matrix); its 3x3 reshape is orthogonalized (Eq. 32,
+/// SVD polar factor) and its sign fixed so that det = +1 (Eq. 33); t_X from Eq. 31. Diagnostics
+/// include the observability analysis
 /// ("observability.rotation_nullity", "observability.translation_rank", ...); on degenerate
 /// data the Error message carries the analysis's summary.
 [[nodiscard]] Result<HandEyeSolution> andreff(const std::vector<lie::Se3d>& A,
                                               const std::vector<lie::Se3d>& B,
                                               const SolveOptions& options = {});
 
-/// Horaud and Dornaika 1995, simultaneous form (review 3.6.1, Eq. 34), with Ceres: minimizes
-/// lambda_t / L^2 sum |R_X t_B - (R_A - I) t_X - t_A|^2 + lambda_r sum |n_A - R_X n_B|^2
-/// (L^2 = mean |t_A|^2) over (q_X, t_X), starting from seed_method. The unit-norm penalty
-/// lambda_3 (1 - q^T q)^2 of Eq. 34 is replaced by ceres::EigenQuaternionManifold, its
-/// lambda_3 -> infinity limit (|q| = 1 exactly). Returns kNotConverged / kSolverFailure.
+/// Horaud and Dornaika 1995, simultaneous form (docs/math.md 13 (h); Ma and Chirikjian's review,
+/// Section 3.6.1, Eq. 34), with Ceres: minimizes lambda_t / L^2 sum |R_X t_B - (R_A - I) t_X -
+/// t_A|^2 + lambda_r sum |n_A - R_X n_B|^2 (L^2 = mean |t_A|^2) over (q_X, t_X), starting from
+/// seed_method. The unit-norm penalty lambda_3 (1 - q^T q)^2 of Eq. 34 is replaced by
+/// ceres::EigenQuaternionManifold, its lambda_3 -> infinity limit (|q| = 1 exactly). Returns
+/// kNotConverged / kSolverFailure.
 [[nodiscard]] Result<HandEyeSolution> horaud_nonlinear(const std::vector<lie::Se3d>& A,
                                                        const std::vector<lie::Se3d>& B,
                                                        const SolveOptions& options = {});
@@ -321,22 +327,22 @@ Observability observability(const std::vector<lie::Se3d>& A, const std::vector<l
                                          const std::vector<lie::Se3d>& B,
                                          const SolveOptions& options = {});
 
-/// Ackerman et al.'s online gradient descent on SE(3) (review 3.7, Eqs. 42-46) as a gradient
-/// flow integrated with SUNDIALS CVODE. Cost C(X) = (1/n) sum_i |A_i X - X B_i|_F^2 (4x4
-/// Frobenius; the review's Eq. 46 writes the unsquared norm, which is not differentiable at the
-/// solution, so the squared form of the paper's implementation is used). Its right Lie
-/// gradient (Eq. 43) is grad_omega = 4 vee(skew(G_3x3)), grad_v = 2 G_(0:3, 3) with
-/// G = (1/n) sum_i [(A_i X)^T D_i - X^T D_i B_i^T], D_i = A_i X - X B_i. The flow
-/// dX/dt = -X hat(alpha grad C(X)) (Eq. 45, the continuous limit of the update Eq. 44) is
-/// integrated in the chart X = X_0 exp(xi), dxi/dt = J_r^-1(xi) (-alpha grad C), with X_0
-/// re-anchored after every segment. C is a quadratic form in vec(X), so the pairs are kept as
-/// one 16x16 matrix and each add() costs O(1) memory and time. Pairs are used one at a time in
-/// order: after pair k arrives the flow runs for gradient_horizon over pairs 1..k (the online
-/// behaviour). Not convex: the result is the minimum in the basin of the start. Measured from the
-/// identity: exact (<= 1e-15) for 30 of 30 random X (angles up to 2.95 rad) with 12 motions
-/// spanning 0.01-3 rad; wrong minima for minimal 2-motion sets and for sets whose every rotation
-/// exceeds 120 deg, so give initial_guess there (e.g. a closed-form answer). Rotations of ~1e-3 rad
-/// make the flow slow (curvature ~ theta^2): converge() may then report kNotConverged.
+/// Ackerman et al.'s online gradient descent on SE(3) (docs/math.md 13 (l); Ma and Chirikjian's
+/// review, Section 3.7, Eqs. 42-46) as a gradient flow integrated with SUNDIALS CVODE. Cost C(X) =
+/// (1/n) sum_i |A_i X - X B_i|_F^2 (4x4 Frobenius; the review's Eq. 46 writes the unsquared norm,
+/// which is not differentiable at the solution, so the squared form of the paper's implementation
+/// is used). Its right Lie gradient (Eq. 43) is grad_omega = 4 vee(skew(G_3x3)), grad_v = 2 G_(0:3,
+/// 3) with G = (1/n) sum_i [(A_i X)^T D_i - X^T D_i B_i^T], D_i = A_i X - X B_i. The flow dX/dt =
+/// -X hat(alpha grad C(X)) (Eq. 45, the continuous limit of the update Eq. 44) is integrated in the
+/// chart X = X_0 exp(xi), dxi/dt = J_r^-1(xi) (-alpha grad C), with X_0 re-anchored after every
+/// segment. C is a quadratic form in vec(X), so the pairs are kept as one 16x16 matrix and each
+/// add() costs O(1) memory and time. Pairs are used one at a time in order: after pair k arrives
+/// the flow runs for gradient_horizon over pairs 1..k (the online behaviour). Not convex: the
+/// result is the minimum in the basin of the start. Measured from the identity: exact (<= 1e-15)
+/// for 30 of 30 random X (angles up to 2.95 rad) with 12 motions spanning 0.01-3 rad; wrong minima
+/// for minimal 2-motion sets and for sets whose every rotation exceeds 120 deg, so give
+/// initial_guess there (e.g. a closed-form answer). Rotations of ~1e-3 rad make the flow slow
+/// (curvature ~ theta^2): converge() may then report kNotConverged.
 class OnlineCalibrator {
  public:
   /// Starts at options.initial_guess (identity when empty). Throws InvalidArgument for a

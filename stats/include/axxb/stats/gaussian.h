@@ -1,15 +1,16 @@
 // axxb/stats/gaussian.h: Gaussians on SO(3) and SE(3) in exponential coordinates
-// (review Section 3.8.1; MATH.md sections 1-2 for the conventions).
+// (Ma and Chirikjian's review, Section 3.8.1; docs/math.md sections 1-2 for the conventions).
 //
 // The model. A Gaussian with mean M and covariance Sigma is the law of
 //     H = M exp(hat(x)),   x ~ N(0, Sigma),
 // with x = (omega, v) in SE(3) (rotation first) or x = omega in SO(3): the perturbation is on the
 // RIGHT, and the deviation of H from M is x = log^v(M^-1 H) (principal log, angle in [0, pi]),
-// the same convention as the group mean and covariance of mean.h (review Eqs. 50-51).
+// the same convention as the group mean and covariance of mean.h (docs/math.md 2; Ma and
+// Chirikjian's review, Eqs. 50-51).
 //
 // The measure. Densities are with respect to the Haar measure dH of the group (SE(3) is
-// unimodular, so left and right Haar measures agree; review Appendix A, Eq. 74), normalized to
-// agree with Lebesgue measure in exponential coordinates at the identity:
+// unimodular, so left and right Haar measures agree; Ma and Chirikjian's review, Appendix A, Eq.
+// 74), normalized to agree with Lebesgue measure in exponential coordinates at the identity:
 //     dH = |det J_r(x)| dx,   |det J_r| = j(theta)^k,   j(theta) = (sin(theta/2) / (theta/2))^2,
 // with k = 1 for SO(3) and k = 2 for SE(3) (the SE(3) Jacobian is block triangular with two
 // copies of the SO(3) one), theta = |omega|. With this normalization vol(SO(3)) = 8 pi^2, and on
@@ -101,7 +102,7 @@ class So3Gaussian {
 };
 
 /// Gaussian on SE(3): H = M exp(hat6(x)), x = (omega, v) ~ N(0, Sigma), Sigma 6x6 SPD in the
-/// (omega, v) order (rad^2, rad m, m^2). Review Section 3.8.1.
+/// (omega, v) order (rad^2, rad m, m^2). Ma and Chirikjian's review, Section 3.8.1.
 class Se3Gaussian {
  public:
   static constexpr int kDim = 6;

@@ -1,5 +1,5 @@
-// axxb/stats/mean.h: group mean and covariance of a set of rigid motions (review Eqs. 50-51,
-// algorithm MEAN of ../shared/design/MATH.md section 2).
+// axxb/stats/mean.h: group mean and covariance of a set of rigid motions (docs/math.md 2; Ma and
+// Chirikjian's review, Eqs. 50-51, algorithm MEAN of docs/math.md section 2).
 #pragma once
 
 #include <string>
@@ -16,8 +16,9 @@ struct MeanOptions {
   int max_iterations = 100;
   /// An unconverged iteration whose last step is below this is returned with converged = false.
   double accept_tolerance = 1e-8;
-  /// Smooth angle weights (MATH.md 2): w = 1 up to residual angle weight_start, a raised cosine
-  /// down to 0 at weight_end. Best under noise for widely spread data (residual angles near pi).
+  /// Smooth angle weights (docs/math.md 2): w = 1 up to residual angle weight_start, a raised
+  /// cosine down to 0 at weight_end. Best under noise for widely spread data (residual angles near
+  /// pi).
   bool smooth_weights = false;
   double weight_start = 0.6 * kPi;
   double weight_end = 0.85 * kPi;
@@ -38,17 +39,18 @@ struct MeanResult {
   double concentration = 0;       ///< smallest singular value of the weighted mean rotation matrix
   bool unique = false;            ///< every residual angle < pi/2: the mean is provably unique
   double effective_count = 0;     ///< (sum w)^2 / sum w^2
-  std::vector<std::string> warnings;  ///< e.g. residual angles near pi (cut locus, MATH.md 6)
+  std::vector<std::string> warnings;  ///< e.g. residual angles near pi (cut locus, docs/math.md 6)
 };
 
-/// Group mean and covariance (MATH.md 2, review Eqs. 50-51), right perturbations:
+/// Group mean and covariance (docs/math.md 2, Ma and Chirikjian's review, Eqs. 50-51), right
+/// perturbations:
 ///  1. R0 = polar(sum_i w_i R_i) (SVD, conjugation-equivariant start);
 ///  2. R <- R exp(sum_i w_i log(R^T R_i) / sum_i w_i) until the step is below tolerance;
 ///  3. t_M = R (sum_i w_i J_l^-1(w_i))^-1 sum_i w_i J_l^-1(w_i) R^T t_i in closed form,
 ///     w_i = log^v(R^T R_i) (unique whenever every residual angle < pi);
 ///  4. Sigma = sum_i w_i x_i x_i^T / sum_i w_i, x_i = (w_i, J_l^-1(w_i) R^T (t_i - t_M)).
 /// The result is exactly equivariant: for H_i' = G^-1 H_i G, M' = G^-1 M G and
-/// Sigma' = Ad(G^-1) Sigma Ad(G^-1)^T (MATH.md 3).
+/// Sigma' = Ad(G^-1) Sigma Ad(G^-1)^T (docs/math.md 3).
 /// weights: empty (all 1) or one non-negative finite weight per pose, not all zero.
 /// Throws InvalidArgument on an empty set, a weight count mismatch or a bad weight.
 /// Returns kTooSpread (spread gate above, or a rank < 2 rotation sum), kNotConverged (kTooSpread
@@ -58,7 +60,7 @@ struct MeanResult {
                                                      const MeanOptions& options = {},
                                                      const std::vector<double>& weights = {});
 
-/// The raised-cosine weight of MATH.md 2 for a residual angle theta.
+/// The raised-cosine weight of docs/math.md 2 for a residual angle theta.
 double smooth_angle_weight(double theta, double start, double end);
 
 }  // namespace axxb::stats

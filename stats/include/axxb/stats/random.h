@@ -42,7 +42,7 @@ lie::Se3d random_pose(URBG& rng, double translation_std = 1.0) {
 }
 
 /// exp(hat6(angle n, v_norm u)) with n, u independent and uniform on the sphere: a screw motion
-/// of rotation angle `angle` (rad) and |v| = v_norm (m). MATH.md 6 uses angle 0.8, v_norm 0.3.
+/// of rotation angle `angle` (rad) and |v| = v_norm (m). docs/math.md 6 uses angle 0.8, v_norm 0.3.
 template <typename URBG>
 lie::Se3d random_pose_with_screw(URBG& rng, double angle, double v_norm) {
   Vector6d xi;
@@ -81,9 +81,9 @@ Eigen::Matrix<double, N, N> random_spd(URBG& rng, double min_eig, double max_eig
   return 0.5 * (S + S.transpose());
 }
 
-/// MATH.md 5's covariance generator: s^2 D C D with C = L L^T / 6 + 0.2 I, L a 6x6 matrix of
-/// N(0, 1) entries, D = diag(1, 1, 1, d, d, d), d = translation_scale (m/rad; MATH.md uses 0.5).
-/// Correlated between all six coordinates. Throws InvalidArgument unless s > 0 and
+/// docs/math.md 5's covariance generator: s^2 D C D with C = L L^T / 6 + 0.2 I, L a 6x6 matrix of
+/// N(0, 1) entries, D = diag(1, 1, 1, d, d, d), d = translation_scale (m/rad; docs/math.md uses
+/// 0.5). Correlated between all six coordinates. Throws InvalidArgument unless s > 0 and
 /// translation_scale > 0.
 template <typename URBG>
 Matrix6d random_wishart_covariance(URBG& rng, double s, double translation_scale = 0.5) {
@@ -116,7 +116,7 @@ inline Eigen::Matrix3d principal_covariance(const Eigen::Vector3d& stds, const l
 
 /// Block-diagonal SE(3) covariance in (omega, v): rotation block principal_covariance(rot_stds,
 /// rot_frame) (rad^2), translation block principal_covariance(trans_stds, trans_frame) (m^2),
-/// no rotation-translation correlation (the data model of MATH.md 6).
+/// no rotation-translation correlation (the data model of docs/math.md 6).
 inline Matrix6d pose_covariance(const Eigen::Vector3d& rot_stds, const lie::So3d& rot_frame,
                                 const Eigen::Vector3d& trans_stds, const lie::So3d& trans_frame) {
   Matrix6d S = Matrix6d::Zero();
@@ -135,7 +135,7 @@ So3Gaussian random_anisotropic_so3_gaussian(URBG& rng, const lie::So3d& mean,
 
 /// An SE(3) Gaussian with mean `mean`, rotation principal stds rot_stds (rad) and translation
 /// principal stds trans_stds (m), each along its own random principal frame (uniform on SO(3)):
-/// MATH.md 6's x = (P_r diag(rot_stds) g1, P_t diag(trans_stds) g2).
+/// docs/math.md 6's x = (P_r diag(rot_stds) g1, P_t diag(trans_stds) g2).
 template <typename URBG>
 Se3Gaussian random_anisotropic_gaussian(URBG& rng, const lie::Se3d& mean,
                                         const Eigen::Vector3d& rot_stds,
@@ -156,7 +156,7 @@ auto sample_n(const Dist& dist, URBG& rng, std::size_t n) {
 
 /// A finite mixture sum_k w_k g_k of Gaussians (G = So3Gaussian or Se3Gaussian), weights
 /// normalized to sum 1. Use it for multimodal test data (e.g. the bimodal +-pi/2 sets that the
-/// group mean must refuse, MATH.md 2).
+/// group mean must refuse, docs/math.md 2).
 template <typename G>
 class GaussianMixture {
  public:
@@ -187,7 +187,8 @@ class GaussianMixture {
   const std::vector<double>& weights() const { return weights_; }
   const std::vector<G>& components() const { return components_; }
 
-  /// sum_k w_k rho_k(H) with the review's component density (gaussian.h).
+  /// sum_k w_k rho_k(H) with the component density of Ma and Chirikjian's review (gaussian.h,
+  /// docs/math.md 14 (b)).
   double density(const Group& H) const {
     double p = 0;
     for (std::size_t k = 0; k < components_.size(); ++k)
