@@ -16,6 +16,7 @@ axxb_add_module(sim
     src/writer.cc
   DEPENDS lie
   PRIVATE_LIBS SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense
-               SUNDIALS::sunmatrixdense $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>
+               SUNDIALS::sunmatrixdense
   PRIVATE_INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/internal
 )
+target_link_libraries(axxb_sim PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
