@@ -30,8 +30,9 @@ Assignment solve_assignment(const Eigen::MatrixXd& cost);
 struct MatchOptions {
   /// Standard deviation of the invariants' noise in one motion (theta in rad, slide in m). The gate
   /// uses sqrt(2) times it (a difference of two noisy motions). <= 0 (default): estimated from the
-  /// assigned pairs' residuals as 1.4826 MAD / sqrt(2) (robust while under half are wrong),
-  /// floored at relative_sigma_floor times the spread.
+  /// assigned pairs' residuals as stats::mad_sigma_about_zero / sqrt(2), i.e. 1.4826 times the
+  /// median |residual| (robust while under half are wrong; docs/math.md 11 (a)), floored at
+  /// relative_sigma_floor times the spread.
   double sigma_theta = 0;
   double sigma_slide = 0;
   double relative_sigma_floor = 1e-6;
