@@ -11,6 +11,11 @@ if(TARGET axxb::io)
   target_link_libraries(batch_speed PRIVATE axxb::batch axxb::io axxb_warnings)
 endif()
 
+# How often the verdict refuses good simulated logs (docs/trust.md; no OpenCV needed).
+add_executable(verdict_acceptance verdict_acceptance.cc)
+target_include_directories(verdict_acceptance PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(verdict_acceptance PRIVATE axxb::calibrate axxb::sim axxb_warnings)
+
 # Every axxb solver with correspondence vs OpenCV's calibrateHandEye (docs/benchmarks.md). OpenCV
 # is linked only here, never by the library or the CLI.
 find_package(OpenCV REQUIRED COMPONENTS core calib3d)

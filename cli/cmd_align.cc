@@ -1,5 +1,5 @@
 // `axxb align --hand H --eye E`: the time offset (and with --drift a linear clock drift) between
-// two stamped pose logs from invariant signals alone (no X needed; MATH.md 7 (ii),
+// two stamped pose logs from invariant signals alone (no X needed; docs/math.md 7 (ii),
 // axxb/invariants/time_alignment.h).
 #include <algorithm>
 #include <cmath>
@@ -149,7 +149,7 @@ void setup_align(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "align",
       "Time offset (and with --drift a linear clock drift) between a hand and an eye log from "
-      "invariant signals; needs no X (MATH.md 7 (ii))");
+      "invariant signals; needs no X (docs/math.md 7 (ii))");
   auto o = std::make_shared<AlignCliOptions>();
   sub->add_option("--hand", o->hand.path, "Hand log (reference clock), TUM or CSV")->required();
   sub->add_option("--eye", o->eye.path, "Eye log, TUM or CSV")->required();

@@ -1,5 +1,5 @@
 // `axxb calibrate --hand H --eye E`: X, the time offset and W from two unsynchronized stamped
-// pose logs, without being told the correspondence (axxb/calibrate/calibrate.h; MATH.md 7).
+// pose logs, without being told the correspondence (axxb/calibrate/calibrate.h; docs/math.md 7).
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -101,7 +101,7 @@ void setup_calibrate(CLI::App& app) {
       "X = T_hand_eye, the time offset and W = T_world_base from two unsynchronized stamped "
       "logs (hand P = T_base_hand, eye Q = T_world_eye, Q(s) = W P(s + time_offset) X), "
       "without correspondence: invariant time alignment, Batch initial X, joint Ceres "
-      "refinement (MATH.md 7)");
+      "refinement (docs/math.md 7)");
   auto o = std::make_shared<CalibrateCliOptions>();
   sub->add_option("--hand", o->hand.path,
                   "Hand log P(t) = T_base_hand (TUM or CSV t,x,y,z,qx,qy,qz,qw)")

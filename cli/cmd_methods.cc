@@ -23,7 +23,7 @@ int run_methods(bool as_json) {
         {{"name", "batch"},
          {"description", "Batch method: X from the group means and covariances of unordered sets"},
          {"paper", "Ackerman and Chirikjian 2013"},
-         {"section", "3.8, Eqs. 50-66 (MATH.md 4)"},
+         {"section", "3.8, Eqs. 50-66 (docs/math.md 4)"},
          {"correspondence", false}});
     write_json_output(list, "");
     return kExitOk;

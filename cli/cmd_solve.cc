@@ -1,5 +1,5 @@
 // `axxb solve`: X = T_hand_eye from motions, with correspondence (review 3.1-3.6, one method per
-// --method) or without it (--unordered: the Batch method, review 3.8 / MATH.md 4).
+// --method) or without it (--unordered: the Batch method, review 3.8 / docs/math.md 4).
 //
 // Inputs, one of:
 //   --a A --b B      relative motions A_i (hand, T_h1_h2) and B_i (eye, T_c1_c2), one per line;

@@ -1,4 +1,4 @@
-// `axxb stats FILE`: group mean and covariance of a set of poses (MATH.md 2, review Eqs. 50-51).
+// `axxb stats FILE`: group mean and covariance of a set of poses (docs/math.md 2, review Eqs. 50-51).
 #include <memory>
 
 #include "axxb/stats/mean.h"
@@ -49,7 +49,7 @@ void setup_stats(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "stats",
       "Group mean M and covariance Sigma of a set of poses: sum_i log(M^-1 H_i) = 0, "
-      "Sigma = (1/n) sum_i x_i x_i^T, x_i = log^v(M^-1 H_i) in (omega, v) order (MATH.md 2)");
+      "Sigma = (1/n) sum_i x_i x_i^T, x_i = log^v(M^-1 H_i) in (omega, v) order (docs/math.md 2)");
   auto o = std::make_shared<StatsOptions>();
   sub->add_option("FILE", o->input.path,
                   "Pose file: TUM (t tx ty tz qx qy qz qw), CSV with that layout, xyzquat, KITTI "
@@ -59,7 +59,7 @@ void setup_stats(CLI::App& app) {
   add_out_option(sub, &o->out);
   sub->add_flag("--smooth-weights", o->smooth_weights,
                 "Down-weight samples whose residual angle approaches pi (raised cosine from "
-                "0.6 pi to 0.85 pi; MATH.md 2)");
+                "0.6 pi to 0.85 pi; docs/math.md 2)");
   on_run(sub, [o] { return run_stats(*o); });
 }
 

@@ -40,10 +40,6 @@ foreach(m IN LISTS AXXB_GRAPH_MODULES)
   set(allowed ${m} ${below})
   set(dir "${AXXB_GRAPH_DIR_${m}}")
   set(own_dirs "${dir}/include" "${dir}/src" "${dir}/internal" ${AXXB_GRAPH_PRIVATE_DIRS_${m}})
-  if(NOT AXXB_GRAPH_HOW_${m} STREQUAL "axxb_add_module")
-    string(APPEND report "note: ${m} is declared by ${AXXB_GRAPH_HOW_${m}}, not axxb_add_module; its "
-                         "allowed set is read from its link libraries\n")
-  endif()
   file(GLOB_RECURSE files LIST_DIRECTORIES false "${dir}/*.h" "${dir}/*.hpp" "${dir}/*.cc"
        "${dir}/*.cpp")
   list(SORT files)

@@ -359,11 +359,11 @@ PYBIND11_MODULE(axxb, m) {
 A, B: (n, 4, 4) rigid motions, A_i = P_i^-1 P_j (hand), B_i = Q_i^-1 Q_j (eye).
 method: a name from axxb.methods(); default "park-martin" (review 3.2), or "batch" when
 unordered=True. unordered=True: A and B are unordered sets (sizes may differ, at least 10 each)
-solved by the Batch method (review 3.8, MATH.md 4); it requires method="batch" or None.
+solved by the Batch method (review 3.8, docs/math.md 4); it requires method="batch" or None.
 Raises ValueError for bad shapes, non-rigid matrices, unknown methods or unequal paired sizes;
 axxb.DataError (RuntimeError) when the data cannot be answered (degenerate motion, ambiguity).)doc");
   m.def("mean_cov", &mean_cov, py::arg("H"), py::arg("weights") = py::none(),
-        R"doc(Group mean and covariance of (n, 4, 4) poses (review Eqs. 50-51, MATH.md 2).
+        R"doc(Group mean and covariance of (n, 4, 4) poses (review Eqs. 50-51, docs/math.md 2).
 
 Returns (M, Sigma): M the 4x4 mean solving sum_i w_i log^v(M^-1 H_i) = 0, Sigma the 6x6
 covariance sum_i w_i x_i x_i^T / sum_i w_i of x_i = log^v(M^-1 H_i), (omega, v) order.

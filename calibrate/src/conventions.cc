@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "axxb/solvers/solvers.h"
+#include "axxb/stats/robust.h"
 
 namespace axxb::calibrate {
 namespace {
@@ -16,17 +17,6 @@ namespace {
 // 1.5382 / 0.6745 (header comment).
 constexpr double kMedianRatio = 2.2805;
 constexpr double kDeg = 180.0 / kPi;
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const std::size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m), v.end());
-  double x = v[m];
-  if (v.size() % 2 == 0) {
-    x = 0.5 * (x + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(m)));
-  }
-  return x;
-}
 
 // Paired motions of the logs as given and of each log inverted: for poses H0 (start) and H1
 // (end) the motion is H0^-1 H1, and of the inverted log (H0^-1)^-1 H1^-1 = H0 H1^-1.
@@ -62,10 +52,10 @@ void fit(const std::vector<lie::Se3d>& A, const std::vector<lie::Se3d>& B, doubl
   }
   h->ok = true;
   h->X = X;
-  h->rotation_median_deg = median(e) * kDeg;
+  h->rotation_median_deg = stats::median(e) * kDeg;
   h->rotation_rms_deg = std::sqrt(sum2 / static_cast<double>(A.size())) * kDeg;
-  h->translation_median = median(et);
-  h->ratio = median(e) / expected;
+  h->translation_median = stats::median(et);
+  h->ratio = stats::median(e) / expected;
 }
 
 std::string fmt(double x) {
@@ -85,6 +75,8 @@ void check_options(const ConventionOptions& o) {
 }
 
 ConventionCheck decide(const PairedMotions& m, const ConventionOptions& o) {
+  // No motions: every median reads 0 (no noise, no angle), so nothing is flagged.
+  auto median = [](const std::vector<double>& v) { return v.empty() ? 0.0 : stats::median(v); };
   ConventionCheck c;
   c.motions = m.A.size();
   std::vector<double> d(m.A.size());

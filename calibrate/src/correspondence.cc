@@ -22,13 +22,6 @@ void require(bool ok, const std::string& what, double value) {
   }
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const std::size_t mid = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
-  return v[mid];
-}
-
 double gap_threshold(const PoseStream& s, double max_gap, double gap_factor) {
   return max_gap > 0 ? max_gap : gap_factor * invariants::median_period(s);
 }
@@ -100,8 +93,8 @@ ResidualStats stats_of(const std::vector<Vector6d>& r) {
   s.translation_rms = std::sqrt(st / n);
   s.rotation_max_deg = *std::max_element(a.begin(), a.end()) * kRadToDeg;
   s.translation_max = *std::max_element(t.begin(), t.end());
-  s.rotation_median_deg = median(a) * kRadToDeg;
-  s.translation_median = median(t);
+  s.rotation_median_deg = stats::median(a) * kRadToDeg;
+  s.translation_median = stats::median(t);
   return s;
 }
 

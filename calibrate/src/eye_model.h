@@ -106,7 +106,7 @@ struct NoiseModel {
 // Whitened residual r = S^-1/2 e (NoiseModel::whiten) of one eye sample, e = (log R_E, t_E),
 // E = Q^-1 W P(s + tau) X; with J, its Jacobian (6x13) in the tangent space of
 // (X exp(dx), W exp(dw), tau + dt):
-//   de/dx   = D,                          D = [J_r^-1(log R_E) 0; 0 R_E] (E exp(d), MATH.md 1)
+//   de/dx   = D,                          D = [J_r^-1(log R_E) 0; 0 R_E] (E exp(d), docs/math.md 1)
 //   de/dw   = D Ad((P X)^-1),             W exp(dw) P X = W P X exp(Ad((P X)^-1) dw)
 //   de/dtau = D Ad(X^-1) xi_k / dt_k,     P(t + dt) = P exp(xi_k dt / dt_k) on hand segment k
 // and dr = M de + (dr/du) du with M = dr/de, du/dtau = 1 / dt_k (the weights depend on u).

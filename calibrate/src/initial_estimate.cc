@@ -36,7 +36,7 @@ void gate_pairs(std::vector<Se3d>* A, std::vector<Se3d>* B) {
   for (std::size_t i = 0; i < n; ++i) {
     dth[i] = std::abs((*A)[i].so3().angle() - (*B)[i].so3().angle());
   }
-  const double s = kMadToSigma * median(dth);
+  const double s = stats::mad_sigma_about_zero(dth);
   std::vector<Se3d> A2, B2;
   for (std::size_t i = 0; i < n; ++i) {
     if (dth[i] <= kPairGateSigmas * s + kGateFloor) {
@@ -57,13 +57,8 @@ std::vector<Se3d> gate_set(const std::vector<Se3d>& M) {
     a[i] = M[i].so3().angle();
     t[i] = M[i].translation().norm();
   }
-  const double ma = median(a), mt = median(t);
-  std::vector<double> da(M.size()), dt(M.size());
-  for (std::size_t i = 0; i < M.size(); ++i) {
-    da[i] = std::abs(a[i] - ma);
-    dt[i] = std::abs(t[i] - mt);
-  }
-  const double sa = kMadToSigma * median(da), st = kMadToSigma * median(dt);
+  const double ma = stats::median(a), mt = stats::median(t);
+  const double sa = stats::mad_sigma(a), st = stats::mad_sigma(t);
   std::vector<Se3d> out;
   for (std::size_t i = 0; i < M.size(); ++i) {
     if (a[i] <= ma + kSetGateSigmas * sa + kGateFloor &&
@@ -147,7 +142,7 @@ std::pair<double, double> residual_medians(const PoseStream& eye, const Correspo
     a[i] = E.so3().angle();
     t[i] = E.translation().norm();
   }
-  return {median(a) * kRadToDeg, median(t)};
+  return {stats::median(a) * kRadToDeg, stats::median(t)};
 }
 
 // Keeps a normalization by a zero median finite (both routes exact).

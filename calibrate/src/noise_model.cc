@@ -54,7 +54,7 @@ std::pair<double, double> hand_noise(const PoseStream& s, double gap, bool ortho
     push_components(d.tail<3>(), orthogonal ? &vt : nullptr, &t);
   }
   if (a.empty()) return {0, 0};
-  const double sa = kMadToSigma * median(a), st = kMadToSigma * median(t);
+  const double sa = stats::mad_sigma_about_zero(a), st = stats::mad_sigma_about_zero(t);
   return {sa * sa, st * st};
 }
 
@@ -76,13 +76,13 @@ double stamp_jitter(const PoseStream& s) {
   std::vector<double> d;
   for (std::size_t k = 0; k + 1 < s.size(); ++k) d.push_back(s.t[k + 1] - s.t[k]);
   if (d.size() < kMinJitterIntervals) return 0;
-  const double T = median(d);
+  const double T = stats::median(d);
   std::vector<double> dev;
   for (double x : d) {
     if (std::abs(x - T) < T) dev.push_back(std::abs(x - T));
   }
   if (dev.size() < kMinJitterIntervals) return 0;
-  const double j = kMadToSigma * median(dev) / std::sqrt(2.0);
+  const double j = stats::kMadToSigma * stats::median(dev) / std::sqrt(2.0);
   return j < kJitterRoundingFraction * T ? 0.0 : j;
 }
 
@@ -139,7 +139,7 @@ std::pair<double, double> mad_sigmas(const std::vector<Vector6d>& r,
     push_components(r[i].head<3>(), vel ? &vr : nullptr, &a);
     push_components(r[i].tail<3>(), vel ? &vt : nullptr, &t);
   }
-  return {kMadToSigma * median(a), kMadToSigma * median(t)};
+  return {stats::mad_sigma_about_zero(a), stats::mad_sigma_about_zero(t)};
 }
 
 }  // namespace

@@ -14,16 +14,12 @@
 #include <vector>
 
 #include "axxb/calibrate/calibrate.h"
+#include "axxb/stats/robust.h"
 #include "eye_model.h"
 
 namespace axxb::calibrate::detail {
 
 constexpr double kRadToDeg = 180.0 / kPi;
-// 1.4826 MAD is the standard deviation of a zero-mean normal distribution.
-constexpr double kMadToSigma = 1.482602218505602;
-
-/// The upper middle element of v (0 for an empty v).
-double median(std::vector<double> v);
 
 /// Throws InvalidArgument("calibrate: WHAT (got VALUE)") unless ok.
 void require(bool ok, const std::string& what, double value);

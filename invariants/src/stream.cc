@@ -80,6 +80,33 @@ namespace {
 // interpolated prediction is ~1e-15 relative, so 1e-9 (1 + m) is far above it and far below
 // any real pose noise.
 constexpr double kRoundingScale = 1e-9;
+// Floor of the robust scale as a fraction of the motion between samples (the 90th percentile of
+// the angle and translation of H_k^-1 H_{k+1}): a sample closer to its neighbours' geodesic than
+// a tenth of a typical step is no spike. Without it a log that stands still for most of its
+// length (stop-and-go) has a median and MAD of ~0 from the static samples, and the curvature
+// residuals of the moving ones (|acceleration| dt^2 / 8) all read as outliers: noise-free
+// stop-and-go logs lost their motion and the alignment failed as "periodic".
+constexpr double kStepFraction = 0.1;
+constexpr double kStepPercentile = 0.9;
+
+// The kStepPercentile quantile of the rotation angles and translation norms of the steps
+// H_k^-1 H_{k+1} that do not span a gap.
+std::pair<double, double> typical_step(const PoseStream& s, double gap) {
+  std::vector<double> a, t;
+  for (std::size_t k = 0; k + 1 < s.size(); ++k) {
+    if (s.t[k + 1] - s.t[k] > gap) continue;
+    const lie::Se3d d = s.pose[k].inverse() * s.pose[k + 1];
+    a.push_back(d.so3().angle());
+    t.push_back(d.translation().norm());
+  }
+  auto quantile = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    const auto k = static_cast<std::ptrdiff_t>(kStepPercentile * static_cast<double>(v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    return v[static_cast<std::size_t>(k)];
+  };
+  return {quantile(std::move(a)), quantile(std::move(t))};
+}
 }  // namespace
 
 OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold, double max_gap,
@@ -123,12 +150,15 @@ OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold
       }
     }
     if (rv.empty()) break;  // every sample sits next to a gap: nothing to compare
-    const auto limit = [threshold](const std::vector<double>& v) {
+    const std::pair<double, double> step = typical_step(s, gap);
+    const auto limit = [threshold](const std::vector<double>& v, double typical) {
       const double m = stats::median(v);
-      // The floor keeps exact (noise-free, uniform-motion) streams from rejecting rounding.
-      return m + threshold * std::max(stats::mad_sigma(v), kRoundingScale * (1 + m));
+      // The floors keep exact streams from rejecting rounding, and mostly static ones from
+      // rejecting the curvature of their motion (kStepFraction).
+      return m + threshold * std::max({stats::mad_sigma(v), kRoundingScale * (1 + m),
+                                       kStepFraction * typical});
     };
-    const double lr = limit(rv), lq = limit(qv);
+    const double lr = limit(rv, step.first), lq = limit(qv, step.second);
     std::vector<double> z(n, 0.0);
     for (std::size_t k = 0; k < n; ++k) {
       if (have[k]) z[k] = std::max(r[k] / lr, q[k] / lq);

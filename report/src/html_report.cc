@@ -214,7 +214,7 @@ void signal_plots(Page& pg) {
   std::snprintf(t0_text, sizeof t0_text, "%.6f", t0);
   o << "<h2>Time alignment</h2>\n<p class=\"note\">Invariant signal: " << xml_escape(pg.g_name)
     << " with D = " << num(d.window) << " s, sampled every " << num(d.hand_signal.step)
-    << " s on each stream's own clock. It needs neither X nor W (MATH.md 7 (ii)). Times are "
+    << " s on each stream's own clock. It needs neither X nor W (docs/math.md 7 (ii)). Times are "
        "shown relative to t0 = "
     << t0_text
     << " s, the hand log's first stamp (the same number "

@@ -10,3 +10,4 @@ axxb_add_test(calibrate_jitter_test SOURCES jitter_test.cc LIBS axxb::calibrate 
 find_package(Ceres 2.1 REQUIRED)
 axxb_add_test(calibrate_eye_model_test SOURCES eye_model_test.cc LIBS axxb::calibrate axxb_solvers_internal Ceres::ceres)
 target_include_directories(calibrate_eye_model_test PRIVATE ${PROJECT_SOURCE_DIR}/calibrate/src)
+axxb_add_test(calibrate_verdict_test SOURCES verdict_test.cc LIBS axxb::calibrate axxb::sim)

@@ -124,7 +124,7 @@ TEST(Calibrate, NoisyWithinAFewSigma) {
   EXPECT_LE(mahalanobis(s.X, c), 5.0);
   // The tau error (~1e-4 s here) exceeds the covariance's sigma (~2e-5 s) by up to ~6: the
   // piecewise-geodesic interpolation of the 100 Hz hand log is biased by about dt^2/8 times the
-  // acceleration, which the noise model does not contain. The target is 0.1 ms.
+  // acceleration, which the noise model does not contain. The required accuracy is 0.1 ms.
   EXPECT_LE(std::abs(c.time_offset - s.options.time_offset), 1.5e-4);
   EXPECT_LE(rot_err(s.X, c.X), 1e-3);
   EXPECT_LE(trans_err(s.X, c.X), 2e-3);

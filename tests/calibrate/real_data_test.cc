@@ -95,7 +95,7 @@ TEST(CalibrateRealData, RobotArmMatchesTheReferenceAndBeatsItsResidual) {
   EXPECT_LE(rot_deg, 1.0);
   EXPECT_LE(dt, 0.02);
   EXPECT_NEAR(c.time_offset, -0.03, 0.02);
-  // Issue 4: residual RMS (rotation and translation, each) at least 8 % below the ETH result
+  // Required: residual RMS (rotation and translation, each) at least 8 % below the ETH result
   // scored with the same residual (measured: 9.5 % / 8.7 %).
   EXPECT_LE(ours_avg.translation_rms, 0.92 * eth.translation_rms);
   EXPECT_LE(ours_avg.rotation_rms_deg, 0.92 * eth.rotation_rms_deg);

@@ -1,7 +1,7 @@
 // Monte-Carlo checks of the uncertainty calibrate reports: the time offset's std (and the
 // bias it must not hide) against the errors observed over independent simulated logs.
 //
-// The setup is the issue's: hand 100 Hz, eye 30 Hz, 1 mrad / 1 mm pose noise on both logs,
+// The setup of the requirement: hand 100 Hz, eye 30 Hz, 1 mrad / 1 mm pose noise on both logs,
 // tau = 0.1234 s (the same sub-sample phase in every trial, so a phase-dependent bias adds up
 // instead of averaging out). Before the refinement weighted each residual by the noise its
 // interpolated hand pose carries (calibrate.cc, NoiseModel), this test measured an RMS tau error
@@ -54,7 +54,7 @@ TEST(CalibrateUncertainty, TimeOffsetStdMatchesTheObservedErrors) {
   const double ratio = rms(err) / rms(sd);
   std::cout << "[ measured ] tau: RMS error " << rms(err) * 1e3 << " ms, mean error " << mean * 1e3
             << " ms, RMS reported std " << rms(sd) * 1e3 << " ms, ratio " << ratio << "\n";
-  // 16 trials estimate an RMS to about +-18% (1 sigma); the issue asks for a factor ~1.5.
+  // 16 trials estimate an RMS to about +-18% (1 sigma); the requirement is a factor ~1.5.
   EXPECT_GE(ratio, 1 / 1.5);
   EXPECT_LE(ratio, 1.5);
   // No bias beyond 3 standard errors of the mean.

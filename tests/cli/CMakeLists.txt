@@ -30,10 +30,15 @@ add_dependencies(cli_sample_test axxb_make_stats_sample)
 axxb_add_cli_test(cli_solve_test solve_test.cc)
 target_link_libraries(cli_solve_test PRIVATE axxb::lie)
 
-# Issue 7 end to end: the convention check and degenerate motion (calibrate and solve).
+# Robustness end to end: the convention check and degenerate motion (calibrate and solve).
 axxb_add_cli_test(cli_robustness_test robustness_test.cc)
 target_link_libraries(cli_robustness_test PRIVATE axxb::lie)
 
 # Refusals before any work and checked output: same-file outputs, stdout write errors, option
 # ranges and grid bounds, non-UTF-8 names (docs/robustness.md, "Outputs and options").
 axxb_add_cli_test(cli_guard_test guard_test.cc)
+
+# The verdict end to end (docs/trust.md): degenerate logs at three noise levels exit 1 naming the
+# problem, --force answers with "ok": false, --report shows a refusal.
+axxb_add_cli_test(cli_verdict_test verdict_cli_test.cc)
+target_link_libraries(cli_verdict_test PRIVATE axxb::io)

@@ -1,4 +1,4 @@
-// End-to-end tests of issue 7 through the `axxb` binary: the convention check of `axxb
+// End-to-end robustness tests through the `axxb` binary: the convention check of `axxb
 // calibrate` and `axxb solve --hand --eye` (an inverted eye or hand log fails with exit 1
 // naming the flag, --conventions auto recovers X, correct logs pass untouched, off skips the
 // check), and degenerate motion (pure translations, rotation about one axis, too little
@@ -292,7 +292,7 @@ Motion with(double r0, double r1, double r2) {
 }
 
 INSTANTIATE_TEST_SUITE_P(
-    Issue7, CliDegenerate,
+    Robustness, CliDegenerate,
     ::testing::Values(Degenerate{"PureTranslations",
                                  with(0, 0, 0),
                                  true,

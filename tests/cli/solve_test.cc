@@ -58,7 +58,7 @@ double translation_error(const Se3d& a, const Se3d& b) {
   return (a.translation() - b.translation()).norm() / a.translation().norm();
 }
 
-// Motions with the MATH.md 6 spread (stds k (1, 2, 3) rad about a mean exp(0.8 n, 0.3 u)).
+// Motions with the docs/math.md 6 spread (stds k (1, 2, 3) rad about a mean exp(0.8 n, 0.3 u)).
 std::vector<Se3d> spread_motions(std::mt19937_64& rng, int n, double k) {
   Vector6d m;
   m << 0.8, 0, 0, 0.3, 0.1, 0;
@@ -221,7 +221,7 @@ TEST(CliSolve, SymmetricSetsAreRefusedUnlessForced) {
   std::mt19937_64 rng(21);
   const Se3d X = random_x(rng);
   std::vector<Se3d> A;
-  for (int i = 0; i < 100; ++i) {  // {A_i, A_i^-1}: mean I, unidentifiable (MATH.md 6)
+  for (int i = 0; i < 100; ++i) {  // {A_i, A_i^-1}: mean I, unidentifiable (docs/math.md 6)
     const Se3d a = Se3d::exp(normal6(rng, 0.3, 0.1));
     A.push_back(a);
     A.push_back(a.inverse());

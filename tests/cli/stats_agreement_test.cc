@@ -1,8 +1,8 @@
-// `axxb stats` against an INDEPENDENT implementation of the group mean and covariance (issue 2).
+// `axxb stats` against an INDEPENDENT implementation of the group mean and covariance.
 //
 // The reference uses neither axxb::lie nor axxb::stats (nor axxb::io): 4x4 matrices with Eigen's
 // unsupported MatrixFunctions (matrix exp() and log()), the generic fixed-point iteration
-// M <- M expm(mean_i logm(M^-1 H_i)) started from the polar mean of the rotations (MATH.md 2 says
+// M <- M expm(mean_i logm(M^-1 H_i)) started from the polar mean of the rotations (docs/math.md 2 says
 // it agrees with axxb's decoupled algorithm to 4e-16), and Sigma = (1/n) sum_i x_i x_i^T with
 // x_i = vee(logm(M^-1 H_i)) in (omega, v) order. The sample sets range from concentrated to wide
 // (rotation standard deviations 0.01 to 0.8 rad per axis, mean angles 0.3 to 3 rad), are written
@@ -27,7 +27,7 @@ using Mat4 = Eigen::Matrix4d;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 
-constexpr double kAgreement = 1e-9;  // the issue's bar
+constexpr double kAgreement = 1e-9;  // the required agreement
 
 Mat4 hat6(const Vec6& x) {
   Mat4 X = Mat4::Zero();

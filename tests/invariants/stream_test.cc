@@ -121,6 +121,28 @@ TEST(PoseStream, RejectOutlierPosesRemovesSpikes) {
   EXPECT_THROW(reject_outlier_poses(s, 0.0), InvalidArgument);
 }
 
+// A noise-free stop-and-go stream: still for 60 % of its samples, then smooth motion. The static
+// samples make the residuals' median and MAD ~0, and the moving samples' curvature residuals
+// (|acceleration| dt^2 / 8) must not read as spikes (they all did before the step floor, and the
+// time alignment then found no motion). One gross spike in the motion is still removed.
+TEST(PoseStream, RejectOutlierPosesKeepsTheMotionOfAMostlyStaticLog) {
+  PoseStream s;
+  for (int k = 0; k < 1000; ++k) {
+    const double t = 0.01 * k, m = std::max(0.0, t - 6.0);  // still until t = 6 s
+    Vector6d xi;
+    xi << 0.4 * std::sin(0.9 * m), 0.3 * (1 - std::cos(0.7 * m)), 0.2 * std::sin(1.3 * m),
+        0.2 * std::sin(0.5 * m), 0.1 * m * m, 0.05 * (1 - std::cos(m));
+    s.t.push_back(t);
+    s.pose.push_back(lie::Se3d::exp(xi));
+  }
+  EXPECT_TRUE(reject_outlier_poses(s).removed.empty());
+  Vector6d e;
+  e << 0.3, -0.2, 0.4, 0.1, 0.2, -0.1;
+  s.pose[850] = s.pose[850] * lie::Se3d::exp(e);
+  const OutlierRejection r = reject_outlier_poses(s);
+  EXPECT_EQ(r.removed, std::vector<std::size_t>{850});
+}
+
 TEST(PoseStream, CursorMatchesInterpolate) {
   const PoseStream s = three_poses();
   StreamCursor cur(s);

@@ -115,7 +115,7 @@ class SolveTest(unittest.TestCase):
         self.check_x(axxb.solve(A, B, method="daniilidis"), 1e-8)
 
     def test_batch_exact_shuffled_sets(self):
-        # The issue's "must show": exact shuffled sets solved to 1e-8 without correspondence.
+        # Required: exact shuffled sets solved to 1e-8 without correspondence.
         for seed in range(3):
             A, B = exact_motions(200, seed=10 + seed)
             B = B[np.random.default_rng(seed).permutation(len(B))]
@@ -376,6 +376,85 @@ class CalibrateTest(unittest.TestCase):
         big[5, 2] = 1e300
         with self.assertRaisesRegex(ValueError, r"hand row 5: ty = 1e\+300 is too large"):
             axxb.calibrate(big, eye)
+
+
+def verdict_logs(noise, seed=5, kind="general"):
+    """Hand and eye TUM rows from hand_pose (kind "general"), its rotation about z alone
+    ("single_axis"), or motion scaled to 1e-5 ("motionless"), with right-multiplied pose noise
+    exp(eta), eta ~ N(0, noise^2 I6)."""
+    rng = np.random.default_rng(seed)
+
+    def P(t):
+        if kind == "general":
+            return hand_pose(t)
+        xi = se3_log(hand_pose(t))
+        if kind == "single_axis":
+            xi[:2] = 0
+        else:
+            xi *= 1e-5
+        return se3_exp(xi)
+
+    def noisy(H):
+        return H @ se3_exp(noise * rng.standard_normal(6)) if noise > 0 else H
+
+    th = np.arange(0.0, 30.0, 0.01)
+    te = np.arange(1.0, 28.0, 1 / 30)
+    hand = tum_rows(th, [noisy(P(t)) for t in th])
+    eye = tum_rows(te, [noisy(CalibrateTest.W @ P(s + CalibrateTest.TAU) @ TRUE_X) for s in te])
+    return hand, eye
+
+
+class VerdictTest(unittest.TestCase):
+    """The library's verdict through Python: the refusals of `axxb calibrate` (docs/trust.md)."""
+
+    NOISE = (0.0, 1e-5, 1e-3)
+
+    def refused(self, hand, eye, *words, **kw):
+        with self.assertRaises(axxb.DataError) as cm:
+            axxb.calibrate(hand, eye, **kw)
+        msg = str(cm.exception)
+        self.assertTrue(any(w in msg for w in words), msg)
+
+    def test_good_logs_pass(self):
+        for n in self.NOISE:
+            res = axxb.calibrate(*verdict_logs(n))
+            self.assertTrue(res["verdict"]["ok"], n)
+            self.assertTrue(all(c["ok"] for c in res["verdict"]["checks"]), n)
+
+    def test_degenerate_logs_raise_naming_the_problem(self):
+        for n in self.NOISE:
+            self.refused(*verdict_logs(n, kind="motionless"), "excitation", "weak correlation",
+                         "flat")
+            self.refused(*verdict_logs(n, kind="single_axis"), "rotation_axes", "parallel")
+            hand, eye = verdict_logs(n)
+            hand[:, 1:4] *= 1000
+            self.refused(hand, eye, "hand in mm, eye in m")
+
+    def test_inverted_eye_log_raises_in_python_too(self):
+        for n in self.NOISE:
+            hand, eye = verdict_logs(n)
+            inv = tum_rows(eye[:, 0], [inv_of_row(r) for r in eye])
+            self.refused(hand, inv, "invert_eye", "--invert-eye")
+            res = axxb.calibrate(hand, inv, conventions="auto")
+            self.assertEqual(res["conventions"]["eye"], "inverted")
+
+    def test_force_returns_the_answer_with_the_failed_checks(self):
+        res = axxb.calibrate(*verdict_logs(1e-3, kind="single_axis"), force=True)
+        self.assertFalse(res["verdict"]["ok"])
+        failed = {c["name"] for c in res["verdict"]["checks"] if not c["ok"]}
+        self.assertIn("rotation_axes", failed)
+
+
+def inv_of_row(row):
+    """The TUM row's pose inverted, as a 4x4 matrix."""
+    x, y, z, qw = row[4:8]
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * qw), 2 * (x * z + y * qw)],
+                  [2 * (x * y + z * qw), 1 - 2 * (x * x + z * z), 2 * (y * z - x * qw)],
+                  [2 * (x * z - y * qw), 2 * (y * z + x * qw), 1 - 2 * (x * x + y * y)]])
+    H = np.eye(4)
+    H[:3, :3] = R
+    H[:3, 3] = row[1:4]
+    return inv(H)
 
 
 def key_tree(obj):

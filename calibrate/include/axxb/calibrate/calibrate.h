@@ -1,5 +1,5 @@
 // axxb/calibrate/calibrate.h: the end-to-end pipeline from two unsynchronized pose logs to the
-// hand-eye transform X, the time offset tau and the world-base transform W (issue 4; MATH.md 7).
+// hand-eye transform X, the time offset tau and the world-base transform W (docs/math.md 9-10).
 //
 // Model (docs/conventions.md): hand log P(t) = T_base_hand on the hand clock, eye log
 // Q(s) = T_world_eye on the eye clock, and an eye pose stamped s was taken at hand time s + tau:
@@ -9,8 +9,9 @@
 //
 // Pipeline (calibrate()):
 //  1. time offset tau0 from the invariant signals of both streams (invariants::
-//     estimate_time_offset; needs neither X nor W, MATH.md 7 (ii));
-//  2. initial X: the Batch method (batch::solve_batch) on the UNORDERED sets of windowed
+//     estimate_time_offset; needs neither X nor W, docs/math.md 7 (ii));
+//  2. the convention check at tau0 (conventions.h; CalibrateOptions::conventions), then the
+//     initial X: the Batch method (batch::solve_batch) on the UNORDERED sets of windowed
 //     relative motions A (hand clock) and B (eye clock), each sampled on its own clock over the
 //     time span the two logs share at tau0 (unordered sets of motions that cover the same part
 //     of the trajectory, which the Batch equations need; no correspondence is used); and
@@ -38,7 +39,10 @@
 //     with re-estimated sigmas; a final least-squares solve on the inliers. Covariances of X and
 //     W from ceres::Covariance, scaled by the a-posteriori variance factor; tau's standard error
 //     from the sandwich estimator and block refits (Calibration::time_offset_std).
-//  5. residual RMS (rotation deg, translation in the input length unit) and inlier counts.
+//  5. residual RMS (rotation deg, translation in the input length unit) and inlier counts;
+//  6. the verdict (verdict.h; docs/trust.md): checks of the answer's evidence; a failed check
+//     refuses the answer (Error kNotDetermined) unless CalibrateOptions::force.
+// Stages: calibrate/src/pipeline.h, one source file each.
 //
 // The pipeline is for the logs as given. Inverting both logs fits equally well (the dual
 // problem Q^-1 = X^-1 P^-1 W^-1) but then returns W^-1 as "X" (see
@@ -279,7 +283,11 @@ struct Calibration {
 /// Returns Error: the alignment's errors (kAmbiguous for flat or periodic motion,
 /// kTooFewSamples for too little overlap); kTooFewSamples when fewer than min_correspondences
 /// eye samples have a hand pose (or survive the inlier gate); kDegenerateMotion when both
-/// initial routes refuse (the message holds both reasons); kSolverFailure when Ceres fails.
+/// initial routes refuse (the message holds both reasons) or the convention check's closed-form
+/// fit finds the motion degenerate; kInconsistent when a log is stored inverted (kCheck; the
+/// message names --invert-eye / --invert-hand) or no X can relate the motions; kSolverFailure
+/// when Ceres fails; kNotDetermined when a verdict check fails (the message lists each failed
+/// check with its advice; Calibration::verdict.refusal("X")), unless options.force.
 [[nodiscard]] Result<Calibration> calibrate(const PoseStream& hand, const PoseStream& eye,
                                             const CalibrateOptions& options = {});
 
@@ -293,7 +301,8 @@ struct InitialGuess {
 
 /// Steps 3-5 alone: correspondences at initial.time_offset, W averaged unless given, and the
 /// joint refinement. The returned diagnostics hold no alignment, Batch or correspondence
-/// stage. Throws and returns as calibrate() (except the alignment and initial-X errors).
+/// stage, and the result no verdict (its checks need the alignment). Throws and returns as
+/// calibrate() (except the alignment, convention, initial-X and verdict errors).
 [[nodiscard]] Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
                                          const InitialGuess& initial,
                                          const CalibrateOptions& options = {});

@@ -1,4 +1,4 @@
-// axxb/calibrate/conventions.h: the convention check (issue 7): is a pose log stored as the
+// axxb/calibrate/conventions.h: the convention check (docs/math.md 11): is a pose log stored as the
 // inverse transform? Detects it from the data, names the flag that fixes it, or fixes it.
 //
 // Model (docs/conventions.md): Q = W P X, A = P_i^-1 P_j, B = Q_i^-1 Q_j, so A X = X B.
@@ -20,7 +20,7 @@
 //  * the two logs swapped (hand given as eye and eye as hand): NOT detectable; P = W^-1 Q X^-1
 //    fits exactly with X^-1 (and the time offset changes sign).
 //
-// The test (MATH.md 7 (i) for the invariants): over paired motions (A_k, B_k), the angle
+// The test (docs/math.md 7 (i) for the invariants): over paired motions (A_k, B_k), the angle
 // disagreement d_k = |theta(A_k) - theta(B_k)| is pure noise whatever X is and whichever log is
 // inverted (inversion and conjugation keep the angle). For isotropic rotation noise of variance
 // s^2 per axis in each motion, d_k is |N(0, 2 s^2)| (median 0.674 sqrt(2) s) and the rotation

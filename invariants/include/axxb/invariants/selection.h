@@ -18,7 +18,7 @@
 
 namespace axxb::invariants {
 
-/// Thresholds (heuristic defaults, documented in docs/numerics.md by the owner of the pipeline):
+/// Thresholds (heuristic defaults; docs/numerics.md, "Pipeline thresholds"):
 ///  * min_angle = 0.2 rad (11.5 deg): at 1 mrad rotation noise the axis is then known to ~5 mrad;
 ///  * max_angle = pi - 0.2: keeps the axis sign (and d's sign) well away from the pi ambiguity;
 ///  * min_axis_angle = 0.35 rad (20 deg): 1/sin(20 deg) ~ 2.9, the rotation error amplification of

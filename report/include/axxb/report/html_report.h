@@ -1,9 +1,9 @@
 // axxb/report/html_report.h: the calibration report of `axxb calibrate --report FILE`: one
 // self-contained HTML file (inline CSS and SVG, no script, no font, no URL) with
 //  * the invariant signals of both streams before alignment (each on its own clock) and after
-//    (the eye signal at s + tau), MATH.md 7 (ii) step 2;
+//    (the eye signal at s + tau), docs/math.md 7 (ii) step 2;
 //  * the ZNCC curve over the searched offsets with the alignment's and the final offset marked
-//    (MATH.md 7 (ii) step 4), and the local offsets of the alignment's segments;
+//    (docs/math.md 7 (ii) step 4), and the local offsets of the alignment's segments;
 //  * the verdict first (every check, its value, limit and advice), so a refused calibration's
 //    report says why;
 //  * the residuals E_k = Q_k^-1 W P(s_k + tau) X over eye time (rotation deg, translation mm),
