@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 
+#include "axxb/invariants/alignment_evidence.h"
 #include "axxb/invariants/time_alignment.h"
 #include "commands.h"
 #include "common.h"
@@ -20,6 +21,7 @@ struct AlignCliOptions {
   PoseInput hand, eye;
   std::string out, write_aligned;
   bool drift = false;
+  bool force = false;  // --force: answer even when the verdict fails
   double max_offset = std::numeric_limits<double>::infinity();
   double window = 0.1;
   double step = 0.005;
@@ -86,9 +88,15 @@ int run_align(const AlignCliOptions& o) {
   const invariants::TimeAlignment a =
       unwrap(invariants::estimate_time_offset(hand, eye, ao), "align");
   progress.finish();
+  const Verdict verdict = invariants::alignment_verdict(a, hand, eye, ao);
+  if (!verdict.ok() && !o.force) throw DataError(verdict.refusal("the time offset"), "align");
+  for (const Check& k : verdict.checks) {
+    if (!k.ok) warn("--force: " + k.name + ": " + k.message + " (" + k.advice + ")");
+  }
 
   nlohmann::json j;
   j["time_offset"] = a.offset;
+  j["verdict"] = report::verdict_json(verdict);
   j["time_offset_std"] = finite_or_null(a.offset_sigma);
   j["drift"] = a.drift;
   j["drift_std"] = o.drift ? finite_or_null(a.drift_sigma) : nlohmann::json();
@@ -158,6 +166,9 @@ void setup_align(CLI::App& app) {
   add_out_option(sub, &o->out);
   sub->add_option("--write-aligned", o->write_aligned,
                   "Write the eye log re-stamped on the hand clock (TUM, atomically)");
+  sub->add_flag("--force", o->force,
+                "Print the offset even when its verdict fails (\"verdict\": {\"ok\": false}, exit "
+                "0); without it an offset no stronger than chance exits 1");
   sub->add_flag("--drift", o->drift,
                 "Estimate a linear clock drift too: hand time = s + offset + drift (s - s0)");
   sub->add_option("--max-offset", o->max_offset,

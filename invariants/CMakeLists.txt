@@ -15,6 +15,7 @@ axxb_add_module(invariants
     src/matching.cc
     src/selection.cc
     src/zncc.cc
+    src/alignment_evidence.cc
   DEPENDS lie stats
   PRIVATE_LIBS PkgConfig::FFTW
 )

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "axxb/invariants/alignment_evidence.h"
 #include "pipeline.h"
 
 namespace axxb::calibrate::detail {
@@ -28,8 +29,6 @@ constexpr double kMinSlideCorrelation = 0.5;
 constexpr double kMinSecondAxisDeg = 2.0;
 // ... and at least this many times the per-component noise of a relative rotation.
 constexpr double kMinSecondAxisToNoise = 10.0;
-// The correlation whose Fisher z is taken in place of a peak of 1 (exact data): z stays finite.
-constexpr double kMaxCorrelation = 1 - 1e-12;
 // Percentile of the angles of the hand orientations to their mean that defines the rotation
 // range (a high percentile, not the maximum, so one outlier pose does not make a range).
 constexpr double kRangePercentile = 0.9;
@@ -202,42 +201,12 @@ void identifiability(const Calibration& cal, double lever, const VerdictOptions&
   out->add(t);
 }
 
-// The correlation time (s) of the invariant signal from the curvature of the ZNCC peak: for an
-// autocorrelation exp(-tau^2 / 2 T^2) the ZNCC near its peak p is p (1 - tau^2 / 2 T^2), so
-// T = sqrt(p / curvature). Falls back to the alignment window when the curvature is not positive.
-double correlation_time(const invariants::TimeAlignment& a, const CalibrateOptions& o) {
-  return a.peak_curvature > 0 && a.peak > 0 ? std::sqrt(a.peak / a.peak_curvature)
-                                            : o.alignment.window;
-}
-
 void time_offset(const PoseStream& hand, const PoseStream& eye, const Calibration& cal,
                  const CalibrateOptions& o, Verdict* out) {
   const invariants::TimeAlignment& a = cal.diagnostics.alignment;
-  const double T = correlation_time(a, o);
-  // Independent samples of the overlap (the ZNCC of two unrelated signals of this correlation
-  // time has variance T sqrt(pi) / duration) and independent offsets of the search.
-  const double duration = static_cast<double>(a.overlap_samples) * o.alignment.step;
-  const double n_eff = std::max(duration / (T * std::sqrt(kPi)), 1.0);
-  const double span = std::min(std::isfinite(o.alignment.max_offset)
-                                   ? 2 * o.alignment.max_offset
-                                   : std::numeric_limits<double>::infinity(),
-                               (hand.back() - hand.front()) + (eye.back() - eye.front()));
-  const double m = std::max(span / (T * std::sqrt(kPi)), 2.0);
-  Check s;
-  s.name = "time_offset_significance";
-  // Fisher's z: atanh(r) sqrt(n - 3) is close to N(0, 1) for the correlation r of n independent
-  // samples of two unrelated signals, and, unlike r sqrt(n), grows without bound as r nears 1.
-  s.value = std::atanh(std::min(a.peak, kMaxCorrelation)) * std::sqrt(std::max(n_eff - 3, 1.0));
-  s.limit = std::sqrt(2 * std::log(m)) + o.verdict.min_peak_significance_margin;
-  s.ok = s.value >= s.limit;
-  s.message = "the time alignment's ZNCC peak " + fmt(a.peak) + " over " + fmt(duration) +
-              " s of overlap (" + fmt(n_eff) + " independent samples of a " + fmt(T) +
-              " s correlation time) stands " + fmt(s.value) + " sigma (Fisher z) above chance (at least " +
-              fmt(s.limit) + " needed among " + fmt(m) + " independent offsets searched)";
-  s.advice = "record a longer overlap with varied motion, or bound the search with --max-offset "
-             "if the offset is roughly known";
-  out->add(s);
-
+  out->add(invariants::time_offset_significance(a, hand, eye, o.alignment,
+                                                o.verdict.min_peak_significance_margin));
+  const double T = invariants::correlation_time(a, o.alignment);
   Check c;
   c.name = "time_offset_consistency";
   const double d = std::abs(cal.time_offset - a.offset);

@@ -60,6 +60,8 @@ TEST(CalibrateRealData, RobotArmMatchesTheReferenceAndBeatsItsResidual) {
   Result<Calibration> r = calibrate(hand, eye);
   ASSERT_TRUE(r.ok()) << r.error().message;
   const Calibration& c = *r;
+  // Real logs that determine X pass every check of the verdict, warnings included.
+  for (const Check& k : c.verdict.checks) EXPECT_TRUE(k.ok) << k.name << ": " << k.message;
   const double rot_deg = lie::rotation_error(ref.X.so3(), c.X.so3()) * 180 / kPi;
   const double dt = (ref.X.translation() - c.X.translation()).norm();
   const ResidualStats eth = score(hand, eye, ref.X, ref.tau).value();

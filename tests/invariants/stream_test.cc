@@ -128,7 +128,8 @@ TEST(PoseStream, RejectOutlierPosesRemovesSpikes) {
 TEST(PoseStream, RejectOutlierPosesKeepsTheMotionOfAMostlyStaticLog) {
   PoseStream s;
   for (int k = 0; k < 1000; ++k) {
-    const double t = 0.01 * k, m = std::max(0.0, t - 6.0);  // still until t = 6 s
+    // Still until t = 6 s, then a smooth start (m' = 0 at the start: no velocity jump).
+    const double t = 0.01 * k, m0 = std::max(0.0, t - 6.0), m = m0 * m0 / (1 + m0);
     Vector6d xi;
     xi << 0.4 * std::sin(0.9 * m), 0.3 * (1 - std::cos(0.7 * m)), 0.2 * std::sin(1.3 * m),
         0.2 * std::sin(0.5 * m), 0.1 * m * m, 0.05 * (1 - std::cos(m));

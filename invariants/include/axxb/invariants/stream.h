@@ -61,7 +61,7 @@ struct OutlierRejection {
 /// Removes isolated outlier poses (spikes) from a stream. Each sample k is predicted by the
 /// geodesic through its two nearest neighbours (interpolated for interior samples, extrapolated
 /// for the two ends), and its residual log^v(prediction^-1 H_k) is split into an angle r_k (rad)
-/// and a translation norm q_k (m). With robust scales m + threshold * max(stats::mad_sigma, 0.1 x
+/// and a translation norm q_k (m). With robust scales m + threshold * max(stats::mad_sigma, 0.01 x
 /// the 90th percentile of the step H_k^-1 H_{k+1}) of each (m the median; docs/math.md 11 (a);
 /// the step floor keeps a mostly static log's few moving samples), a sample
 /// is rejected when its larger normalized residual exceeds 1 and is the largest of its
