@@ -31,7 +31,7 @@ if(TARGET axxb::calibrate AND TARGET axxb::report)
   # to Python objects: the same keys as `axxb calibrate` by construction.
   find_package(nlohmann_json 3 REQUIRED)
   target_link_libraries(axxb_python PRIVATE axxb::calibrate axxb::invariants axxb::report
-                        nlohmann_json::nlohmann_json)
+                        axxb_json_values nlohmann_json::nlohmann_json)
   target_compile_definitions(axxb_python PRIVATE AXXB_PYTHON_HAS_CALIBRATE=1)
 endif()
 

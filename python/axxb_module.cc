@@ -20,15 +20,21 @@
 
 #include "axxb/batch/batch.h"
 #include "axxb/io/io.h"
+#include "axxb/io/rigid.h"
+#include "axxb/io/setup.h"
 #include "axxb/lie/core.h"
 #include "axxb/lie/se3.h"
 #include "axxb/solvers/solvers.h"
+#include "axxb/solvers/units.h"
 #include "axxb/stats/mean.h"
 #ifdef AXXB_PYTHON_HAS_CALIBRATE
 #include <nlohmann/json.hpp>
 
 #include "axxb/calibrate/calibrate.h"
+#include "axxb/calibrate/conventions.h"
+#include "axxb/calibrate/pose_translation_check.h"
 #include "axxb/report/calibration_json.h"
+#include "axxb/report/json_values.h"
 #endif
 
 namespace py = pybind11;
@@ -282,7 +288,9 @@ py::dict calibrate_logs(const py::handle& hand_obj, const py::handle& eye_obj,
                         std::optional<double> max_offset, double window, double alignment_window,
                         const std::string& loss, bool fixed_offset, const std::string& hand_format,
                         const std::string& eye_format, bool invert_hand, bool invert_eye,
-                        const std::string& conventions, bool force) {
+                        const std::string& conventions, bool force,
+                        const std::string& setup_name) {
+  const io::Setup setup = io::parse_setup(setup_name);
   calibrate::CalibrateOptions co;
   co.conventions = calibrate::parse_convention_mode(conventions);
   co.caller_inverted_hand = invert_hand;
@@ -305,8 +313,8 @@ py::dict calibrate_logs(const py::handle& hand_obj, const py::handle& eye_obj,
   }
   co.refine_time_offset = !fixed_offset;
   std::vector<std::string> warnings;
-  const invariants::PoseStream hand =
-      stream_from(hand_obj, "hand", hand_format, invert_hand, &warnings);
+  invariants::PoseStream hand = stream_from(hand_obj, "hand", hand_format, invert_hand, &warnings);
+  io::hand_log_for_solver(setup, &hand.pose);  // eye-to-hand: T_gripper_base (io/setup.h)
   const invariants::PoseStream eye = stream_from(eye_obj, "eye", eye_format, invert_eye, &warnings);
   std::optional<calibrate::Calibration> cal;
   {
@@ -324,8 +332,269 @@ py::dict calibrate_logs(const py::handle& hand_obj, const py::handle& eye_obj,
   if (py::isinstance<py::str>(eye_obj) || py::hasattr(eye_obj, "__fspath__")) {
     in.eye_path = py::str(eye_obj).cast<std::string>();
   }
-  const py::object j = json_to_py(nlohmann::json::parse(report::calibration_json(*cal, in)));
-  return j.cast<py::dict>();
+  nlohmann::json out = nlohmann::json::parse(report::calibration_json(*cal, in));
+  // As the CLI's with_setup (cli/conventions_cli.h): the setup and its target transform.
+  const io::SetupTransforms st = io::setup_transforms(setup, cal->X, cal->W);
+  out["setup"] = io::to_string(setup);
+  out[std::string("T_") + st.target_parent + "_" + st.target_child] = report::pose_json(st.target);
+  return json_to_py(out).cast<py::dict>();
+}
+
+// ---- The OpenCV-compatible front end (docs/coming_from_opencv.md) ----
+// cv2.calibrateHandEye's arguments map onto axxb's logs as
+//   P_i = [R_gripper2base_i | t_gripper2base_i] = T_base_gripper   (the hand log as given)
+//   Q_i = [R_target2cam_i | t_target2cam_i]^-1 = T_target_cam      (world = target)
+// so Q = W P X holds with X = T_gripper_cam = cam2gripper, W = T_target_base.
+
+// cv2 refuses fewer poses ("At least 3 measurements are needed"); so does this front end, so a
+// script that runs with cv2 runs here and the other way round.
+constexpr py::ssize_t kMinCvPoses = 3;
+
+// np.asarray(obj, float64): a list of (3, 3) / (3, 1) arrays becomes one stacked array, as cv2
+// accepts both a list and an array. A ragged list is the caller's bug: ValueError naming `name`.
+Array stacked_array(const py::handle& obj, const std::string& name) {
+  try {
+    return py::cast<Array>(py::module_::import("numpy").attr("asarray")(obj, "float64"));
+  } catch (const py::error_already_set& e) {
+    throw InvalidArgument(name + ": expected a list of equally shaped arrays or one array (" +
+                          e.what() + ")");
+  }
+}
+
+std::string shape_text(const Array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+// Row k of an (n, 3), (n, 3, 1) or (n, 1, 3) array as a 3-vector; empty when the shape is none
+// of those.
+std::optional<std::vector<Eigen::Vector3d>> vectors_of(const Array& a) {
+  const bool flat = a.ndim() == 2 && a.shape(1) == 3;
+  const bool column = a.ndim() == 3 && a.shape(1) == 3 && a.shape(2) == 1;
+  const bool row = a.ndim() == 3 && a.shape(1) == 1 && a.shape(2) == 3;
+  if (!flat && !column && !row) return std::nullopt;
+  std::vector<Eigen::Vector3d> out(static_cast<std::size_t>(a.shape(0)));
+  const double* d = a.data();
+  for (std::size_t k = 0; k < out.size(); ++k) out[k] = Eigen::Vector3d(d[3 * k], d[3 * k + 1], d[3 * k + 2]);
+  return out;
+}
+
+// Rigid motions from cv2-style R (n 3x3 matrices, or n Rodrigues vectors as (n, 3, 1), (n, 1, 3)
+// or (n, 3)) and t ((n, 3, 1), (n, 1, 3) or (n, 3)), checked and repaired as the pose reader does
+// (io::rigid_from_matrix). Throws InvalidArgument naming the argument.
+std::vector<lie::Se3d> cv_poses(const py::handle& R_obj, const py::handle& t_obj,
+                                const std::string& R_name, const std::string& t_name) {
+  const Array R = stacked_array(R_obj, R_name), t = stacked_array(t_obj, t_name);
+  const auto tv = vectors_of(t);
+  if (!tv) {
+    throw InvalidArgument(t_name + ": expected n translations of shape (n, 3, 1) or (n, 3), got " +
+                          shape_text(t));
+  }
+  const bool matrices = R.ndim() == 3 && R.shape(1) == 3 && R.shape(2) == 3;
+  const auto rodrigues = matrices ? std::nullopt : vectors_of(R);
+  if (!matrices && !rodrigues) {
+    throw InvalidArgument(R_name + ": expected n rotation matrices (n, 3, 3) or Rodrigues vectors "
+                          "(n, 3, 1) / (n, 3), got " + shape_text(R));
+  }
+  if (R.shape(0) != t.shape(0)) {
+    throw InvalidArgument(R_name + " holds " + std::to_string(R.shape(0)) + " rotations but " +
+                          t_name + " " + std::to_string(t.shape(0)) + " translations");
+  }
+  std::vector<lie::Se3d> out;
+  for (py::ssize_t k = 0; k < R.shape(0); ++k) {
+    Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+    if (matrices) {
+      const auto v = R.unchecked<3>();
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) M(r, c) = v(k, r, c);
+    } else {
+      const Eigen::Vector3d& w = (*rodrigues)[static_cast<std::size_t>(k)];
+      if (!w.allFinite()) throw InvalidArgument(R_name + "[" + std::to_string(k) + "] is not finite");
+      M.topLeftCorner<3, 3>() = lie::So3d::exp(w).matrix();
+    }
+    M.topRightCorner<3, 1>() = (*tv)[static_cast<std::size_t>(k)];
+    out.push_back(io::rigid_from_matrix(M, R_name + "[" + std::to_string(k) + "]"));
+  }
+  return out;
+}
+
+// cv2's HandEyeCalibrationMethod (its integer value or its short name) or an axxb method name.
+std::string cv_method_name(const py::handle& method) {
+  static const char* const kByCvValue[] = {"tsai-lenz", "park-martin", "horaud-dornaika",
+                                           "andreff", "daniilidis"};  // CALIB_HAND_EYE_* = 0..4
+  if (py::isinstance<py::int_>(method)) {
+    const long v = method.cast<long>();
+    if (v < 0 || v > 4) {
+      throw InvalidArgument("method " + std::to_string(v) +
+                            " is not a cv2.CALIB_HAND_EYE_* value (0..4)");
+    }
+    return kByCvValue[v];
+  }
+  if (!py::isinstance<py::str>(method)) {
+    throw InvalidArgument("method must be a cv2.CALIB_HAND_EYE_* value or a method name");
+  }
+  const std::string name = method.cast<std::string>();
+  if (name == "tsai") return "tsai-lenz";
+  if (name == "park") return "park-martin";
+  if (name == "horaud") return "horaud-dornaika";
+  for (const solvers::MethodInfo& m : solvers::methods()) {
+    if (m.name == name) return name;
+  }
+  throw InvalidArgument("unknown method '" + name +
+                        "': use a cv2.CALIB_HAND_EYE_* value, tsai, park, horaud, andreff, "
+                        "daniilidis or a name from axxb.methods()");
+}
+
+// The convention check of `axxb solve --hand --eye` (calibrate::check_pose_conventions) with
+// the message in the caller's argument names: the residuals cannot tell which of the two logs
+// is inverted, so both are named, the eye pair first (the usual mistake).
+void check_cv_conventions(const std::vector<lie::Se3d>& P, const std::vector<lie::Se3d>& Q,
+                          const std::string& hand_args, const std::string& eye_args) {
+  const calibrate::ConventionCheck c = calibrate::check_pose_conventions(P, Q);
+  if (c.unrelated) throw DataError(calibrate::unrelated_error(c));
+  std::string why = c.summary;
+  if (!c.mistake) {
+    // The rotation test passes inverted logs whose orientations vary little; translations
+    // tell them apart (axxb/calibrate/pose_translation_check.h).
+    const calibrate::TranslationConventionCheck t =
+        calibrate::check_pose_translation_conventions(P, Q);
+    if (!t.mistake) return;
+    why = t.summary;
+  }
+  throw DataError(Error{ErrorCode::kInconsistent,
+                        "the poses fit far better with one argument pair inverted (" + why +
+                            "): pass the inverses of " + eye_args + " (a camera pose given as " +
+                            "cam2target instead of target2cam), or of " + hand_args +
+                            " (a robot pose given as base2gripper instead of gripper2base)"});
+}
+
+// Motion residuals of A X = X B over the pairs (i < j) the cv2 methods use:
+// rotation |log(R_A R_X R_B^T R_X^T)| (rad) and translation |R_A t_X + t_A - R_X t_B - t_X|.
+py::dict pair_residuals(const std::vector<lie::Se3d>& P, const std::vector<lie::Se3d>& Q,
+                        const lie::Se3d& X) {
+  const solvers::MotionPairs m = solvers::relative_motions(P, Q, solvers::PairMode::kAll);
+  Eigen::VectorXd rot(static_cast<Eigen::Index>(m.A.size())), tr(rot.size());
+  for (std::size_t k = 0; k < m.A.size(); ++k) {
+    const lie::Se3d e = (m.A[k] * X) * (X * m.B[k]).inverse();
+    rot(static_cast<Eigen::Index>(k)) = e.so3().log().norm();
+    tr(static_cast<Eigen::Index>(k)) = e.translation().norm();
+  }
+  py::dict d;
+  d["rotation"] = to_vector(rot);
+  d["translation"] = to_vector(tr);
+  d["pairs"] = "all (i < j), as cv2";
+  return d;
+}
+
+py::tuple rt_tuple(const lie::Se3d& H) {
+  Eigen::MatrixXd t = H.translation();
+  return py::make_tuple(to_array(H.rotation()), to_array(t));
+}
+
+// The solve shared by both cv2 front ends: hand poses T_base_gripper, eye poses T_target_cam;
+// returns the solution, and W (group mean of Q_k X^-1 P_k^-1) in *W.
+// The convention check runs on the logs as the solver sees them (after the setup's inversion).
+// *P is left as the solver saw it, for the residuals.
+solvers::HandEyeSolution cv_solve(const std::string& method, io::Setup setup,
+                                  std::vector<lie::Se3d>* P, const std::vector<lie::Se3d>& Q,
+                                  bool check_conventions, const std::string& hand_args,
+                                  const std::string& eye_args, lie::Se3d* W) {
+  if (static_cast<py::ssize_t>(P->size()) < kMinCvPoses) {
+    throw InvalidArgument("at least " + std::to_string(kMinCvPoses) +
+                          " poses are needed (as cv2), got " + std::to_string(P->size()));
+  }
+  if (P->size() != Q.size()) {
+    throw InvalidArgument(hand_args + " hold " + std::to_string(P->size()) + " poses but " +
+                          eye_args + " " + std::to_string(Q.size()));
+  }
+  io::hand_log_for_solver(setup, P);
+  if (check_conventions) check_cv_conventions(*P, Q, hand_args, eye_args);
+  solvers::HandEyeSolution s;
+  py::gil_scoped_release release;
+  // ml and daniilidis weigh rotation against translation by the data's noise, so millimetres
+  // and metres give the same X (axxb/solvers/units.h).
+  s = unwrap(solvers::solve_poses_in_data_units(method, *P, Q, solvers::PairMode::kAll, {}, false));
+  std::vector<lie::Se3d> Ws;
+  for (std::size_t k = 0; k < P->size(); ++k) Ws.push_back(Q[k] * s.X.inverse() * (*P)[k].inverse());
+  *W = unwrap(stats::mean_and_covariance(Ws)).mean;
+  return s;
+}
+
+py::dict solution_dict(const solvers::HandEyeSolution& s, io::Setup setup, const lie::Se3d& W,
+                       const std::vector<lie::Se3d>& P, const std::vector<lie::Se3d>& Q) {
+  const io::SetupTransforms st = io::setup_transforms(setup, s.X, W);
+  py::dict d;
+  d["X"] = to_array(s.X.matrix());
+  d["method"] = s.method;
+  d["setup"] = io::to_string(setup);
+  d["camera"] = to_array(st.camera.matrix());
+  d["camera_frames"] = py::make_tuple(st.camera_parent, st.camera_child);
+  d["target"] = to_array(st.target.matrix());
+  d["target_frames"] = py::make_tuple(st.target_parent, st.target_child);
+  d["W"] = to_array(W.matrix());
+  d["covariance"] = s.covariance ? py::object(to_array(*s.covariance)) : py::object(py::none());
+  d["covariance_order"] = "omega_x omega_y omega_z v_x v_y v_z (right perturbation X exp(xi))";
+  d["residuals"] = pair_residuals(P, Q, s.X);
+  py::dict diag;
+  for (const auto& [key, value] : s.diagnostics) diag[py::str(key)] = value;
+  d["diagnostics"] = diag;
+  d["notes"] = s.notes;
+  return d;
+}
+
+/// axxb.calibrate_hand_eye: cv2.calibrateHandEye's arguments and return values.
+py::object calibrate_hand_eye(const py::handle& R_g2b, const py::handle& t_g2b,
+                              const py::handle& R_t2c, const py::handle& t_t2c,
+                              const py::handle& method_arg, const std::string& setup_name,
+                              bool return_result, bool check_conventions) {
+  const std::string method = cv_method_name(method_arg);
+  const io::Setup setup = io::parse_setup(setup_name);
+  std::vector<lie::Se3d> P = cv_poses(R_g2b, t_g2b, "R_gripper2base", "t_gripper2base");
+  std::vector<lie::Se3d> Q = cv_poses(R_t2c, t_t2c, "R_target2cam", "t_target2cam");
+  for (lie::Se3d& H : Q) H = H.inverse();  // T_cam_target -> T_target_cam
+  lie::Se3d W;
+  const solvers::HandEyeSolution s =
+      cv_solve(method, setup, &P, Q, check_conventions, "R_gripper2base, t_gripper2base",
+               "R_target2cam, t_target2cam", &W);
+  if (!return_result) return rt_tuple(s.X);
+  py::dict d = solution_dict(s, setup, W, P, Q);
+  const py::tuple rt = rt_tuple(s.X);
+  d["R"] = rt[0];
+  d["t"] = rt[1];
+  return std::move(d);
+}
+
+/// axxb.calibrate_robot_world_hand_eye: cv2.calibrateRobotWorldHandEye's arguments and return
+/// values. world2cam = T_cam_world = Q^-1, base2gripper = T_gripper_base = P^-1; the answers are
+/// base2world = T_world_base = W and gripper2cam = T_cam_gripper = X^-1.
+py::object calibrate_robot_world_hand_eye(const py::handle& R_w2c, const py::handle& t_w2c,
+                                          const py::handle& R_b2g, const py::handle& t_b2g,
+                                          const py::handle& method_arg, bool return_result,
+                                          bool check_conventions) {
+  if (py::isinstance<py::int_>(method_arg)) {
+    throw InvalidArgument(
+        "cv2.CALIB_ROBOT_WORLD_HAND_EYE_SHAH / _LI have no axxb implementation: omit method (ml "
+        "fits Q = W P X over X and W jointly) or pass a name from axxb.methods()");
+  }
+  const std::string method = cv_method_name(method_arg);
+  std::vector<lie::Se3d> Q = cv_poses(R_w2c, t_w2c, "R_world2cam", "t_world2cam");
+  std::vector<lie::Se3d> P = cv_poses(R_b2g, t_b2g, "R_base2gripper", "t_base2gripper");
+  for (lie::Se3d& H : Q) H = H.inverse();  // T_cam_world -> T_world_cam
+  for (lie::Se3d& H : P) H = H.inverse();  // T_gripper_base -> T_base_gripper
+  lie::Se3d W;
+  const solvers::HandEyeSolution s =
+      cv_solve(method, io::Setup::kEyeInHand, &P, Q, check_conventions,
+               "R_base2gripper, t_base2gripper", "R_world2cam, t_world2cam", &W);
+  const py::tuple w = rt_tuple(W), z = rt_tuple(s.X.inverse());
+  const py::tuple out = py::make_tuple(w[0], w[1], z[0], z[1]);
+  if (!return_result) return out;
+  py::dict d = solution_dict(s, io::Setup::kEyeInHand, W, P, Q);
+  d["R_base2world"] = w[0];
+  d["t_base2world"] = w[1];
+  d["R_gripper2cam"] = z[0];
+  d["t_gripper2cam"] = z[1];
+  return std::move(d);
 }
 #endif
 
@@ -377,7 +646,7 @@ axxb.DataError for data too spread for a unique mean.)doc");
         py::arg("fixed_offset") = false, py::arg("hand_format") = "auto",
         py::arg("eye_format") = "auto", py::arg("invert_hand") = false,
         py::arg("invert_eye") = false, py::arg("conventions") = "check",
-        py::arg("force") = false,
+        py::arg("force") = false, py::arg("setup") = "eye-in-hand",
         R"doc(X, the time offset and W from two unsynchronized stamped pose logs (`axxb calibrate`).
 
 hand: P(t) = T_base_hand, eye: Q(s) = T_world_eye; each a path to a pose log with stamps (TUM,
@@ -389,7 +658,50 @@ conventions: "check" (default: raise axxb.DataError naming invert_eye / invert_h
 fits far better inverted), "auto" (invert it and say so in "conventions") or "off".
 Raises ValueError for bad input and axxb.DataError when the logs cannot be calibrated, or when a
 check of the verdict fails (the message lists the failed checks and what to record instead);
-force=True returns the answer anyway, with "verdict": {"ok": False, ...}.)doc");
+force=True returns the answer anyway, with "verdict": {"ok": False, ...}.
+setup: "eye-in-hand" (default) or "eye-to-hand" (camera fixed, marker on the gripper: hand is
+still T_base_gripper, eye T_marker_camera; X is then T_base_camera), as `--setup`
+(docs/setups.md); the dict adds "setup" and "T_target_base" (= W) or "T_gripper_marker" (= W^-1).)doc");
+  m.def("calibrate_hand_eye", &calibrate_hand_eye, py::arg("R_gripper2base"),
+        py::arg("t_gripper2base"), py::arg("R_target2cam"), py::arg("t_target2cam"),
+        py::arg("method") = "ml", py::kw_only(), py::arg("setup") = "eye-in-hand",
+        py::arg("return_result") = false, py::arg("check_conventions") = true,
+        R"doc(cv2.calibrateHandEye's arguments and results (docs/coming_from_opencv.md).
+
+R_gripper2base, t_gripper2base: the robot poses T_base_gripper; R_target2cam, t_target2cam:
+the target poses in the camera T_cam_target (solvePnP's rvec/tvec). Each a list of arrays or one
+array: rotations (n, 3, 3) or Rodrigues vectors (n, 3, 1) / (n, 3); translations (n, 3, 1) or
+(n, 3); n >= 3. Every pair (i < j) is used, as cv2 does.
+method: a cv2.CALIB_HAND_EYE_* value (TSAI=0 -> tsai-lenz, PARK=1 -> park-martin, HORAUD=2 ->
+horaud-dornaika, ANDREFF=3 -> andreff, DANIILIDIS=4 -> daniilidis), "tsai", "park", "horaud",
+or any name from axxb.methods(); default "ml" (the maximum-likelihood pose model, with a
+covariance).
+setup: "eye-in-hand" (default, camera on the gripper): returns (R_cam2gripper, t_cam2gripper),
+T_gripper_cam, R 3x3 and t 3x1 as cv2. "eye-to-hand" (camera fixed, marker on the gripper): pass
+the same arguments (T_base_gripper, T_cam_marker); returns (R_cam2base, t_cam2base) = T_base_cam,
+and result["target"] = T_gripper_marker (docs/setups.md).
+return_result=True: a dict instead, with "R", "t", "X" (4x4), "camera" / "target" (the two
+transforms to publish) with "camera_frames" / "target_frames", "W", "covariance" (6x6 for ml,
+else None; (omega, v) right perturbation of X), "residuals" (per pair, rotation rad and
+translation), "diagnostics", "notes", "method", "setup". The solvers give no verdict (that is
+axxb.calibrate's), so there is no "verdict" key.
+The convention check runs first (check_conventions=False skips it): poses that fit far better
+with one argument pair inverted raise axxb.DataError naming both pairs (the data cannot tell
+which one is inverted). Raises ValueError for bad shapes, non-rigid matrices or unknown methods;
+axxb.DataError when the motions cannot determine X.)doc");
+  m.def("calibrate_robot_world_hand_eye", &calibrate_robot_world_hand_eye,
+        py::arg("R_world2cam"), py::arg("t_world2cam"), py::arg("R_base2gripper"),
+        py::arg("t_base2gripper"), py::arg("method") = "ml", py::kw_only(),
+        py::arg("return_result") = false, py::arg("check_conventions") = true,
+        R"doc(cv2.calibrateRobotWorldHandEye's arguments and results (docs/coming_from_opencv.md).
+
+R_world2cam, t_world2cam: T_cam_world (the target/world in the camera, solvePnP's output);
+R_base2gripper, t_base2gripper: T_gripper_base (inverse forward kinematics). Shapes as in
+calibrate_hand_eye. Returns (R_base2world, t_base2world, R_gripper2cam, t_gripper2cam), i.e.
+T_world_base and T_cam_gripper. method: "ml" (default: X and W fitted jointly to the poses) or a
+name from axxb.methods() (W is then the group mean of Q_k X^-1 P_k^-1); cv2's SHAH / LI values
+raise ValueError (axxb has no such solver). return_result and check_conventions as in
+calibrate_hand_eye; the dict adds the four cv2 outputs under their names.)doc");
 #else
   m.def(
       "calibrate",

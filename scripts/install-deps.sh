@@ -8,7 +8,8 @@ pkgs=(build-essential cmake pkg-config libeigen3-dev libceres-dev libsundials-de
       python3-dev python3-numpy pybind11-dev chromium)
 pkgs+=(ccache)                     # compiler cache: cheap rebuilds of the three build trees
 pkgs+=(clang libclang-rt-14-dev)  # scripts/test-all.sh: the libFuzzer build (clang and its fuzzer runtime)
-if [[ ${1:-} == --bench ]]; then pkgs+=(libbenchmark-dev libopencv-dev); fi
+# python3-opencv: the optional cv2 comparison in tests/python/test_opencv_compat.py.
+if [[ ${1:-} == --bench ]]; then pkgs+=(libbenchmark-dev libopencv-dev python3-opencv); fi
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -18,3 +18,12 @@ foreach(cls ImportTest SolveTest ErrorTest SameValidationAsFilesTest MeanCovTest
   set_tests_properties(python.${cls} PROPERTIES
                        ENVIRONMENT "${env}" TIMEOUT 120)
 endforeach()
+# The OpenCV-compatible front end (calibrate_hand_eye, calibrate_robot_world_hand_eye); needs
+# the calibrate module (the convention check). CompareWithOpenCvTest skips without python3-opencv.
+if(TARGET axxb::calibrate)
+  foreach(cls ExactTest SetupTest ConventionTest UsdaTest CompareWithOpenCvTest)
+    add_test(NAME python.opencv.${cls}
+             COMMAND ${AXXB_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_opencv_compat.py ${cls})
+    set_tests_properties(python.opencv.${cls} PROPERTIES ENVIRONMENT "${env}" TIMEOUT 120)
+  endforeach()
+endif()
