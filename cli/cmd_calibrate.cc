@@ -6,6 +6,7 @@
 
 #include "axxb/calibrate/calibrate.h"
 #include "axxb/io/file.h"
+#include "axxb/io/setup.h"
 #include "axxb/report/calibration_json.h"
 #include "axxb/report/html_report.h"
 #include "commands.h"
@@ -28,6 +29,7 @@ struct CalibrateCliOptions {
   std::string conventions = "check";  // --conventions off|check|auto
   std::string report;                 // --report FILE: the HTML report
   bool force = false;                 // --force: answer even when the verdict fails
+  std::string setup = "eye-in-hand";  // --setup eye-in-hand|eye-to-hand (axxb/io/setup.h)
 };
 
 int run_calibrate(const CalibrateCliOptions& o) {
@@ -53,7 +55,10 @@ int run_calibrate(const CalibrateCliOptions& o) {
 
   const io::PoseLog hl = read_poses(o.hand, 2);
   const io::PoseLog el = read_poses(o.eye, 2);
-  const calibrate::PoseStream hand = stamped_stream(hl, o.hand.path);
+  // Eye-to-hand: the solver's hand log is T_gripper_base (axxb/io/setup.h).
+  calibrate::PoseStream hand = stamped_stream(hl, o.hand.path);
+  const io::Setup setup = io::parse_setup(o.setup);
+  io::hand_log_for_solver(setup, &hand.pose);
   const calibrate::PoseStream eye = stamped_stream(el, o.eye.path);
   co.conventions = calibrate::parse_convention_mode(o.conventions);
   co.caller_inverted_hand = o.hand.invert;
@@ -91,7 +96,7 @@ int run_calibrate(const CalibrateCliOptions& o) {
   in.eye_flag = o.eye.invert;
   in.input_warnings = hl.warnings;
   in.input_warnings.insert(in.input_warnings.end(), el.warnings.begin(), el.warnings.end());
-  write_json_output(Json::parse(report::calibration_json(c, in)), o.out);
+  write_json_output(with_setup(Json::parse(report::calibration_json(c, in)), setup), o.out);
   return kExitOk;
 }
 
@@ -111,6 +116,7 @@ void setup_calibrate(CLI::App& app) {
   add_pose_format_options(sub, &o->eye, "eye", "the eye log");
   add_out_option(sub, &o->out);
   add_conventions_option(sub, &o->conventions);
+  add_setup_option(sub, &o->setup);
   sub->add_option("--max-offset", o->max_offset,
                   "Search only offsets |time_offset| <= S seconds (default: every offset with "
                   "enough overlap)")

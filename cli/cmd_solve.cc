@@ -15,7 +15,10 @@
 
 #include "axxb/batch/batch.h"
 #include "axxb/invariants/selection.h"
+#include "axxb/io/setup.h"
 #include "axxb/solvers/solvers.h"
+#include "axxb/solvers/units.h"
+#include "axxb/stats/mean.h"
 #include "commands.h"
 #include "common.h"
 #include "conventions_cli.h"
@@ -28,7 +31,7 @@ namespace {
 struct SolveCliOptions {
   PoseInput a, b, hand, eye;
   std::string method;
-  std::string pairs = "consecutive";
+  std::string pairs = "auto";
   std::string out;
   bool unordered = false;
   bool force = false;
@@ -39,7 +42,42 @@ struct SolveCliOptions {
   std::string loss = "none";
   std::size_t vq_clusters = 12;
   std::string conventions = "check";  // --conventions off|check|auto (--hand/--eye pairs)
+  std::string setup = "eye-in-hand";  // --setup (axxb/io/setup.h); --hand/--eye only
 };
+
+// --pairs auto (the default): every pair (i < j), the most information the poses hold (on
+// data/usda_ds1 consecutive pairs land 1.3 deg / 62 mm from the reference, all pairs within
+// 0.6 deg / 28 mm), as long as the cost allows:
+//  * methods that form the motions: at most kAutoMaxMotions of them (~300 bytes each: 6 MB,
+//    and the slowest closed-form method, andreff, takes well under a second on them);
+//  * park-martin and ml never form them (solvers::solve_poses: O(n) memory, O(n^2) time in
+//    quaternion products): all pairs up to kAutoMaxPosePairs (n ~ 5000 poses, ~0.1 s).
+// Beyond the limit: windowed pairs (i, j), 0 < j - i <= K, K the largest window that keeps at
+// most kAutoMaxMotions motions (at least consecutive pairs).
+constexpr double kAutoMaxMotions = 2e4;
+constexpr double kAutoMaxPosePairs = 1.25e7;
+
+double all_pair_count(std::size_t n) {
+  return 0.5 * static_cast<double>(n) * (static_cast<double>(n) - 1);
+}
+
+// The --pairs mode --pairs auto stands for on n poses: "all" or "window".
+std::string resolve_auto_pairs(std::size_t n, const std::string& method) {
+  const bool pose_path = method == "park-martin" || method == "ml";
+  return all_pair_count(n) <= (pose_path ? kAutoMaxPosePairs : kAutoMaxMotions) ? "all"
+                                                                                 : "window";
+}
+
+// Window K of --pairs auto beyond its limit: the largest K with sum_{d=1..K} (n - d) motions at
+// most kAutoMaxMotions, and at least 1.
+std::size_t auto_window(std::size_t n) {
+  std::size_t K = 1, count = n - 1;
+  while (K + 1 < n && static_cast<double>(count + (n - K - 1)) <= kAutoMaxMotions) {
+    ++K;
+    count += n - K;
+  }
+  return K;
+}
 
 Matrix6d isotropic_noise(const std::vector<double>& s) {
   Vector6d d;
@@ -54,6 +92,17 @@ solvers::MotionPairs motions_from_logs(const std::vector<lie::Se3d>& P,
                                        const std::vector<lie::Se3d>& Q, const SolveCliOptions& o) {
   if (o.pairs == "consecutive")
     return solvers::relative_motions(P, Q, solvers::PairMode::kConsecutive);
+  if (o.pairs == "window") {
+    solvers::MotionPairs w;
+    const std::size_t K = auto_window(P.size());
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      for (std::size_t j = i + 1; j < P.size() && j - i <= K; ++j) {
+        w.A.push_back(P[i].inverse() * P[j]);
+        w.B.push_back(Q[i].inverse() * Q[j]);
+      }
+    }
+    return w;
+  }
   solvers::MotionPairs all = solvers::relative_motions(P, Q, solvers::PairMode::kAll);
   if (o.pairs == "all") return all;
   solvers::MotionPairs kept;
@@ -120,6 +169,9 @@ void check_option_use(const SolveCliOptions& o, const CLI::App* sub, bool motion
     throw InvalidArgument(motions ? "--pairs applies to --hand/--eye; --a/--b are paired by row"
                                   : "--pairs applies to paired logs; --unordered uses none");
   }
+  if (given("--setup") && (motions)) {
+    throw InvalidArgument("--setup applies to --hand/--eye; --a/--b are motions already");
+  }
   if (given("--vq-clusters") && o.pairs != "vq") {
     throw InvalidArgument("--vq-clusters applies only with --pairs vq");
   }
@@ -142,7 +194,9 @@ void check_option_use(const SolveCliOptions& o, const CLI::App* sub, bool motion
 // Refuses (exit 2) paired logs whose --pairs mode would form more than limits::kMaxMotionPairs
 // motions (park-martin on all pairs never forms them: solvers::solve_poses).
 void check_pair_count(std::size_t n, const SolveCliOptions& o, const std::string& method) {
-  if (o.pairs == "consecutive" || (o.pairs == "all" && method == "park-martin")) return;
+  if (o.pairs == "consecutive" || o.pairs == "window" ||
+      (o.pairs == "all" && (method == "park-martin" || method == "ml")))
+    return;
   const double pairs = 0.5 * static_cast<double>(n) * (static_cast<double>(n) - 1);
   if (pairs > limits::kMaxMotionPairs) {
     throw InvalidArgument("--pairs " + o.pairs + " on " + std::to_string(n) + " poses forms " +
@@ -150,6 +204,22 @@ void check_pair_count(std::size_t n, const SolveCliOptions& o, const std::string
                           std::to_string(static_cast<long long>(limits::kMaxMotionPairs)) +
                           "); use --pairs consecutive or fewer poses");
   }
+}
+
+// The result with "W" = T_world_base, the group mean of Q_k X^-1 P_k^-1 over the paired poses
+// (the constant on the other side of Q = W P X). Omitted, with a warning, when the W_k are too
+// spread for a unique mean (then X does not fit the poses anyway).
+Json with_target(Json j, const std::vector<lie::Se3d>& P, const std::vector<lie::Se3d>& Q) {
+  const lie::Se3d Xi = pose_from_json(j["X"]).inverse();
+  std::vector<lie::Se3d> Ws;
+  for (std::size_t k = 0; k < P.size(); ++k) Ws.push_back(Q[k] * Xi * P[k].inverse());
+  Result<stats::MeanResult> W = stats::mean_and_covariance(Ws);
+  if (W.ok()) {
+    j["W"] = pose_json(W->mean);
+  } else {
+    warn("W = T_world_base not reported: " + W.error().message);
+  }
+  return j;
 }
 
 int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
@@ -164,6 +234,7 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
         "give either --a and --b (relative motions) or --hand and --eye (absolute poses)");
   }
   check_option_use(o, sub, motions);
+  const io::Setup setup = io::parse_setup(o.setup);
   const std::string method = !o.method.empty() ? o.method : (o.unordered ? "batch" : "park-martin");
   if (o.unordered != (method == "batch")) {
     throw InvalidArgument(
@@ -177,6 +248,7 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
   std::vector<lie::Se3d> Pc, Qc;
   bool from_poses = false;
   std::size_t n_pairs = 0;
+  std::string pairs = o.pairs;  // --pairs auto resolved on the paired logs
   Json conventions;  // the convention check of paired absolute poses (conventions_cli.h)
   if (motions) {
     A = read_poses(o.a).poses;
@@ -188,7 +260,9 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
           " (row i pairs with row i; use --unordered for sets without correspondence)");
     }
   } else {
-    const io::PoseLog P = read_poses(o.hand, 2), Q = read_poses(o.eye, 2);
+    io::PoseLog P = read_poses(o.hand, 2);
+    const io::PoseLog Q = read_poses(o.eye, 2);
+    io::hand_log_for_solver(setup, &P.poses);  // eye-to-hand: T_gripper_base (io/setup.h)
     if (o.unordered) {
       for (std::size_t i = 0; i + 1 < P.poses.size(); ++i)
         A.push_back(P.poses[i].inverse() * P.poses[i + 1]);
@@ -201,16 +275,21 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
             " has " + std::to_string(Q.poses.size()) +
             " (row i pairs with row i; for unsynchronized logs use axxb calibrate)");
       }
-      check_pair_count(P.poses.size(), o, method);
+      pairs = o.pairs == "auto" ? resolve_auto_pairs(P.poses.size(), method) : o.pairs;
+      SolveCliOptions resolved = o;
+      resolved.pairs = pairs;
+      check_pair_count(P.poses.size(), resolved, method);
       Pc = P.poses;
       Qc = Q.poses;
       conventions = check_paired_poses(&Pc, &Qc, o.conventions, o.hand.invert, o.eye.invert);
-      from_poses = method != "batch" && (o.pairs == "consecutive" || o.pairs == "all");
+      // ml keeps its pose model in a window too (seeded from consecutive pairs).
+      from_poses = method != "batch" && (pairs == "consecutive" || pairs == "all" ||
+                                         (pairs == "window" && method == "ml"));
       if (from_poses) {
         const std::size_t n = Pc.size();
-        n_pairs = o.pairs == "all" ? n * (n - 1) / 2 : n - 1;
+        n_pairs = pairs == "all" ? n * (n - 1) / 2 : n - 1;
       } else {
-        solvers::MotionPairs m = motions_from_logs(Pc, Qc, o);
+        solvers::MotionPairs m = motions_from_logs(Pc, Qc, resolved);
         A = std::move(m.A);
         B = std::move(m.B);
       }
@@ -249,9 +328,10 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
               : o.loss == "cauchy" ? solvers::Loss::kCauchy
                                    : solvers::Loss::kNone;
     const solvers::PairMode mode =
-        o.pairs == "all" ? solvers::PairMode::kAll : solvers::PairMode::kConsecutive;
+        pairs == "all" ? solvers::PairMode::kAll : solvers::PairMode::kConsecutive;
     const solvers::HandEyeSolution s =
-        unwrap(from_poses ? solvers::solve_poses(method, Pc, Qc, mode, so)
+        unwrap(from_poses ? solvers::solve_poses_in_data_units(method, Pc, Qc, mode, so,
+                                                               !o.sigma.empty())
                           : solvers::solve(method, A, B, so),
                method);
     progress.finish();
@@ -269,6 +349,10 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
   if (j.contains("covariance"))
     j["covariance_order"] = "omega_x omega_y omega_z v_x v_y v_z (right perturbation X exp(xi))";
   if (!conventions.is_null()) j["conventions"] = conventions;
+  if (!Pc.empty()) {
+    j["pairs"] = pairs;
+    j = with_setup(with_target(j, Pc, Qc), setup);
+  }
   write_json_output(j, o.out);
   return kExitOk;
 }
@@ -296,10 +380,13 @@ void setup_solve(CLI::App& app) {
           },
           "NAME"));
   sub->add_option("--pairs", o->pairs,
-                  "With --hand/--eye: consecutive (i, i+1), all (i < j), selected (all pairs with "
+                  "With --hand/--eye: auto (default: all pairs up to 20000 motions, or 1.25e7 "
+                  "for park-martin and ml, which never form them; beyond, pairs (i, j) with "
+                  "j - i <= K, the largest K within 20000), consecutive (i, i+1), all (i < j), "
+                  "selected (all pairs with "
                   "hand rotation angle in [0.2, pi - 0.2] rad, review 4.1), or vq (selected, then "
                   "Schmidt et al.'s vector quantization of the axes)")
-      ->check(CLI::IsMember({"consecutive", "all", "selected", "vq"}));
+      ->check(CLI::IsMember({"auto", "consecutive", "all", "selected", "vq"}));
   sub->add_option("--vq-clusters", o->vq_clusters, "Clusters (motions kept) for --pairs vq")
       ->check(count_in(1, static_cast<unsigned long long>(limits::kMaxClusters)));
   sub->add_flag("--unordered", o->unordered,
@@ -323,6 +410,7 @@ void setup_solve(CLI::App& app) {
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   add_out_option(sub, &o->out);
   add_conventions_option(sub, &o->conventions);
+  add_setup_option(sub, &o->setup);
   on_run(sub, [o, sub] { return run_solve(*o, sub); });
 }
 

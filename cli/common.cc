@@ -197,6 +197,11 @@ struct OutputFormat {
   std::string format = "json";
   std::string parent = "hand";
   std::string child = "eye";
+  // easy_handeye's other two frames (the parent and child are --parent-frame / --child-frame).
+  std::string robot_base = "base_link";
+  std::string robot_effector = "tool0";
+  std::string tracking_marker = "marker";
+  std::string ns;  // easy_handeye's calibration namespace; empty: from the setup
 };
 
 // Keyed by the address of the --out string (see add_out_option); the shared_ptrs keep the
@@ -216,20 +221,46 @@ CLI::Option* add_out_option(CLI::App* sub, std::string* out) {
                                      "file, then rename) instead of stdout");
   if (sub->get_option_no_throw("--format") == nullptr) {
     sub->add_option("--format", f->format,
-                    "Result format: json; yaml (as easy_handeye stores a calibration); ros (the "
-                    "tf2 static_transform_publisher line 'x y z qx qy qz qw parent child' from X)")
-        ->check(CLI::IsMember({"json", "yaml", "ros"}))
+                    "Result format: json; yaml (the JSON result rendered as YAML, same keys); "
+                    "easy_handeye (its calibration YAML); ros2 (a `ros2 run tf2_ros "
+                    "static_transform_publisher --x ..` command); ros1 (the positional "
+                    "'x y z qx qy qz qw parent child' line; ros is an alias); urdf (a fixed "
+                    "<joint>). All but json/yaml publish X = T_parent_child")
+        ->check(CLI::IsMember({"json", "yaml", "easy_handeye", "ros2", "ros1", "ros", "urdf"}))
         ->default_val("json");
   }
   if (sub->get_option_no_throw("--parent-frame") == nullptr) {
     sub->add_option("--parent-frame", f->parent,
-                    "Parent frame for --format ros (X = T_parent_child)")
+                    "Parent frame of X for --format ros1/ros2/urdf/easy_handeye (X = "
+                    "T_parent_child; easy_handeye: robot_effector_frame, or robot_base_frame "
+                    "for --setup eye-to-hand)")
         ->default_val("hand")
         ->check(frame_name());
   }
   if (sub->get_option_no_throw("--child-frame") == nullptr) {
-    sub->add_option("--child-frame", f->child, "Child frame for --format ros")
+    sub->add_option("--child-frame", f->child,
+                    "Child frame of X (easy_handeye: tracking_base_frame, the camera)")
         ->default_val("eye")
+        ->check(frame_name());
+  }
+  if (sub->get_option_no_throw("--robot-base-frame") == nullptr) {
+    sub->add_option("--robot-base-frame", f->robot_base,
+                    "easy_handeye: robot_base_frame (eye-in-hand; for eye-to-hand it is "
+                    "--parent-frame)")
+        ->default_val("base_link")
+        ->check(frame_name());
+    sub->add_option("--robot-effector-frame", f->robot_effector,
+                    "easy_handeye: robot_effector_frame (eye-to-hand; for eye-in-hand it is "
+                    "--parent-frame)")
+        ->default_val("tool0")
+        ->check(frame_name());
+    sub->add_option("--tracking-marker-frame", f->tracking_marker,
+                    "easy_handeye: tracking_marker_frame (the target or marker)")
+        ->default_val("marker")
+        ->check(frame_name());
+    sub->add_option("--calibration-namespace", f->ns,
+                    "easy_handeye: the calibration namespace (default "
+                    "easy_handeye_eye_on_hand, or easy_handeye_eye_on_base for eye-to-hand)")
         ->check(frame_name());
   }
   return opt;
@@ -557,23 +588,129 @@ std::string yaml_text(const Json& j) {
   return out;
 }
 
-std::string ros_line(const Json& j, const std::string& parent, const std::string& child) {
+namespace {
+
+// The "X" pose of a result: translation and quaternion (x y z w) as JSON numbers, and the matrix.
+struct PoseFields {
+  std::vector<Json> t, q;
+  Eigen::Matrix3d R;
+};
+
+PoseFields pose_fields(const Json& j, const std::string& format) {
   if (!j.is_object() || !j.contains("X") || !j["X"].contains("translation") ||
-      !j["X"].contains("quaternion_xyzw")) {
-    throw InvalidArgument("--format ros needs a result with an \"X\" pose; this one has none");
+      !j["X"].contains("quaternion_xyzw") || !j["X"].contains("matrix")) {
+    throw InvalidArgument("--format " + format +
+                          " needs a result with an \"X\" pose; this one has none");
   }
+  PoseFields f;
+  for (const Json& x : j["X"]["translation"]) f.t.push_back(x);
+  for (const Json& x : j["X"]["quaternion_xyzw"]) f.q.push_back(x);
+  f.R = pose_from_json(j["X"]).rotation();
+  return f;
+}
+
+// The setup a result was computed for (its "setup" key; eye-in-hand when absent).
+bool eye_on_hand(const Json& j) {
+  return !(j.is_object() && j.contains("setup") && j["setup"] == "eye-to-hand");
+}
+
+}  // namespace
+
+std::string ros_line(const Json& j, const std::string& parent, const std::string& child) {
+  const PoseFields f = pose_fields(j, "ros1");
   std::string line;
-  for (const Json& x : j["X"]["translation"]) line += dump_scalar(x) + " ";
-  for (const Json& x : j["X"]["quaternion_xyzw"]) line += dump_scalar(x) + " ";
+  for (const Json& x : f.t) line += dump_scalar(x) + " ";
+  for (const Json& x : f.q) line += dump_scalar(x) + " ";
   return line + parent + " " + child + "\n";
 }
+
+std::string ros2_command(const Json& j, const std::string& parent, const std::string& child) {
+  const PoseFields f = pose_fields(j, "ros2");
+  static const char* const kNames[] = {"--x", "--y", "--z", "--qx", "--qy", "--qz", "--qw"};
+  std::string line = "ros2 run tf2_ros static_transform_publisher";
+  for (int k = 0; k < 7; ++k) {
+    line += std::string(" ") + kNames[k] + " " + dump_scalar(k < 3 ? f.t[k] : f.q[k - 3]);
+  }
+  return line + " --frame-id " + parent + " --child-frame-id " + child + "\n";
+}
+
+Eigen::Vector3d urdf_rpy(const Eigen::Matrix3d& R) {
+  // R = Rz(yaw) Ry(pitch) Rx(roll): R(2,0) = -sin(pitch), R(2,1) / R(2,2) = tan(roll),
+  // R(1,0) / R(0,0) = tan(yaw). cos(pitch) from the first column keeps atan2 accurate near
+  // +-90 deg, where roll and yaw only fix their difference (or sum): then roll = 0 and yaw takes
+  // it all, read from the second column.
+  constexpr double kGimbalCos = 1e-12;  // cos(pitch) below this: roll and yaw not separable
+  const double cp = std::hypot(R(0, 0), R(1, 0));
+  const double pitch = std::atan2(-R(2, 0), cp);
+  if (cp < kGimbalCos) return {0, pitch, std::atan2(-R(0, 1), R(1, 1))};
+  return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
+}
+
+std::string urdf_joint(const Json& j, const std::string& parent, const std::string& child) {
+  const PoseFields f = pose_fields(j, "urdf");
+  const Eigen::Vector3d rpy = urdf_rpy(f.R);
+  auto three = [](const Json& a, const Json& b, const Json& c) {
+    return dump_scalar(a) + " " + dump_scalar(b) + " " + dump_scalar(c);
+  };
+  return "<joint name=\"" + parent + "_to_" + child + "\" type=\"fixed\">\n  <parent link=\"" +
+         parent + "\"/>\n  <child link=\"" + child + "\"/>\n  <origin xyz=\"" +
+         three(f.t[0], f.t[1], f.t[2]) + "\" rpy=\"" + three(Json(rpy.x()), Json(rpy.y()), Json(rpy.z())) +
+         "\"/>\n</joint>\n";
+}
+
+namespace {
+
+// easy_handeye's calibration file: the keys of HandeyeCalibration.to_dict and
+// HandeyeCalibrationParameters (IFL-CAMP/easy_handeye,
+// easy_handeye/src/easy_handeye/handeye_calibration.py). Its transformation is
+// robot_effector_frame -> tracking_base_frame (eye on hand) or robot_base_frame ->
+// tracking_base_frame (eye on base), i.e. X in both axxb setups.
+std::string easy_handeye_yaml(const Json& j, const OutputFormat& o) {
+  const PoseFields f = pose_fields(j, "easy_handeye");
+  const bool on_hand = eye_on_hand(j);
+  Json p;
+  p["eye_on_hand"] = on_hand;
+  p["namespace"] = !o.ns.empty() ? o.ns
+                   : on_hand     ? "easy_handeye_eye_on_hand"
+                                 : "easy_handeye_eye_on_base";
+  p["move_group"] = "manipulator";  // easy_handeye's defaults; axxb does not use MoveIt
+  p["move_group_namespace"] = "/";
+  p["robot_base_frame"] = on_hand ? o.robot_base : o.parent;
+  p["robot_effector_frame"] = on_hand ? o.parent : o.robot_effector;
+  p["tracking_base_frame"] = o.child;
+  p["tracking_marker_frame"] = o.tracking_marker;
+  Json t;
+  static const char* const kKeys[] = {"x", "y", "z", "qx", "qy", "qz", "qw"};
+  for (int k = 0; k < 7; ++k) t[kKeys[k]] = k < 3 ? f.t[k] : f.q[k - 3];
+  Json out;
+  out["parameters"] = p;
+  out["transformation"] = t;
+  return yaml_text(out);
+}
+
+}  // namespace
 
 void write_json_output(const Json& j, const std::string& out) {
   const auto it = output_formats().find(&out);
   const OutputFormat f = it == output_formats().end() ? OutputFormat{} : *it->second;
-  const std::string text = f.format == "yaml"  ? yaml_text(j)
-                           : f.format == "ros" ? ros_line(j, f.parent, f.child)
-                                               : json_text(j);
+  if (f.format == "ros") {
+    warn("--format ros is --format ros1 (the positional static_transform_publisher line, "
+         "deprecated in ROS 2); use --format ros2 for ROS 2");
+  }
+  std::string text;
+  if (f.format == "yaml") {
+    text = yaml_text(j);
+  } else if (f.format == "ros" || f.format == "ros1") {
+    text = ros_line(j, f.parent, f.child);
+  } else if (f.format == "ros2") {
+    text = ros2_command(j, f.parent, f.child);
+  } else if (f.format == "urdf") {
+    text = urdf_joint(j, f.parent, f.child);
+  } else if (f.format == "easy_handeye") {
+    text = easy_handeye_yaml(j, f);
+  } else {
+    text = json_text(j);
+  }
   if (out.empty() || out == "-") {
     write_stdout(text);
     return;

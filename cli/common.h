@@ -101,14 +101,22 @@ io::PoseLog read_poses(const PoseInput& input, int min_poses = 1);
 invariants::PoseStream stamped_stream(const io::PoseLog& log, const std::string& path);
 
 /// Adds `-o,--out FILE` (write the result to FILE atomically instead of stdout) and, unless the
-/// subcommand already has them, `--format json|yaml|ros` with `--parent-frame` (default "hand")
-/// and `--child-frame` (default "eye"). write_json_output(j, *out) then writes the result in the
-/// chosen format: the settings are tied to the address of `out`, so pass the same string object
-/// (the options struct's member) to both.
-///   json  the result object (default)
-///   yaml  the same object as block YAML (as easy_handeye users store a calibration)
-///   ros   one tf2 static_transform_publisher argument line from the result's "X":
-///         "x y z qx qy qz qw parent child" (X = T_hand_eye: parent = hand frame, child = eye)
+/// subcommand already has them, `--format json|yaml|easy_handeye|ros2|ros1|ros|urdf` with
+/// `--parent-frame` (default "hand"), `--child-frame` (default "eye") and easy_handeye's
+/// `--robot-base-frame`, `--robot-effector-frame`, `--tracking-marker-frame`,
+/// `--calibration-namespace`. write_json_output(j, *out) then writes the result in the chosen
+/// format: the settings are tied to the address of `out`, so pass the same string object (the
+/// options struct's member) to both. Every format but json and yaml publishes the result's "X"
+/// as T_parent_child (docs/coming_from_opencv.md, "Outputs"):
+///   json          the result object (default)
+///   yaml          the same object rendered as block YAML (same keys and numbers)
+///   easy_handeye  easy_handeye's calibration YAML (parameters: eye_on_hand and the four frames;
+///                 transformation: x y z qx qy qz qw); eye_on_hand from the result's "setup"
+///   ros2          `ros2 run tf2_ros static_transform_publisher --x .. --qw .. --frame-id P
+///                 --child-frame-id C`
+///   ros1          "x y z qx qy qz qw parent child", the positional static_transform_publisher
+///                 arguments; `ros` is an alias (with a warning pointing at ros2)
+///   urdf          a fixed <joint> with origin xyz and rpy (urdf_rpy)
 CLI::Option* add_out_option(CLI::App* sub, std::string* out);
 
 /// Throws io::IoError (exit 2) unless `out` is empty, "-", or can be written. Call before work.
@@ -167,7 +175,7 @@ void require_positive_up_to(double x, double hi, const std::string& what);
 /// Writes `j` (indented, numbers in shortest round-trip form, i.e. up to 17 significant digits)
 /// to stdout when `out` is empty or "-", else atomically to `out` (io::write_file_atomic), in the
 /// --format chosen for `out` (add_out_option; JSON when `out` was not registered). Throws
-/// InvalidArgument for --format ros when `j` has no "X" pose object.
+/// InvalidArgument for the formats that publish X when `j` has no "X" pose object.
 void write_json_output(const Json& j, const std::string& out);
 
 /// The YAML text of a JSON object (block style; arrays of scalars in flow style, so a matrix is
@@ -175,9 +183,21 @@ void write_json_output(const Json& j, const std::string& out);
 std::string yaml_text(const Json& j);
 
 /// "x y z qx qy qz qw parent child" from j["X"]["translation"] and j["X"]["quaternion_xyzw"],
-/// the argument line of `ros2 run tf2_ros static_transform_publisher`. Throws InvalidArgument
-/// when j has no such "X".
+/// the positional arguments of ROS 1's `rosrun tf2_ros static_transform_publisher`. Throws
+/// InvalidArgument when j has no such "X" (as do the two below).
 std::string ros_line(const Json& j, const std::string& parent, const std::string& child);
+
+/// `ros2 run tf2_ros static_transform_publisher --x X --y Y --z Z --qx .. --qy .. --qz .. --qw ..
+/// --frame-id PARENT --child-frame-id CHILD` (the named arguments of ROS 2 Humble and later).
+std::string ros2_command(const Json& j, const std::string& parent, const std::string& child);
+
+/// A URDF fixed joint `<joint name="PARENT_to_CHILD" type="fixed">` with <parent>, <child> and
+/// <origin xyz=".." rpy="..">, rpy = urdf_rpy of X's rotation.
+std::string urdf_joint(const Json& j, const std::string& parent, const std::string& child);
+
+/// URDF's fixed-axis roll, pitch, yaw (rad) of R: R = Rz(yaw) Ry(pitch) Rx(roll), pitch in
+/// [-pi/2, pi/2]. At pitch = +-pi/2 (gimbal lock) roll is set to 0 and yaw carries the rest.
+Eigen::Vector3d urdf_rpy(const Eigen::Matrix3d& R);
 
 /// The text write_json_output writes: indented objects, each array of numbers on one line
 /// (so a matrix prints one row per line), a final newline.

@@ -37,3 +37,7 @@ target_link_libraries(cli_robustness_test PRIVATE axxb::lie)
 # Refusals before any work and checked output: same-file outputs, stdout write errors, option
 # ranges and grid bounds, non-UTF-8 names (docs/robustness.md, "Outputs and options").
 axxb_add_cli_test(cli_guard_test guard_test.cc)
+
+# The OpenCV / ROS user's path: result formats for ROS tools, --setup, --pairs auto on usda_ds1.
+axxb_add_cli_test(cli_ros_test ros_test.cc)
+target_link_libraries(cli_ros_test PRIVATE axxb::lie)

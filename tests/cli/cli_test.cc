@@ -318,7 +318,7 @@ TEST(Cli, ResultFormats) {
   // stats has no X: ros output is refused, and a bad format name is a usage error.
   const CliRun ros = s.run("stats " + s.path("p.tum") + " --format ros");
   EXPECT_EQ(ros.code, 2);
-  EXPECT_THAT(ros.err, HasSubstr("--format ros needs a result with an \"X\" pose"));
+  EXPECT_THAT(ros.err, HasSubstr("--format ros1 needs a result with an \"X\" pose"));
   EXPECT_EQ(s.run("stats " + s.path("p.tum") + " --format xml").code, 2);
 }
 
