@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -235,6 +236,42 @@ TEST(CliRos, EyeInHandAndEyeToHandExact) {
                                " --setup eye-to-hand");
   EXPECT_EQ(motions.code, 2);
   EXPECT_THAT(motions.err, HasSubstr("--setup applies to --hand/--eye"));
+}
+
+double max_abs_diff(const nlohmann::json& a, const nlohmann::json& b) {
+  double d = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 4; ++k)
+      d = std::max(d, std::abs(a["matrix"][i][k].get<double>() - b["matrix"][i][k].get<double>()));
+  return d;
+}
+
+// calibrate --setup eye-to-hand on simulated stamped logs (`axxb simulate`: 1e-3 rad / 1e-3 m
+// pose noise, 900 eye poses): the user's hand log T_base_gripper is the inverse of the simulated
+// hand log, so the solver sees the simulated logs and must return X = T_base_camera and
+// T_gripper_marker = W^-1. The noise gives errors ~1e-4; 2e-3 is far below a wrong frame.
+TEST(CliRos, CalibrateEyeToHand) {
+  constexpr double kSimTol = 2e-3;
+  Scratch s;
+  const std::string dir = s.path("sim");
+  ASSERT_EQ(s.run("simulate --quiet --duration 30 --out " + dir).code, 0);
+  ASSERT_EQ(s.run("convert --invert " + dir + "/hand.tum " + s.path("hand_inv.tum")).code, 0);
+  const CliRun r = s.run("calibrate --quiet --hand " + s.path("hand_inv.tum") + " --eye " + dir +
+                         "/eye.tum --setup eye-to-hand");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json truth = nlohmann::json::parse(axxb_test::slurp(dir + "/truth.json"));
+  EXPECT_EQ(j["setup"], "eye-to-hand");
+  EXPECT_LT(max_abs_diff(j["X"], truth["X"]), kSimTol);
+  nlohmann::json w_inv;
+  w_inv["matrix"] = nlohmann::json::array();
+  const Eigen::Matrix4d Wi = pose_of(truth["W"]).inverse().matrix();
+  for (int i = 0; i < 4; ++i) w_inv["matrix"].push_back({Wi(i, 0), Wi(i, 1), Wi(i, 2), Wi(i, 3)});
+  EXPECT_LT(max_abs_diff(j["T_gripper_marker"], w_inv), kSimTol);
+  // The same logs as eye-in-hand: one log fits only inverted, and the check refuses them.
+  const CliRun wrong =
+      s.run("calibrate --quiet --hand " + s.path("hand_inv.tum") + " --eye " + dir + "/eye.tum");
+  EXPECT_EQ(wrong.code, 1);
 }
 
 // X_hand_eye of data/usda_ds1/reference_tabb_rwhe.txt (Tabb's published result, axxb frames).

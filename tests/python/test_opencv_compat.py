@@ -254,6 +254,19 @@ class UsdaTest(unittest.TestCase):
         self.assertLess(rot, USDA_ROT_TOL_DEG)
         self.assertLess(trans, USDA_TRANS_TOL_MM)
 
+    def test_millimetres_and_metres_give_the_same_answer(self):
+        # ml and daniilidis weigh rotation against translation by the data's noise, not by the
+        # unit (axxb/solvers/units.h); in mm with fixed weights daniilidis lands 27 deg off.
+        for method in ("ml", "daniilidis"):
+            R, t = axxb.calibrate_hand_eye(*split(self.gripper2base), *split(self.target2cam),
+                                           method=method)
+            g2b, t2c = self.gripper2base.copy(), self.target2cam.copy()
+            g2b[:, :3, 3] /= 1000
+            t2c[:, :3, 3] /= 1000
+            Rm, tm = axxb.calibrate_hand_eye(*split(g2b), *split(t2c), method=method)
+            self.assertLess(rotation_angle(R.T @ Rm), 1e-6, method)
+            self.assertLess(np.linalg.norm(t / 1000 - tm), 1e-6, method)
+
     def test_cam2target_raises(self):
         cam2target = np.array([inv(h) for h in self.target2cam])
         with self.assertRaisesRegex(axxb.DataError, "R_target2cam"):
