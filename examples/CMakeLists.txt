@@ -19,3 +19,10 @@ if(TARGET axxb::calibrate)
   target_link_libraries(example_unsynchronized_streams PRIVATE axxb::calibrate)
   target_compile_definitions(example_unsynchronized_streams PRIVATE AXXB_EXAMPLES_HAVE_CALIBRATE=1)
 endif()
+# The cv2-compatible Python functions on data/usda_ds1 (needs the Python module and calibrate).
+if(AXXB_BUILD_TESTS AND TARGET axxb_python AND TARGET axxb::calibrate)
+  add_test(NAME example.opencv_compat
+           COMMAND ${AXXB_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/opencv_compat.py)
+  set_tests_properties(example.opencv_compat PROPERTIES TIMEOUT 60
+                       ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:axxb_python>")
+endif()
