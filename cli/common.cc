@@ -19,6 +19,7 @@
 #include <optional>
 #include <sstream>
 
+#include "axxb/io/rostopic.h"
 #include "commands.h"
 
 namespace axxb::cli {
@@ -169,6 +170,21 @@ void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string&
       ->check(CLI::IsMember({"auto", "s", "ms", "us", "ns"}))
       ->default_val("auto");
   if (!prefix.empty()) input->shared_time_unit = shared_time_unit(sub);
+  const std::string dash = prefix.empty() ? "--" : "--" + prefix + "-";
+  sub->add_option(dash + "quaternion-order", input->quaternion_order,
+                  "Column order of the quaternions of " + what +
+                      " (7- and 8-column rows): xyzw (TUM, ROS) or wxyz")
+      ->check(CLI::IsMember({"xyzw", "wxyz"}))
+      ->default_val("xyzw");
+  sub->add_flag(dash + "jpl", input->jpl,
+                "The quaternions of " + what +
+                    " are JPL (as ETH's target extractor and Kalibr write them): their rotation "
+                    "is the transpose of the Hamilton one of the same numbers");
+  input->frame_flag = dash + "frame";
+  sub->add_option(input->frame_flag, input->frame,
+                  "Read " + what +
+                      " as `rostopic echo -p /tf` CSV and take the transform PARENT:CHILD "
+                      "(T_PARENT_CHILD, stamped by header.stamp, ns)");
 }
 
 io::PoseLog read_poses(const PoseInput& input, int min_poses) {
@@ -176,6 +192,20 @@ io::PoseLog read_poses(const PoseInput& input, int min_poses) {
   opt.format = io::parse_format_name(input.format);
   opt.invert = input.invert;
   opt.min_poses = min_poses;
+  opt.quaternion_order = io::parse_quaternion_order(input.quaternion_order);
+  opt.jpl = input.jpl;
+  if (!input.frame.empty()) {
+    if (input.path == "-") throw InvalidArgument(input.frame_flag + " needs a file, not '-'");
+    const auto [parent, child] = io::parse_frame_pair(input.frame);
+    io::PoseLog log = io::read_rostopic_tf_csv(input.path, parent, child, opt);
+    for (const std::string& w : log.warnings) warn(w);
+    return log;
+  }
+  if (input.path != "-" && io::is_rostopic_csv(input.path)) {
+    throw InvalidArgument(input.path + ": `rostopic echo -p` CSV: choose the transform with " +
+                          (input.frame_flag.empty() ? std::string("--frame") : input.frame_flag) +
+                          " PARENT:CHILD");
+  }
   const bool shared = input.time_unit == "auto" && input.shared_time_unit != nullptr;
   opt.time_unit = io::parse_time_unit_name(shared ? *input.shared_time_unit : input.time_unit);
   // "-" reads standard input (e.g. `cat log.csv | axxb stats -`) as it arrives, so an endless

@@ -80,12 +80,20 @@ bool quiet();
 /// --input-format / --invert / --time-unit, since --format is the result format). With a prefix
 /// it also adds, once per subcommand, a shared `--time-unit` that applies to every input whose
 /// own --<prefix>-time-unit is left at auto.
+/// It also adds `--<prefix>-quaternion-order xyzw|wxyz`, `--<prefix>-jpl` and
+/// `--<prefix>-frame PARENT:CHILD` (prefix "": --quaternion-order, --jpl, --frame). With a
+/// frame the file is read as `rostopic echo -p /tf` CSV (axxb/io/rostopic.h) and the poses are
+/// T_PARENT_CHILD; such a file without a frame is refused naming the flag.
 struct PoseInput {
   std::string path;
   std::string format = "auto";
   bool invert = false;
   std::string time_unit = "auto";
   const std::string* shared_time_unit = nullptr;  ///< the subcommand's --time-unit, if shared
+  std::string quaternion_order = "xyzw";
+  bool jpl = false;
+  std::string frame;       ///< PARENT:CHILD of a rostopic tf CSV; empty for pose files
+  std::string frame_flag;  ///< the flag that sets `frame`, for messages
 };
 void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string& prefix,
                              const std::string& what);

@@ -4,6 +4,7 @@ add_library(axxb_io
   src/file.cc
   src/pose_io.cc
   src/rigid.cc
+  src/rostopic.cc
 )
 add_library(axxb::io ALIAS axxb_io)
 set_target_properties(axxb_io PROPERTIES EXPORT_NAME io)

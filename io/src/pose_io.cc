@@ -190,13 +190,18 @@ struct Repairs {
 // The checks and repairs are axxb/io/rigid.h's, shared with the Python module.
 lie::Se3d quaternion_pose(const double* v, const std::string& file, int line,
                           const ReadOptions& opt, Repairs* rep) {
-  // Columns: tx ty tz qx qy qz qw (Hamilton, x y z w; Eigen's constructor takes w first).
+  // Columns: tx ty tz then the quaternion in opt.quaternion_order (default x y z w, Hamilton;
+  // Eigen's constructor takes w first). JPL numbers are the conjugate of the Hamilton ones.
+  const bool wxyz = opt.quaternion_order == QuaternionOrder::kWxyz;
+  const double w = wxyz ? v[3] : v[6];
+  const double* xyz = wxyz ? v + 4 : v + 3;
+  const double sign = opt.jpl ? -1.0 : 1.0;
   double dev = 0;
   try {
-    const lie::Se3d H =
-        rigid_from_quaternion(Eigen::Vector3d(v[0], v[1], v[2]),
-                              Eigen::Quaterniond(v[6], v[3], v[4], v[5]), "",
-                              opt.quaternion_reject_tolerance, &dev);
+    const lie::Se3d H = rigid_from_quaternion(
+        Eigen::Vector3d(v[0], v[1], v[2]),
+        Eigen::Quaterniond(w, sign * xyz[0], sign * xyz[1], sign * xyz[2]), "",
+        opt.quaternion_reject_tolerance, &dev);
     if (dev > opt.quaternion_warn_tolerance) {
       ++rep->quaternions_normalized;
       rep->max_quaternion_dev = std::max(rep->max_quaternion_dev, dev);
@@ -686,6 +691,16 @@ TimeUnit parse_time_unit_name(const std::string& name) {
     if (name == time_unit_name(u)) return u;
   }
   throw InvalidArgument("unknown time unit " + quoted(name) + ": use auto, s, ms, us or ns");
+}
+
+const char* quaternion_order_name(QuaternionOrder order) {
+  return order == QuaternionOrder::kWxyz ? "wxyz" : "xyzw";
+}
+
+QuaternionOrder parse_quaternion_order(const std::string& name) {
+  if (name == "xyzw") return QuaternionOrder::kXyzw;
+  if (name == "wxyz") return QuaternionOrder::kWxyz;
+  throw InvalidArgument("unknown quaternion order '" + name + "' (use xyzw or wxyz)");
 }
 
 PoseLog parse_pose_text(std::string_view text, const std::string& name, const ReadOptions& opt) {

@@ -274,6 +274,61 @@ TEST(CliRos, CalibrateEyeToHand) {
   EXPECT_EQ(wrong.code, 1);
 }
 
+// The hand log as `rostopic echo -p /tf` CSV (two transforms per message, the hand one second)
+// and the eye log with JPL quaternions in w x y z order: the flags that read them recover X.
+TEST(CliRos, RostopicCsvAndQuaternionOptionsSolveExactly) {
+  Scratch s;
+  std::mt19937_64 rng(9);
+  const Se3d X = random_pose(rng, 1.0, 0.3);
+  const Se3d W = random_pose(rng, 0.8, 1.0);
+  std::string csv =
+      "%time,field.transforms0.header.seq,field.transforms0.header.stamp,"
+      "field.transforms0.header.frame_id,field.transforms0.child_frame_id,"
+      "field.transforms0.transform.translation.x,field.transforms0.transform.translation.y,"
+      "field.transforms0.transform.translation.z,field.transforms0.transform.rotation.x,"
+      "field.transforms0.transform.rotation.y,field.transforms0.transform.rotation.z,"
+      "field.transforms0.transform.rotation.w\n";
+  std::string eye;
+  char buf[640];
+  for (int i = 0; i < 12; ++i) {
+    const Se3d P = random_pose(rng, 0.6, 0.5), Q = W * P * X;
+    const Eigen::Quaterniond p = P.so3().quaternion(), q = Q.so3().quaternion();
+    const long long ns = 1700000000000000000LL + 100000000LL * i;
+    std::snprintf(buf, sizeof buf,
+                  "%lld,%d,%lld,map,odom,0,0,0,0,0,0,1,%d,%lld,/base_link,tool0,%.17g,%.17g,%.17g,"
+                  "%.17g,%.17g,%.17g,%.17g\n",
+                  ns, i, ns, i, ns, P.translation().x(), P.translation().y(),
+                  P.translation().z(), p.x(), p.y(), p.z(), p.w());
+    csv += buf;
+    // JPL numbers of Q's rotation: the conjugate of its Hamilton quaternion; w first.
+    std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
+                  Q.translation().x(), Q.translation().y(), Q.translation().z(), q.w(), -q.x(),
+                  -q.y(), -q.z());
+    eye += buf;
+  }
+  spit(s.path("tf.csv"), csv);
+  spit(s.path("eye.txt"), eye);
+  const std::string args = "solve --hand " + s.path("tf.csv") + " --eye " + s.path("eye.txt");
+  const CliRun r = s.run(args + " --hand-frame base_link:tool0 --eye-quaternion-order wxyz --eye-jpl");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Se3d got = pose_of(nlohmann::json::parse(r.out)["X"]);
+  EXPECT_LT(rot_err(got, X), kExactTol);
+  EXPECT_LT(trans_err(got, X), kExactTol);
+  // Without the JPL flag the eye rotations are transposed: no X relates the logs.
+  EXPECT_EQ(s.run(args + " --hand-frame base_link:tool0 --eye-quaternion-order wxyz").code, 1);
+  const CliRun no_frame = s.run(args + " --eye-quaternion-order wxyz --eye-jpl");
+  EXPECT_EQ(no_frame.code, 2);
+  EXPECT_THAT(no_frame.err, HasSubstr("choose the transform with --hand-frame PARENT:CHILD"));
+  const CliRun wrong = s.run(args + " --hand-frame tool0:base_link --eye-quaternion-order wxyz");
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_THAT(wrong.err, HasSubstr("base_link:tool0, map:odom"));
+  // convert writes the selected transform as TUM (stamps in s).
+  const CliRun c = s.run("convert " + s.path("tf.csv") + " " + s.path("hand.tum") +
+                         " --frame base_link:tool0");
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_THAT(axxb_test::slurp(s.path("hand.tum")), HasSubstr("1700000000.1 "));
+}
+
 // X_hand_eye of data/usda_ds1/reference_tabb_rwhe.txt (Tabb's published result, axxb frames).
 Se3d usda_reference() {
   std::ifstream in(kUsda + "reference_tabb_rwhe.txt");

@@ -2,3 +2,5 @@
 axxb_add_test(io_pose_io_test SOURCES pose_io_test.cc LIBS axxb::io)
 target_compile_definitions(io_pose_io_test PRIVATE AXXB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 axxb_add_test(io_file_test SOURCES file_test.cc LIBS axxb::io)
+# Quaternion order, JPL quaternions and the rostopic echo -p /tf CSV reader.
+axxb_add_test(io_rostopic_test SOURCES rostopic_test.cc LIBS axxb::io)

@@ -70,9 +70,28 @@ const char* time_unit_name(TimeUnit unit);
 /// Parses a time_unit_name. Throws InvalidArgument naming the accepted names otherwise.
 TimeUnit parse_time_unit_name(const std::string& name);
 
+/// The order of the four quaternion columns of 7- and 8-column rows.
+enum class QuaternionOrder {
+  kXyzw,  ///< qx qy qz qw: TUM, ROS messages, Eigen's coeffs() (the default)
+  kWxyz,  ///< qw qx qy qz: e.g. Eigen's constructor order, many MATLAB and robot-vendor exports
+};
+
+/// "xyzw" or "wxyz".
+const char* quaternion_order_name(QuaternionOrder order);
+
+/// Parses "xyzw" or "wxyz". Throws InvalidArgument naming the accepted names otherwise.
+QuaternionOrder parse_quaternion_order(const std::string& name);
+
 struct ReadOptions {
   /// Force a format (the CLI's --hand-format / --eye-format); kAuto detects it.
   PoseFormat format = PoseFormat::kAuto;
+  /// Column order of the quaternion (the CLI's --quaternion-order).
+  QuaternionOrder quaternion_order = QuaternionOrder::kXyzw;
+  /// The quaternions are JPL (Trawny and Roumeliotis 2005, as ETH's calibration target extractor
+  /// and Kalibr write them): the rotation of the numbers (x y z w) is the transpose of the
+  /// Hamilton rotation of the same numbers, so the Hamilton quaternion is (-x, -y, -z, w). Only
+  /// the rotation block changes; whether the log holds T_a_b or T_b_a is `invert`'s business.
+  bool jpl = false;
   /// Replace every pose H by H^-1 after reading (for logs stored as the inverse transform,
   /// the CLI's --invert-hand / --invert-eye).
   bool invert = false;
