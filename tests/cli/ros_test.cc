@@ -329,6 +329,28 @@ TEST(CliRos, RostopicCsvAndQuaternionOptionsSolveExactly) {
   EXPECT_THAT(axxb_test::slurp(s.path("hand.tum")), HasSubstr("1700000000.1 "));
 }
 
+// --pairs auto on 250 poses: 31125 pairs, over the 20000 motions of methods that form them, so
+// tsai-lenz gets the window K = 100 (sum_{d=1..100} (250 - d) = 19950 motions); park-martin
+// never forms them and keeps all pairs.
+TEST(CliRos, AutoPairsFallBackToAWindow) {
+  Scratch s;
+  std::mt19937_64 rng(5);
+  const Se3d X = random_pose(rng, 1.0, 0.3);
+  write_eye_in_hand(s, X, 250);
+  const std::string args = "solve --hand " + s.path("P.txt") + " --eye " + s.path("Q.txt");
+  const CliRun w = s.run(args + " --method tsai-lenz");
+  ASSERT_EQ(w.code, 0) << w.err;
+  const nlohmann::json jw = nlohmann::json::parse(w.out);
+  EXPECT_EQ(jw["pairs"], "window");
+  EXPECT_EQ(jw["n_pairs"], 19950);
+  EXPECT_LT(rot_err(pose_of(jw["X"]), X), kExactTol);
+  const CliRun a = s.run(args + " --method park-martin");
+  ASSERT_EQ(a.code, 0) << a.err;
+  const nlohmann::json ja = nlohmann::json::parse(a.out);
+  EXPECT_EQ(ja["pairs"], "all");
+  EXPECT_EQ(ja["n_pairs"], 31125);
+}
+
 // X_hand_eye of data/usda_ds1/reference_tabb_rwhe.txt (Tabb's published result, axxb frames).
 Se3d usda_reference() {
   std::ifstream in(kUsda + "reference_tabb_rwhe.txt");
