@@ -385,4 +385,23 @@ TEST(CliRos, UsdaDefaultsLandNearTheReference) {
   }
 }
 
+// The eye log given inverted: the rotation test passes it on this data (1.12 x the noise), the
+// translation test refuses it (docs/robustness.md), and auto inverts it back.
+TEST(CliRos, UsdaInvertedEyeIsRefusedByTheTranslationTest) {
+  Scratch s;
+  const std::string args = "solve --hand " + kUsda + "hand.tum --eye " + kUsda + "eye.tum --invert-eye";
+  const CliRun bad = s.run(args);
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_THAT(bad.err, HasSubstr("per-pose translation residual RMS"));
+  EXPECT_THAT(bad.err, HasSubstr("drop --invert-eye"));
+  const CliRun fixed = s.run(args + " --conventions auto");
+  ASSERT_EQ(fixed.code, 0) << fixed.err;
+  const nlohmann::json j = nlohmann::json::parse(fixed.out);
+  EXPECT_EQ(j["conventions"]["translation_check"]["inverted"], "eye");
+  EXPECT_EQ(j["conventions"]["eye"], "as-is");  // --invert-eye undone
+  const Se3d X = pose_of(j["X"]);
+  EXPECT_LT(rot_err(X, usda_reference()) * 180 / M_PI, kUsdaRotTolDeg);
+  EXPECT_LT((X.translation() - usda_reference().translation()).norm(), kUsdaTransTolM);
+}
+
 }  // namespace
