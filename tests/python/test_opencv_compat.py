@@ -25,6 +25,12 @@ EXACT_TOL = 1e-9
 # accepts 1 deg and 50 mm on this data (data/usda_ds1/README.md).
 USDA_ROT_TOL_DEG = 1.0
 USDA_TRANS_TOL_MM = 50.0
+# W comes from a group mean of Q_k X^-1 P_k^-1 (or ml's joint fit): a few orders of rounding more.
+EXACT_W_TOL = 1e-8
+# mm and m: the same weighting, so the same X up to the solvers' convergence tolerances.
+UNIT_INVARIANCE_TOL = 1e-6
+# axxb's park-martin and cv2's PARK compute the same rotation from the same pairs.
+SAME_ROTATION_TOL_DEG = 1e-6
 
 
 def hat(w):
@@ -115,11 +121,11 @@ class ExactTest(unittest.TestCase):
         r = axxb.calibrate_hand_eye(*split(P), *split([inv(q) for q in Q]), return_result=True)
         assert_pose_close(self, r["X"], X, EXACT_TOL, "X")
         assert_pose_close(self, pose(r["R"], r["t"]), X, EXACT_TOL, "R, t")
-        assert_pose_close(self, r["target"], W, 1e-8, "T_target_base")
+        assert_pose_close(self, r["target"], W, EXACT_W_TOL, "T_target_base")
         self.assertEqual(r["covariance"].shape, (6, 6))
         self.assertEqual(r["setup"], "eye-in-hand")
         self.assertEqual(len(r["residuals"]["rotation"]), 12 * 11 // 2)
-        self.assertLess(np.max(r["residuals"]["translation"]), 1e-9)
+        self.assertLess(np.max(r["residuals"]["translation"]), EXACT_TOL)
         self.assertNotIn("verdict", r)
 
     def test_robot_world_hand_eye(self):
@@ -128,8 +134,8 @@ class ExactTest(unittest.TestCase):
         R_b2w, t_b2w, R_g2c, t_g2c = axxb.calibrate_robot_world_hand_eye(
             *split([inv(q) for q in Q]), *split([inv(p) for p in P]))
         self.assertEqual(t_b2w.shape, (3, 1))
-        assert_pose_close(self, pose(R_b2w, t_b2w), W, 1e-8, "base2world")
-        assert_pose_close(self, pose(R_g2c, t_g2c), inv(X), 1e-8, "gripper2cam")
+        assert_pose_close(self, pose(R_b2w, t_b2w), W, EXACT_W_TOL, "base2world")
+        assert_pose_close(self, pose(R_g2c, t_g2c), inv(X), EXACT_W_TOL, "gripper2cam")
 
     def test_shah_and_li_are_refused(self):
         _, _, P, Q = exact_scene(np.random.default_rng(4))
@@ -151,7 +157,7 @@ class SetupTest(unittest.TestCase):
             r = axxb.calibrate_hand_eye(*split(P), *split(T_cam_marker), method=method,
                                         setup="eye-to-hand", return_result=True)
             assert_pose_close(self, pose(r["R"], r["t"]), T_base_cam, EXACT_TOL, method)
-            assert_pose_close(self, r["target"], T_gripper_marker, 1e-8, method)
+            assert_pose_close(self, r["target"], T_gripper_marker, EXACT_W_TOL, method)
             self.assertEqual(r["camera_frames"], ("base", "camera"))
 
     def test_eye_to_hand_data_as_eye_in_hand_is_refused(self):
@@ -264,8 +270,8 @@ class UsdaTest(unittest.TestCase):
             g2b[:, :3, 3] /= 1000
             t2c[:, :3, 3] /= 1000
             Rm, tm = axxb.calibrate_hand_eye(*split(g2b), *split(t2c), method=method)
-            self.assertLess(rotation_angle(R.T @ Rm), 1e-6, method)
-            self.assertLess(np.linalg.norm(t / 1000 - tm), 1e-6, method)
+            self.assertLess(rotation_angle(R.T @ Rm), UNIT_INVARIANCE_TOL, method)
+            self.assertLess(np.linalg.norm(t / 1000 - tm), UNIT_INVARIANCE_TOL, method)
 
     def test_cam2target_raises(self):
         cam2target = np.array([inv(h) for h in self.target2cam])
@@ -294,8 +300,8 @@ class CompareWithOpenCvTest(unittest.TestCase):
             print("usda_ds1 axxb vs cv2 %-10s %.4f deg %.1f mm; cv2 vs reference %.3f deg %.1f mm"
                   % ((name, rot, trans) + usda_errors(pose(Rc, tc), ref["X_hand_eye"])))
             if name == "park":
-                # Same rotation formula on the same pairs: only rounding apart.
-                self.assertLess(rot, 1e-6)
+                # Same rotation formula on the same pairs: only rounding apart (degrees).
+                self.assertLess(rot, SAME_ROTATION_TOL_DEG)
 
 
 if __name__ == "__main__":
