@@ -22,6 +22,7 @@ struct SimulateCliOptions {
   sim::SimulationOptions sim;
   double duration = 60;
   double rot_noise = 1e-3, trans_noise = 1e-3;
+  double noise_correlation_time = 0;  // both streams (s)
   std::vector<std::string> gaps;
   std::string motion = "general";
   std::vector<double> axis{0, 0, 1};
@@ -128,6 +129,7 @@ int run_simulate(const SimulateCliOptions& c, const CLI::App* sub) {
   if (!given("--eye-rot-noise")) o.eye.rotation_noise = c.rot_noise;
   if (!given("--hand-trans-noise")) o.hand.translation_noise = c.trans_noise;
   if (!given("--eye-trans-noise")) o.eye.translation_noise = c.trans_noise;
+  o.hand.noise_correlation_time = o.eye.noise_correlation_time = c.noise_correlation_time;
   o.hand.random_gap_length = o.eye.random_gap_length = c.random_gap_length;
   for (const std::string& g : c.gaps) add_gap(g, o);
   o.motion.kind = sim::motion_kind_from_string(c.motion);
@@ -227,6 +229,12 @@ void setup_simulate(CLI::App& app) {
   sub->add_option("--trans-noise", c->trans_noise, "Translation noise sigma of both logs (m)")
       ->capture_default_str()
       ->check(in_range(0, limits::kMaxTranslationSigma));
+  sub->add_option("--noise-correlation-time", c->noise_correlation_time,
+                  "Correlation time T (s) of the pose noise of both logs: AR(1) with "
+                  "corr(eta_i, eta_j) = exp(-|t_i - t_j| / T) and the same marginal sigma; 0 = "
+                  "i.i.d.")
+      ->capture_default_str()
+      ->check(in_range(0, limits::kMaxSeconds));
   add_stream_options(sub, &o.hand, "hand");
   add_stream_options(sub, &o.eye, "eye");
   sub->add_option("--gap", c->gaps,

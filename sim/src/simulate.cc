@@ -44,6 +44,8 @@ void validate_stream(const StreamOptions& s, const std::string& name) {
           "rotation_noise must be >= 0", s.rotation_noise);
   require(std::isfinite(s.translation_noise) && s.translation_noise >= 0, name,
           "translation_noise must be >= 0", s.translation_noise);
+  require(std::isfinite(s.noise_correlation_time) && s.noise_correlation_time >= 0, name,
+          "noise_correlation_time must be finite and >= 0", s.noise_correlation_time);
   for (const Interval& g : s.gaps) {
     require(std::isfinite(g.start) && std::isfinite(g.end) && g.end >= g.start, name,
             "a gap needs finite start <= end, start", g.start);
@@ -110,15 +112,25 @@ Drawn draw_stream(const StreamOptions& s, std::mt19937_64& rng, StreamSamples& o
   return d;
 }
 
-// Noise exp(eta) on the right, then outliers: a uniform rotation and a translation uniform in
+// Noise exp(eta) on the right (i.i.d. or AR(1) in capture time, StreamOptions::
+// noise_correlation_time), then outliers: a uniform rotation and a translation uniform in
 // the bounding box of the stream's true positions (plausible values, not obviously absurd ones).
 void corrupt(const StreamOptions& s, std::mt19937_64& rng, StreamSamples& out) {
   const std::size_t n = out.true_poses.size();
   out.poses.resize(n);
+  const double T = s.noise_correlation_time;
+  Vector6d eta = Vector6d::Zero();
   for (std::size_t i = 0; i < n; ++i) {
-    Vector6d eta;
-    for (int k = 0; k < 3; ++k) eta(k) = s.rotation_noise * normal(rng);
-    for (int k = 3; k < 6; ++k) eta(k) = s.translation_noise * normal(rng);
+    Vector6d e;
+    for (int k = 0; k < 3; ++k) e(k) = s.rotation_noise * normal(rng);
+    for (int k = 3; k < 6; ++k) e(k) = s.translation_noise * normal(rng);
+    if (T > 0 && i > 0) {
+      // Same draws as the i.i.d. case, mixed: the marginal stays N(0, sigma^2) at any phi.
+      const double phi = std::exp(-std::abs(out.capture_times[i] - out.capture_times[i - 1]) / T);
+      eta = phi * eta + std::sqrt(1 - phi * phi) * e;
+    } else {
+      eta = e;  // T = 0 takes this branch for every sample: the i.i.d. draws, bit for bit
+    }
     out.poses[i] = out.true_poses[i] * lie::Se3d::exp(eta);
   }
   const auto n_out = static_cast<std::size_t>(std::llround(s.outlier_fraction * n));

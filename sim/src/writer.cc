@@ -49,6 +49,7 @@ json stream_options_json(const StreamOptions& s) {
           {"outlier_fraction", s.outlier_fraction},
           {"rotation_noise", s.rotation_noise},
           {"translation_noise", s.translation_noise},
+          {"noise_correlation_time", s.noise_correlation_time},
           {"gaps", gaps_json(s.gaps)},
           {"random_gaps", s.random_gaps},
           {"random_gap_length", s.random_gap_length}};

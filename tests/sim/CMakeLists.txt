@@ -1,5 +1,5 @@
 find_package(nlohmann_json 3 REQUIRED)
-axxb_add_test(sim_test SOURCES trajectory_test.cc simulate_test.cc writer_test.cc
+axxb_add_test(sim_test SOURCES trajectory_test.cc simulate_test.cc writer_test.cc correlated_noise_test.cc
               LIBS axxb::sim nlohmann_json::nlohmann_json)
 if(TARGET axxb::io)
   # Re-read the written TUM files with the project's own reader as well.

@@ -9,7 +9,8 @@
 // Each stream samples its own clock at start + k / rate_hz; the written stamp is the capture
 // time plus N(0, jitter_std^2). Samples whose stamp falls into a gap are removed, then each
 // remaining one is dropped with dropout_probability; the pose gets right-multiplied noise
-// exp(eta), eta ~ N(0, diag(rotation_noise^2 I3, translation_noise^2 I3)) (rad, m), and
+// exp(eta), eta ~ N(0, diag(rotation_noise^2 I3, translation_noise^2 I3)) (rad, m), i.i.d. or,
+// with noise_correlation_time T > 0, an AR(1) sequence with correlation exp(-|dt| / T), and
 // round(outlier_fraction n) samples chosen at random are replaced by a random pose.
 // Everything is drawn from std::mt19937_64 engines seeded from `seed`, with hand-written
 // uniform and normal transforms (the standard distributions are implementation-defined), so a
@@ -45,6 +46,12 @@ struct StreamOptions {
   double outlier_fraction = 0;      ///< this fraction (rounded) of the written samples are outliers
   double rotation_noise = 1e-3;     ///< sigma of the rotation part of eta (rad)
   double translation_noise = 1e-3;  ///< sigma of the translation part of eta (m)
+  /// Correlation time T (s) of the pose noise: eta follows a first-order autoregression over
+  /// the written samples in stamp order, eta_i = phi_i eta_{i-1} + sqrt(1 - phi_i^2) n_i with
+  /// phi_i = exp(-|c_i - c_{i-1}| / T) (c the capture times) and n_i ~ N(0, diag(sigma^2)), so
+  /// each eta_i keeps the marginal N(0, diag(sigma^2)) of the i.i.d. case and
+  /// corr(eta_i, eta_j) = exp(-|c_i - c_j| / T). 0: i.i.d. (the same draws, bit for bit).
+  double noise_correlation_time = 0;
   std::vector<Interval> gaps;       ///< no stamp of this stream lies in any of these
   int random_gaps = 0;              ///< extra gaps of random_gap_length at uniform random starts
   double random_gap_length = 5.0;
