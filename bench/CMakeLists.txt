@@ -13,7 +13,9 @@ endif()
 
 # Every axxb solver with correspondence vs OpenCV's calibrateHandEye (issue 5). OpenCV is linked
 # only here, never by the library or the CLI.
-find_package(OpenCV REQUIRED COMPONENTS core calib3d)
+# OpenCV is optional (the top-level option says so): without it these two are not built.
+find_package(OpenCV QUIET COMPONENTS core calib3d)
+if(OpenCV_FOUND)
 add_executable(solvers_vs_opencv solvers_vs_opencv.cc)
 target_compile_definitions(solvers_vs_opencv PRIVATE AXXB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(solvers_vs_opencv PRIVATE axxb::solvers axxb::io ${OpenCV_LIBS} axxb_warnings)
@@ -26,3 +28,10 @@ add_executable(streams_accuracy streams_accuracy.cc)
 target_link_libraries(streams_accuracy PRIVATE axxb::calibrate axxb::sim Ceres::ceres
                       ${OpenCV_LIBS} axxb_warnings)
 target_include_directories(streams_accuracy SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endif()
+
+# Coverage of the reported covariances (i.i.d. and correlation-robust) on simulated logs with
+# i.i.d. and AR(1) pose noise, and the robot-arm logs split in halves (docs/uncertainty.md).
+add_executable(uncertainty_coverage uncertainty_coverage.cc)
+target_compile_definitions(uncertainty_coverage PRIVATE AXXB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(uncertainty_coverage PRIVATE axxb::calibrate axxb::sim axxb::io axxb_warnings)

@@ -8,6 +8,8 @@ add_library(axxb_calibrate
   src/noise_model.cc
   src/refinement.cc
   src/uncertainty.cc
+  src/hac.cc
+  src/halves.cc
   src/verdict.cc
   src/eye_model.cc
   src/conventions.cc

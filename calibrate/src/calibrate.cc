@@ -37,6 +37,8 @@ void check_options(const CalibrateOptions& o) {
   require(o.max_iterations > 0, "max_iterations must be positive", o.max_iterations);
   require(o.min_correspondences >= 2, "min_correspondences must be >= 2",
           static_cast<double>(o.min_correspondences));
+  require(std::isfinite(o.covariance_bandwidth) && o.covariance_bandwidth >= 0,
+          "covariance_bandwidth must be >= 0", o.covariance_bandwidth);
   require(o.min_sigma_rotation > 0 && o.min_sigma_translation > 0,
           "min_sigma_rotation and min_sigma_translation must be positive",
           std::min(o.min_sigma_rotation, o.min_sigma_translation));
@@ -127,6 +129,13 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
   d.batch = init.batch;
   d.correspondence = init.correspondence;
   d.initial_route = init.route;
+
+  // Split-half agreement (halves.cc), reported only; a failed half is a warning.
+  if (o.split_halves) {
+    Result<HalvesAgreement> h = detail::split_halves(*hand, *eye, cal, o);
+    if (h.ok()) cal.halves = *h;
+    else d.warnings.push_back("split halves: " + h.error().message);
+  }
 
   // 6. The verdict: refuse an answer the data do not determine, unless forced.
   cal.verdict = detail::calibration_verdict(*hand, *eye, cal, o);

@@ -4,6 +4,8 @@
 //   noise_model.cc       pose noise and stamp jitter of each log, the residual noise model
 //   refinement.cc        the joint Ceres refinement of (X, W, tau) and the inlier gate
 //   uncertainty.cc       the standard error of tau (sandwich and block refits)
+//   hac.cc               the correlation-robust covariance of (X, W, tau)
+//   halves.cc            the split-half agreement
 //   verdict.cc           the checks of the result's evidence
 // calibrate.cc runs them in that order.
 #pragma once
@@ -129,6 +131,40 @@ double sandwich_tau_variance(const HandModel& hand, const PoseStream& eye,
 double block_tau_std(const HandModel& hand, const PoseStream& eye,
                      const std::vector<std::size_t>& idx, const NoiseModel& noise,
                      const std::vector<Vector6d>& vel, const Params& p);
+
+// --- hac.cc ------------------------------------------------------------------------------
+
+/// The Bartlett-kernel (Newey-West) sandwich of the final stage (docs/uncertainty.md): over the
+/// eye samples idx in time order, r_k, J_k (6x13) from eye_residual at p, H = sum J_k^T J_k,
+/// g_k = J_k^T r_k, G = c sum_{k,l} w(s_k - s_l) g_k g_l^T with w(d) = max(0, 1 - |d| / B), and
+/// cov = H^-1 G H^-1 (13x13: X, W, tau; tau's row and column 0 when !with_tau). B = Sokal's
+/// window of the scores' integrated autocorrelation time (the smallest lag M >= 5 tau_int(M),
+/// tau_int(M) = 1 + 2 sum_{l<=M} rho(l), rho the pooled autocorrelation of L^-1 g_k, H = L L^T)
+/// times the sample period, clamped to [3 sample periods, span / 4]; c = 1 / (1 - b + b^2/3),
+/// b = B / span, the fixed-b correction. A positive `bandwidth` (s) replaces the rule. ok false for fewer than 2 samples or a singular H.
+struct HacCovariance {
+  bool ok = false;
+  Eigen::Matrix<double, 13, 13> cov = Eigen::Matrix<double, 13, 13>::Zero();
+  double autocorrelation_time = 0, bandwidth = 0, fixed_b_factor = 1;  // s, s, 1
+};
+HacCovariance hac_covariance(const HandModel& hand, const PoseStream& eye,
+                             const std::vector<std::size_t>& idx, const NoiseModel& noise,
+                             const std::vector<Vector6d>& vel, const Params& p, bool with_tau,
+                             double bandwidth = 0);
+
+/// A covariance C >= A and C >= B (Loewner order), the smallest such in the metric of A:
+/// A = L L^T, L^-1 B L^-T = U D U^T, C = L U max(D, I) U^T L^T. B when A is not positive
+/// definite.
+Matrix6d loewner_max(const Matrix6d& A, const Matrix6d& B);
+
+// --- halves.cc -----------------------------------------------------------------------------
+
+/// The split-half agreement of cal (CalibrateOptions::split_halves): refine() on the eye
+/// samples before and after the middle of the eye log's span, started at (cal.X, cal.W,
+/// cal.time_offset), with the same options (split_halves and progress off). An error when a
+/// half has too few samples or its refinement fails.
+Result<HalvesAgreement> split_halves(const PoseStream& hand, const PoseStream& eye,
+                                     const Calibration& cal, const CalibrateOptions& o);
 
 // --- verdict.cc ----------------------------------------------------------------------------
 

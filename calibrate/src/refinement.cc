@@ -6,6 +6,10 @@
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
 #include "pipeline.h"
 
 namespace axxb::calibrate {
@@ -134,8 +138,55 @@ std::optional<Error> inlier_gate(Refinement* f) {
   return Error{ErrorCode::kTooFewSamples, msg.str()};
 }
 
+// The honest covariances (CalibrateOptions::correlated_covariance): the Loewner maximum of the
+// i.i.d. ones and the Bartlett-kernel sandwich (hac.cc), tau's std the larger of the two.
+void correlated_covariances(const Refinement& f, Calibration* cal) {
+  CovarianceEstimator& e = cal->diagnostics.covariance_estimator;
+  const HacCovariance hac = hac_covariance(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity,
+                                           f.p, f.o.refine_time_offset,
+                                           f.o.covariance_bandwidth);
+  if (!hac.ok || !cal->covariance_iid || !cal->covariance_W_iid) {
+    cal->diagnostics.warnings.push_back(
+        "the correlation-robust covariance failed: the i.i.d. one is reported");
+    return;
+  }
+  e.name = "bartlett_hac";
+  e.autocorrelation_time_s = hac.autocorrelation_time;
+  e.bandwidth_s = hac.bandwidth;
+  e.fixed_b_factor = hac.fixed_b_factor;
+  cal->covariance = loewner_max(*cal->covariance_iid, hac.cov.topLeftCorner<6, 6>());
+  cal->covariance_W = loewner_max(*cal->covariance_W_iid, hac.cov.block<6, 6>(6, 6));
+  const Eigen::LLT<Matrix6d> llt(*cal->covariance_iid);
+  if (llt.info() == Eigen::Success) {
+    const Matrix6d Li = Matrix6d(llt.matrixL()).inverse();
+    e.inflation_X = Eigen::SelfAdjointEigenSolver<Matrix6d>(
+                        Li * hac.cov.topLeftCorner<6, 6>() * Li.transpose())
+                        .eigenvalues()
+                        .maxCoeff();
+  }
+  if (f.o.refine_time_offset) {
+    const double s_hac = std::sqrt(hac.cov(12, 12));
+    cal->diagnostics.time_offset_std_hac = s_hac;
+    if (std::isfinite(s_hac)) cal->time_offset_std = std::max(cal->time_offset_std_iid, s_hac);
+  }
+}
+
+// tau's standard error without the correlation model: the larger of the neighbour sandwich and
+// the block refits (each misses what the other sees; uncertainty.cc).
+void iid_time_offset_std(const Refinement& f, Calibration* cal) {
+  const double sandwich = std::sqrt(
+      sandwich_tau_variance(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity, f.p));
+  const double blocks =
+      block_tau_std(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity, f.p);
+  cal->diagnostics.time_offset_std_sandwich = sandwich;
+  cal->diagnostics.time_offset_std_blocks = blocks;
+  cal->time_offset_std_iid = std::isfinite(blocks) ? std::max(sandwich, blocks) : sandwich;
+  cal->time_offset_std = cal->time_offset_std_iid;
+}
+
 // Stage 2: least squares on the inliers (maximum likelihood for Gaussian noise), then the
-// covariances scaled by the a-posteriori variance factor 2 F / (m - p) and tau's standard error.
+// covariances scaled by the a-posteriori variance factor 2 F / (m - p), tau's standard error,
+// and (by default) their correlation-robust versions.
 std::optional<Error> inlier_stage(Refinement* f, Calibration* cal) {
   const CalibrateOptions& o = f->o;
   const StageOutput s = run_stage("inliers", f->model, f->eye, f->inliers, RobustLoss::kNone,
@@ -147,20 +198,15 @@ std::optional<Error> inlier_stage(Refinement* f, Calibration* cal) {
   const double m = 6.0 * static_cast<double>(f->inliers.size());
   const double n_par = o.refine_time_offset ? 13.0 : 12.0;
   const double factor = m > n_par ? 2 * s.info.final_cost / (m - n_par) : 1.0;
-  if (s.cov_X) cal->covariance = *s.cov_X * factor;
-  if (s.cov_W) cal->covariance_W = *s.cov_W * factor;
+  if (s.cov_X) cal->covariance = cal->covariance_iid = *s.cov_X * factor;
+  if (s.cov_W) cal->covariance_W = cal->covariance_W_iid = *s.cov_W * factor;
   if (o.compute_covariance && !cal->covariance) {
     cal->diagnostics.warnings.push_back("ceres::Covariance failed: no covariance for X");
   }
-  if (o.compute_covariance && o.refine_time_offset) {
-    const double sandwich = std::sqrt(
-        sandwich_tau_variance(f->model, f->eye, f->inliers, f->noise, f->inlier_velocity, f->p));
-    const double blocks =
-        block_tau_std(f->model, f->eye, f->inliers, f->noise, f->inlier_velocity, f->p);
-    cal->diagnostics.time_offset_std_sandwich = sandwich;
-    cal->diagnostics.time_offset_std_blocks = blocks;
-    // The larger of the two (each misses what the other sees; uncertainty.cc).
-    cal->time_offset_std = std::isfinite(blocks) ? std::max(sandwich, blocks) : sandwich;
+  if (cal->covariance) cal->diagnostics.covariance_estimator.name = "iid";
+  if (o.compute_covariance && o.refine_time_offset) iid_time_offset_std(*f, cal);
+  if (o.compute_covariance && o.correlated_covariance && cal->covariance) {
+    correlated_covariances(*f, cal);
   }
   return std::nullopt;
 }

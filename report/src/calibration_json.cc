@@ -106,6 +106,9 @@ std::string calibration_json(const calibrate::Calibration& c, const CalibrationJ
   j["W"] = pose_json(c.W);
   j["covariance"] = c.covariance ? matrix_json(*c.covariance) : Json();
   j["covariance_W"] = c.covariance_W ? matrix_json(*c.covariance_W) : Json();
+  j["covariance_iid"] = c.covariance_iid ? matrix_json(*c.covariance_iid) : Json();
+  j["covariance_W_iid"] = c.covariance_W_iid ? matrix_json(*c.covariance_W_iid) : Json();
+  j["time_offset_std_iid"] = nan_to_null(c.time_offset_std_iid);
   j["covariance_order"] = "omega_x omega_y omega_z v_x v_y v_z (right perturbation X exp(delta))";
   Json r = residual_json(c.residuals);
   r["inliers"] = c.inliers;
@@ -150,6 +153,29 @@ std::string calibration_json(const calibrate::Calibration& c, const CalibrationJ
   dj["hand_stamp_jitter"] = d.hand_stamp_jitter;
   dj["time_offset_std_sandwich"] = nan_to_null(d.time_offset_std_sandwich);  // s
   dj["time_offset_std_blocks"] = nan_to_null(d.time_offset_std_blocks);      // s
+  dj["time_offset_std_hac"] = nan_to_null(d.time_offset_std_hac);            // s
+  const calibrate::CovarianceEstimator& ce = d.covariance_estimator;
+  dj["covariance_estimator"] = {{"name", ce.name},
+                                {"autocorrelation_time_s", ce.autocorrelation_time_s},
+                                {"bandwidth_s", ce.bandwidth_s},
+                                {"kernel", "bartlett"},
+                                {"fixed_b_factor", ce.fixed_b_factor},
+                                {"inflation_X", ce.inflation_X}};
+  if (c.halves) {
+    const calibrate::HalvesAgreement& h = *c.halves;
+    dj["halves"] = {{"split_time", h.split_time},
+                    {"inliers_first", h.inliers_first},
+                    {"inliers_second", h.inliers_second},
+                    {"rotation_deg", h.rotation_deg},
+                    {"translation_mm", h.translation * 1000},
+                    {"d2", nan_to_null(h.d2)},
+                    {"d2_iid", nan_to_null(h.d2_iid)},
+                    {"tau_z", nan_to_null(h.tau_z)},
+                    {"tau_z_iid", nan_to_null(h.tau_z_iid)},
+                    {"seconds", h.seconds}};
+  } else {
+    dj["halves"] = Json();
+  }
   dj["eye_samples"] = d.eye_samples;
   dj["dropped_outside_hand_log"] = d.dropped_outside;
   dj["dropped_in_hand_gaps"] = d.dropped_gap;

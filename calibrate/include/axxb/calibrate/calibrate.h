@@ -103,6 +103,19 @@ struct CalibrateOptions {
   int max_iterations = 100;
   /// Compute the covariances of X and tau (ceres::Covariance).
   bool compute_covariance = true;
+  /// Let the covariances (Calibration::covariance, covariance_W, time_offset_std) account for
+  /// residuals correlated in time: a Bartlett-kernel (Newey-West) sandwich of the final stage's
+  /// scores, never smaller than the i.i.d. estimate (docs/uncertainty.md). false: they are the
+  /// i.i.d. ones (covariance = covariance_iid).
+  bool correlated_covariance = true;
+  /// Bartlett bandwidth (s) of that covariance; 0: chosen from the scores' autocorrelation
+  /// (diagnostics.covariance_estimator). The split halves use the full log's bandwidth (a
+  /// property of the sensors' noise, estimated best on the longest log).
+  double covariance_bandwidth = 0;
+  /// Refit both halves of the eye log (split at the middle of its time span) from the answer
+  /// and report their agreement in Calibration::halves (costs two refinements, no alignment
+  /// or initial estimate: ~40-60 % of calibrate()'s time).
+  bool split_halves = true;
   /// Fewer correspondences than this (or inliers in the final stage): kTooFewSamples.
   std::size_t min_correspondences = 20;
   /// Lower bounds (rad, length unit) of the estimated noise sigmas used for whitening, so
@@ -189,6 +202,40 @@ struct RefineStage {
   double sigma_translation = 0;  ///< whitening used (length unit)
 };
 
+/// The estimator behind Calibration::covariance, covariance_W and time_offset_std.
+struct CovarianceEstimator {
+  /// "bartlett_hac" (Newey-West sandwich, Loewner-max with the i.i.d. one), "iid" (the scaled
+  /// inverse information, when correlated_covariance is off or the sandwich failed) or "none".
+  std::string name = "none";
+  /// Integrated autocorrelation time of the scores, (1 + 2 sum_l rho(l)) x the sample period
+  /// (s): the spacing of effectively independent samples (one period for i.i.d. residuals).
+  double autocorrelation_time_s = 0;
+  double bandwidth_s = 0;         ///< Bartlett bandwidth B (weights 1 - |dt| / B)
+  double fixed_b_factor = 1;      ///< 1 / (1 - b + b^2/3), b = B / span
+  /// Largest eigenvalue of covariance_iid^-1 covariance (how much the honest covariance
+  /// widens the i.i.d. one in its worst direction; 1 when they agree).
+  double inflation_X = 1;
+};
+
+/// Agreement of the two halves of the eye log, each refitted alone (CalibrateOptions::
+/// split_halves): X_1, X_2 from the eye samples before / after the middle of the eye log's time
+/// span, same options, started at the full answer. Under the reported uncertainty d2 is about
+/// chi-square with 6 dof (99 % below 16.8) and tau_z about N(0, 1).
+struct HalvesAgreement {
+  double split_time = 0;       ///< eye-clock time of the split (s)
+  std::size_t inliers_first = 0, inliers_second = 0;
+  double rotation_deg = 0;     ///< |log(R_1^T R_2)|
+  double translation = 0;      ///< |t_1 - t_2| (length unit)
+  /// delta^T (C_1 + C_2)^-1 delta, delta = log(X_1^-1 X_2), with C = Calibration::covariance
+  /// (d2) or covariance_iid (d2_iid); NaN without covariances.
+  double d2 = std::numeric_limits<double>::quiet_NaN();
+  double d2_iid = std::numeric_limits<double>::quiet_NaN();
+  /// (tau_1 - tau_2) / sqrt(std_1^2 + std_2^2) with time_offset_std / time_offset_std_iid.
+  double tau_z = std::numeric_limits<double>::quiet_NaN();
+  double tau_z_iid = std::numeric_limits<double>::quiet_NaN();
+  double seconds = 0;  ///< wall time of both refits
+};
+
 struct CalibrationDiagnostics {
   invariants::TimeAlignment alignment;  ///< stage 1
   BatchStage batch;                     ///< stage 2 (no correspondence)
@@ -210,6 +257,10 @@ struct CalibrationDiagnostics {
   /// blocks of >= 30 inliers with X and W fixed (information-weighted; NaN below 120 inliers).
   double time_offset_std_sandwich = std::numeric_limits<double>::quiet_NaN();
   double time_offset_std_blocks = std::numeric_limits<double>::quiet_NaN();
+  /// tau's standard error from the correlation-robust sandwich (s; NaN when not computed).
+  double time_offset_std_hac = std::numeric_limits<double>::quiet_NaN();
+  /// Which estimator produced Calibration::covariance (docs/uncertainty.md).
+  CovarianceEstimator covariance_estimator;
   std::vector<RefineStage> stages;
   double total_seconds = 0;  ///< wall time of calibrate()
   std::vector<std::string> warnings;
@@ -250,9 +301,23 @@ struct Calibration {
   /// jitter spans hand samples (both in diagnostics); NaN when tau is not refined or
   /// compute_covariance is off.
   double time_offset_std = std::numeric_limits<double>::quiet_NaN();
-  /// Covariance of delta in X_true = X exp(delta), (omega, v), rad and length unit.
+  /// Covariance of delta in X_true = X exp(delta), (omega, v), rad and length unit. With
+  /// CalibrateOptions::correlated_covariance (the default) it holds under residuals correlated
+  /// in time: the Loewner maximum of covariance_iid and the Bartlett-kernel sandwich
+  /// H^-1 G H^-1 (docs/uncertainty.md; diagnostics.covariance_estimator), and time_offset_std
+  /// is then max(time_offset_std_iid, the sandwich's tau std).
   std::optional<Matrix6d> covariance;
   std::optional<Matrix6d> covariance_W;  ///< the same for W
+  /// The i.i.d. estimates: ceres::Covariance scaled by the a-posteriori variance factor (right
+  /// when the residuals of different eye samples are independent; 5-20x too small on real
+  /// logs), and tau's standard error before the correlation model (the larger of the
+  /// neighbour sandwich and the block refits).
+  std::optional<Matrix6d> covariance_iid;
+  std::optional<Matrix6d> covariance_W_iid;
+  double time_offset_std_iid = std::numeric_limits<double>::quiet_NaN();
+  /// Split-half agreement (CalibrateOptions::split_halves; empty when off or a half failed,
+  /// with a warning).
+  std::optional<HalvesAgreement> halves;
   double sigma_rotation = 0;             ///< estimated per-component residual noise (rad)
   double sigma_translation = 0;          ///< estimated per-component residual noise (length unit)
   std::size_t inliers = 0;               ///< correspondences kept by the inlier gate

@@ -1,0 +1,141 @@
+// The covariance of (X, W, tau) that holds under residuals correlated in time (pipeline.h): a
+// Newey-West (Bartlett-kernel HAC) sandwich on the per-sample scores of the final least-squares
+// stage, with the bandwidth from the residuals' own autocorrelation (docs/uncertainty.md).
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+
+#include "pipeline.h"
+
+namespace axxb::calibrate::detail {
+
+namespace {
+
+using Matrix13d = Eigen::Matrix<double, 13, 13>;
+using Vector13d = Eigen::Matrix<double, 13, 1>;
+
+// The bandwidth rule (hac_covariance below): Sokal's automatic window for the integrated
+// autocorrelation time tau_int(M) = 1 + 2 sum_{l=1..M} rho(l): the smallest M >= kSokalWindow
+// tau_int(M). kSokalWindow = 5: for an exponential autocorrelation of time constant T (tau_int
+// = 2 T / period) the window is ~10 T and the Bartlett kernel over it keeps 1 - (T / B)(1 -
+// e^(-B / T)) = 90 % of the long-run variance; a larger one costs variance. (The lag where the
+// residual autocorrelation falls below 1/e was tried first: on data/robot_arm_real it is one
+// eye period, because a white part dominates the lag-1 drop while a slow part, ~15 % of the
+// variance correlated over ~7 s, carries most of the long-run variance: the bandwidth was 10x
+// too short.)
+constexpr double kSokalWindow = 5.0;
+// At least 3 sample periods: pairs of eye samples on the same or adjacent hand segments share a
+// hand pose and are correlated even when the pose noise is i.i.d.
+constexpr double kMinBandwidthPeriods = 3.0;
+// At most a quarter of the span: beyond it the estimate rests on fewer than ~4 independent
+// stretches and the fixed-b correction (1 - b + b^2/3) is large.
+constexpr double kMaxBandwidthFraction = 0.25;
+
+// Sokal's window (above) on the pooled autocorrelation of the scores z (in time order; pooled:
+// sum_k z_k . z_{k+l} / sum_k |z_k|^2, the scores whitened by H so that every direction of the
+// parameters counts alike). Returns (M, tau_int(M)) in sample lags; M = max_lag when the
+// criterion is never met.
+std::pair<double, double> sokal_window(const std::vector<Vector13d>& z, std::size_t max_lag) {
+  double c0 = 0;
+  for (const Vector13d& x : z) c0 += x.squaredNorm();
+  if (!(c0 > 0)) return {0, 1};
+  double tau_int = 1;
+  for (std::size_t l = 1; l <= max_lag && l < z.size(); ++l) {
+    double c = 0;
+    for (std::size_t i = 0; i + l < z.size(); ++i) c += z[i].dot(z[i + l]);
+    tau_int += 2 * c / c0;
+    if (static_cast<double>(l) >= kSokalWindow * tau_int) return {static_cast<double>(l), tau_int};
+  }
+  return {static_cast<double>(max_lag), tau_int};
+}
+
+// Bartlett-weighted sum of score outer products: G = sum_{i,j} w(t_i - t_j) g_i g_j^T with
+// w(d) = max(0, 1 - |d| / B). The triangle's Fourier transform is non-negative, so G is
+// positive semi-definite for any (irregular) stamps.
+Matrix13d bartlett_scores(const std::vector<Vector13d>& g, const std::vector<double>& t,
+                          double B) {
+  Matrix13d G = Matrix13d::Zero();
+  for (std::size_t i = 0; i < g.size(); ++i) {
+    Vector13d acc = g[i];
+    for (std::size_t j = i + 1; j < g.size() && t[j] - t[i] < B; ++j) {
+      acc += 2 * (1 - (t[j] - t[i]) / B) * g[j];
+    }
+    // Symmetrized below: G += g_i acc^T counts each pair (i, j) twice through the factor 2.
+    G += g[i] * acc.transpose();
+  }
+  return 0.5 * (G + G.transpose());
+}
+
+}  // namespace
+
+HacCovariance hac_covariance(const HandModel& hand, const PoseStream& eye,
+                             const std::vector<std::size_t>& idx, const NoiseModel& noise,
+                             const std::vector<Vector6d>& vel, const Params& p, bool with_tau,
+                             double bandwidth) {
+  HacCovariance out;
+  const std::size_t n = idx.size();
+  if (n < 2) return out;
+  const Se3d X = from_parameters(p.x), W = from_parameters(p.w);
+  Matrix13d H = Matrix13d::Zero();
+  std::vector<Vector13d> g(n);
+  std::vector<double> t(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Eigen::Matrix<double, 6, 13> J;
+    const Vector6d r = eye_residual(hand, eye.pose[idx[i]].inverse(), eye.t[idx[i]], noise,
+                                    vel[i], X, W, p.tau[0], &J);
+    if (!with_tau) J.col(12).setZero();
+    H += J.transpose() * J;
+    g[i] = J.transpose() * r;
+    t[i] = eye.t[idx[i]];
+  }
+  const double span = t.back() - t.front();
+  const double period = span / static_cast<double>(n - 1);  // inlier spacing, gaps included
+  const double floor_s =
+      kMinBandwidthPeriods * std::max(period, invariants::median_period(*hand.stream));
+  const double ceiling_s = std::max(kMaxBandwidthFraction * span, floor_s);
+  const auto max_lag = static_cast<std::size_t>(ceiling_s / period);
+  // Scores whitened by H for the window: z_k = L^-1 g_k, H = L L^T.
+  Matrix13d H_white = H;
+  if (!with_tau) H_white(12, 12) = 1;  // tau's score is 0 then
+  const Eigen::LLT<Matrix13d> llt(H_white);
+  std::vector<Vector13d> z(g);
+  if (llt.info() == Eigen::Success) {
+    for (Vector13d& x : z) x = llt.matrixL().solve(x);
+  }
+  const auto [window, tau_int] = sokal_window(z, max_lag);
+  out.autocorrelation_time = tau_int * period;
+  out.bandwidth = bandwidth > 0 ? bandwidth : std::clamp(window * period, floor_s, ceiling_s);
+  // Fixed-b correction (Kiefer and Vogelsang 2005): the scores sum to zero at the optimum, so
+  // the Bartlett estimate with b = B / span has expectation (1 - b + b^2 / 3) times the
+  // long-run variance.
+  const double b = std::min(out.bandwidth / span, 1.0);
+  out.fixed_b_factor = 1 / (1 - b + b * b / 3);
+  const Matrix13d G = bartlett_scores(g, t, out.bandwidth) * out.fixed_b_factor;
+  const int m = with_tau ? 13 : 12;
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(H.topLeftCorner(m, m));
+  if (!lu.isInvertible()) return out;
+  const Eigen::MatrixXd Hi = lu.inverse();
+  out.cov = Matrix13d::Zero();
+  out.cov.topLeftCorner(m, m) = Hi * G.topLeftCorner(m, m) * Hi;
+  out.ok = out.cov.allFinite();
+  return out;
+}
+
+Matrix6d loewner_max(const Matrix6d& A, const Matrix6d& B) {
+  const Eigen::LLT<Matrix6d> llt(0.5 * (A + A.transpose()));
+  if (llt.info() != Eigen::Success) return B;
+  const Matrix6d L = llt.matrixL();
+  const Matrix6d Li = L.inverse();
+  const Matrix6d M = Li * (0.5 * (B + B.transpose())) * Li.transpose();
+  const Eigen::SelfAdjointEigenSolver<Matrix6d> es(M);
+  const Matrix6d U = es.eigenvectors();
+  const Vector6d d = es.eigenvalues().cwiseMax(1.0);
+  const Matrix6d C = L * U * d.asDiagonal() * U.transpose() * L.transpose();
+  return 0.5 * (C + C.transpose());
+}
+
+}  // namespace axxb::calibrate::detail
