@@ -34,6 +34,9 @@ constexpr double kMinBandwidthPeriods = 3.0;
 // At most a quarter of the span: beyond it the estimate rests on fewer than ~4 independent
 // stretches and the fixed-b correction (1 - b + b^2/3) is large.
 constexpr double kMaxBandwidthFraction = 0.25;
+// Equivalent degrees of freedom of a Bartlett-window spectral estimate: 3 N / M (Priestley
+// 1981, 6.2.3), N / M = span / B.
+constexpr double kBartlettDofPerWindow = 3.0;
 
 // Sokal's window (above) on the pooled autocorrelation of the scores z (in time order; pooled:
 // sum_k z_k . z_{k+l} / sum_k |z_k|^2, the scores whitened by H so that every direction of the
@@ -113,6 +116,7 @@ HacCovariance hac_covariance(const HandModel& hand, const PoseStream& eye,
   // the Bartlett estimate with b = B / span has expectation (1 - b + b^2 / 3) times the
   // long-run variance.
   const double b = std::min(out.bandwidth / span, 1.0);
+  out.dof = kBartlettDofPerWindow * span / out.bandwidth;
   out.fixed_b_factor = 1 / (1 - b + b * b / 3);
   const Matrix13d G = bartlett_scores(g, t, out.bandwidth) * out.fixed_b_factor;
   const int m = with_tau ? 13 : 12;
@@ -123,6 +127,13 @@ HacCovariance hac_covariance(const HandModel& hand, const PoseStream& eye,
   out.cov.topLeftCorner(m, m) = Hi * G.topLeftCorner(m, m) * Hi;
   out.ok = out.cov.allFinite();
   return out;
+}
+
+double small_sample_factor(double dof, int p) {
+  // Hotelling: E[d^T S^-1 d] = p nu / (nu - p - 1) for S Wishart with nu dof. The bandwidth
+  // ceiling (span / 4) keeps nu >= 12 > p + 1 for p <= 6.
+  const double nu = std::max(dof, static_cast<double>(p) + 2);
+  return nu / (nu - p - 1);
 }
 
 Matrix6d loewner_max(const Matrix6d& A, const Matrix6d& B) {

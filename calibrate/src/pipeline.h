@@ -146,11 +146,17 @@ struct HacCovariance {
   bool ok = false;
   Eigen::Matrix<double, 13, 13> cov = Eigen::Matrix<double, 13, 13>::Zero();
   double autocorrelation_time = 0, bandwidth = 0, fixed_b_factor = 1;  // s, s, 1
+  double dof = 0;  // equivalent degrees of freedom of G: 3 span / B (Bartlett window)
 };
 HacCovariance hac_covariance(const HandModel& hand, const PoseStream& eye,
                              const std::vector<std::size_t>& idx, const NoiseModel& noise,
                              const std::vector<Vector6d>& vel, const Params& p, bool with_tau,
                              double bandwidth = 0);
+
+/// The factor nu / (nu - p - 1) that makes a Mahalanobis distance of p dimensions under a
+/// covariance estimated with nu equivalent degrees of freedom have mean p (Hotelling's T^2;
+/// nu is floored at p + 2).
+double small_sample_factor(double dof, int p);
 
 /// A covariance C >= A and C >= B (Loewner order), the smallest such in the metric of A:
 /// A = L L^T, L^-1 B L^-T = U D U^T, C = L U max(D, I) U^T L^T. B when A is not positive

@@ -154,18 +154,23 @@ void correlated_covariances(const Refinement& f, Calibration* cal) {
   e.autocorrelation_time_s = hac.autocorrelation_time;
   e.bandwidth_s = hac.bandwidth;
   e.fixed_b_factor = hac.fixed_b_factor;
-  cal->covariance = loewner_max(*cal->covariance_iid, hac.cov.topLeftCorner<6, 6>());
-  cal->covariance_W = loewner_max(*cal->covariance_W_iid, hac.cov.block<6, 6>(6, 6));
+  e.equivalent_dof = hac.dof;
+  // Scaled so that the Mahalanobis distance of the error has the right mean despite G's
+  // sampling noise (an estimated covariance of few degrees of freedom gives heavy tails).
+  const double f6 = small_sample_factor(hac.dof, 6);
+  e.small_sample_factor_X = f6;
+  cal->covariance = loewner_max(*cal->covariance_iid, f6 * hac.cov.topLeftCorner<6, 6>());
+  cal->covariance_W = loewner_max(*cal->covariance_W_iid, f6 * hac.cov.block<6, 6>(6, 6));
   const Eigen::LLT<Matrix6d> llt(*cal->covariance_iid);
   if (llt.info() == Eigen::Success) {
     const Matrix6d Li = Matrix6d(llt.matrixL()).inverse();
     e.inflation_X = Eigen::SelfAdjointEigenSolver<Matrix6d>(
-                        Li * hac.cov.topLeftCorner<6, 6>() * Li.transpose())
+                        Li * *cal->covariance * Li.transpose())
                         .eigenvalues()
                         .maxCoeff();
   }
   if (f.o.refine_time_offset) {
-    const double s_hac = std::sqrt(hac.cov(12, 12));
+    const double s_hac = std::sqrt(small_sample_factor(hac.dof, 1) * hac.cov(12, 12));
     cal->diagnostics.time_offset_std_hac = s_hac;
     if (std::isfinite(s_hac)) cal->time_offset_std = std::max(cal->time_offset_std_iid, s_hac);
   }

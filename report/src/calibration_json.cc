@@ -160,6 +160,8 @@ std::string calibration_json(const calibrate::Calibration& c, const CalibrationJ
                                 {"bandwidth_s", ce.bandwidth_s},
                                 {"kernel", "bartlett"},
                                 {"fixed_b_factor", ce.fixed_b_factor},
+                                {"equivalent_dof", ce.equivalent_dof},
+                                {"small_sample_factor_X", ce.small_sample_factor_X},
                                 {"inflation_X", ce.inflation_X}};
   if (c.halves) {
     const calibrate::HalvesAgreement& h = *c.halves;

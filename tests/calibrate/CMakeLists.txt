@@ -10,3 +10,11 @@ axxb_add_test(calibrate_jitter_test SOURCES jitter_test.cc LIBS axxb::calibrate 
 find_package(Ceres 2.1 REQUIRED)
 axxb_add_test(calibrate_eye_model_test SOURCES eye_model_test.cc LIBS axxb::calibrate axxb_solvers_internal Ceres::ceres)
 target_include_directories(calibrate_eye_model_test PRIVATE ${PROJECT_SOURCE_DIR}/calibrate/src)
+# The correlation-robust covariance and the split halves: real logs and a simulated coverage
+# check (~3 s in Release; labelled slow so that a sanitizer run can skip it: ctest -LE slow).
+add_executable(calibrate_correlated_test correlated_covariance_test.cc)
+target_link_libraries(calibrate_correlated_test PRIVATE axxb::calibrate axxb::sim axxb::io
+                      GTest::gtest_main axxb_warnings)
+target_compile_definitions(calibrate_correlated_test PRIVATE AXXB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+add_test(NAME calibrate_correlated_test COMMAND calibrate_correlated_test)
+set_tests_properties(calibrate_correlated_test PROPERTIES LABELS slow TIMEOUT 300)

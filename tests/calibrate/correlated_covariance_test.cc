@@ -1,0 +1,103 @@
+// The correlation-robust covariance of calibrate() (docs/uncertainty.md) and the split-half
+// agreement: on the bundled robot-arm logs, whose residuals are correlated in time, and on logs
+// simulated with AR(1) pose noise. Each test fails with CalibrateOptions::correlated_covariance
+// off (covariance = covariance_iid).
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <iostream>
+#include <string>
+
+#include "axxb/calibrate/calibrate.h"
+#include "axxb/io/pose_io.h"
+#include "axxb/sim/simulate.h"
+
+namespace axxb::calibrate {
+namespace {
+
+// 99 % quantile of chi-square with 6 dof: two halves that agree within their reported
+// uncertainty give a d2 below it.
+constexpr double kChi2_6_99 = 16.81;
+
+PoseStream read_stream(const std::string& name) {
+  const io::PoseLog log =
+      io::read_pose_file(std::string(AXXB_DATA_DIR) + "/robot_arm_real/" + name);
+  PoseStream s;
+  s.t = log.stamps;
+  s.pose = log.poses;
+  return s;
+}
+
+PoseStream to_stream(const sim::StreamSamples& s) {
+  PoseStream p;
+  p.t = s.stamps;
+  p.pose = s.poses;
+  return p;
+}
+
+// Smallest eigenvalue of C - C_iid relative to C_iid's largest (>= -1e-9: C >= C_iid).
+double loewner_margin(const Matrix6d& C, const Matrix6d& C_iid) {
+  const double scale = Eigen::SelfAdjointEigenSolver<Matrix6d>(C_iid).eigenvalues().maxCoeff();
+  return Eigen::SelfAdjointEigenSolver<Matrix6d>(C - C_iid).eigenvalues().minCoeff() / scale;
+}
+
+TEST(CorrelatedCovariance, RobotArmHalvesDisagreeFarLessUnderTheHonestCovariance) {
+  const Result<Calibration> r = calibrate(read_stream("hand.tum"), read_stream("eye.tum"));
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  ASSERT_TRUE(r->halves && r->covariance && r->covariance_iid);
+  const HalvesAgreement& h = *r->halves;
+  EXPECT_EQ(r->diagnostics.covariance_estimator.name, "bartlett_hac");
+  // The halves are 0.5 deg / 12 mm apart: far outside the i.i.d. covariance.
+  EXPECT_GT(h.d2_iid, 10 * kChi2_6_99);
+  // The correlation model brings d2 from ~400 to ~90 (docs/uncertainty.md): better by more than
+  // 3x, but not below kChi2_6_99; the rest is not stationary noise (see there).
+  EXPECT_LT(h.d2, h.d2_iid / 3);
+  EXPECT_LT(std::abs(h.tau_z), 3.0);
+  EXPECT_GT(loewner_margin(*r->covariance, *r->covariance_iid), -1e-9);
+  EXPECT_GT(loewner_margin(*r->covariance_W, *r->covariance_W_iid), -1e-9);
+  EXPECT_GE(r->time_offset_std, r->time_offset_std_iid);
+}
+
+TEST(CorrelatedCovariance, HalvesCanBeSwitchedOff) {
+  CalibrateOptions o;
+  o.split_halves = false;
+  const Result<Calibration> r = calibrate(read_stream("hand.tum"), read_stream("eye.tum"), o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->halves.has_value());
+}
+
+// AR(1) pose noise of 0.5 s on both streams (15 eye samples per correlation time): the i.i.d.
+// covariance is ~20x too small; the honest one is near right. 16 trials of 30 s logs: the mean
+// d2 / dof of a right covariance is 1 +- ~0.2 (Hotelling-like tails from the estimated
+// covariance widen it), of the i.i.d. one > 10 at these seeds.
+TEST(CorrelatedCovariance, CoverageUnderAr1NoiseIsMuchBetterThanIid) {
+  constexpr int kTrials = 16;
+  double sum_iid = 0, sum_hac = 0;
+  int n = 0;
+  for (int t = 0; t < kTrials; ++t) {
+    sim::SimulationOptions so;
+    so.seed = 700 + static_cast<std::uint64_t>(t);
+    so.hand.duration = so.eye.duration = 30;
+    so.hand.noise_correlation_time = so.eye.noise_correlation_time = 0.5;
+    const auto s = sim::simulate(so);
+    ASSERT_TRUE(s.ok());
+    CalibrateOptions o;
+    o.force = true;
+    o.split_halves = false;
+    const Result<Calibration> r = calibrate(to_stream(s->hand), to_stream(s->eye), o);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    const Vector6d d = (r->X.inverse() * s->X).log();
+    sum_iid += d.dot(r->covariance_iid->ldlt().solve(d));
+    sum_hac += d.dot(r->covariance->ldlt().solve(d));
+    ++n;
+  }
+  const double iid = sum_iid / (6.0 * n), hac = sum_hac / (6.0 * n);
+  std::cout << "mean d2/dof: iid " << iid << ", honest " << hac << "\n";
+  EXPECT_GT(iid, 5.0);
+  EXPECT_LT(hac, 2.0);
+  EXPECT_GT(hac, 0.4);
+}
+
+}  // namespace
+}  // namespace axxb::calibrate
