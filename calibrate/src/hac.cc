@@ -20,14 +20,17 @@ using Vector13d = Eigen::Matrix<double, 13, 1>;
 
 // The bandwidth rule (hac_covariance below): Sokal's automatic window for the integrated
 // autocorrelation time tau_int(M) = 1 + 2 sum_{l=1..M} rho(l): the smallest M >= kSokalWindow
-// tau_int(M). kSokalWindow = 5: for an exponential autocorrelation of time constant T (tau_int
-// = 2 T / period) the window is ~10 T and the Bartlett kernel over it keeps 1 - (T / B)(1 -
-// e^(-B / T)) = 90 % of the long-run variance; a larger one costs variance. (The lag where the
-// residual autocorrelation falls below 1/e was tried first: on data/robot_arm_real it is one
-// eye period, because a white part dominates the lag-1 drop while a slow part, ~15 % of the
-// variance correlated over ~7 s, carries most of the long-run variance: the bandwidth was 10x
-// too short.)
-constexpr double kSokalWindow = 5.0;
+// tau_int(M). For an exponential autocorrelation of time constant T (tau_int = 2 T / period)
+// the window is then 2 kSokalWindow T, and the Bartlett kernel over a window B keeps the share
+// 1 - (T / B)(1 - e^(-B / T)) of the long-run variance: 94 % at kSokalWindow = 8. Chosen by
+// measurement (bench/uncertainty_coverage, docs/uncertainty.md): 5 (90 % in theory) gave a mean
+// d2 / dof of 2.7 at T = 1 s on 60 s logs, because the estimated tau_int is biased low (the
+// scores sum to zero, which pulls the long-lag autocorrelation down); 8 gave 2.0, and halved
+// the robot-arm split-half d2. A larger window costs variance (fewer equivalent dof). (The lag
+// where the residual autocorrelation falls below 1/e was tried first: on data/robot_arm_real it
+// is one eye period, because a white part dominates the lag-1 drop while a slow part, ~15 % of
+// the variance correlated over ~7 s, carries most of the long-run variance.)
+constexpr double kSokalWindow = 8.0;
 // At least 3 sample periods: pairs of eye samples on the same or adjacent hand segments share a
 // hand pose and are correlated even when the pose noise is i.i.d.
 constexpr double kMinBandwidthPeriods = 3.0;

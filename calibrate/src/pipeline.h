@@ -138,7 +138,7 @@ double block_tau_std(const HandModel& hand, const PoseStream& eye,
 /// eye samples idx in time order, r_k, J_k (6x13) from eye_residual at p, H = sum J_k^T J_k,
 /// g_k = J_k^T r_k, G = c sum_{k,l} w(s_k - s_l) g_k g_l^T with w(d) = max(0, 1 - |d| / B), and
 /// cov = H^-1 G H^-1 (13x13: X, W, tau; tau's row and column 0 when !with_tau). B = Sokal's
-/// window of the scores' integrated autocorrelation time (the smallest lag M >= 5 tau_int(M),
+/// window of the scores' integrated autocorrelation time (the smallest lag M >= 8 tau_int(M),
 /// tau_int(M) = 1 + 2 sum_{l<=M} rho(l), rho the pooled autocorrelation of L^-1 g_k, H = L L^T)
 /// times the sample period, clamped to [3 sample periods, span / 4]; c = 1 / (1 - b + b^2/3),
 /// b = B / span, the fixed-b correction. A positive `bandwidth` (s) replaces the rule. ok false for fewer than 2 samples or a singular H.
