@@ -36,8 +36,12 @@
 //     P(s_k + tau) interpolated inside the cost so that tau has a derivative. Three stages: a
 //     Cauchy loss with sigmas from the residual MAD; inliers = whitened |r_k| <= inlier_threshold
 //     with re-estimated sigmas; a final least-squares solve on the inliers. Covariances of X and
-//     W from ceres::Covariance, scaled by the a-posteriori variance factor; tau's standard error
-//     from the sandwich estimator and block refits (Calibration::time_offset_std).
+//     W from ceres::Covariance, scaled by the a-posteriori variance factor (covariance_iid);
+//     tau's standard error from the sandwich estimator and block refits; by default all three
+//     widened for residuals correlated in time by a Bartlett-kernel sandwich of the scores
+//     (Calibration::covariance, time_offset_std; docs/uncertainty.md).
+//  4b. split-half agreement: both halves of the eye log refitted from the answer
+//     (Calibration::halves, CalibrateOptions::split_halves).
 //  5. residual RMS (rotation deg, translation in the input length unit) and inlier counts.
 //
 // The pipeline is for the logs as given. Inverting both logs fits equally well (the dual
@@ -303,8 +307,9 @@ struct Calibration {
   /// g_k g_l^T over pairs of eye samples sharing a hand sample (g_k = J_k^T r_k, whitened), and
   /// (ii) the spread of tau refitted on contiguous blocks of the inliers (X, W fixed), which
   /// sees the roughness of the cost in tau that (i), a local estimate, misses when eye stamp
-  /// jitter spans hand samples (both in diagnostics); NaN when tau is not refined or
-  /// compute_covariance is off.
+  /// jitter spans hand samples (both in diagnostics); with correlated_covariance (the default)
+  /// the larger of that (time_offset_std_iid) and the correlation-robust sandwich's tau std
+  /// (diagnostics.time_offset_std_hac); NaN when tau is not refined or compute_covariance is off.
   double time_offset_std = std::numeric_limits<double>::quiet_NaN();
   /// Covariance of delta in X_true = X exp(delta), (omega, v), rad and length unit. With
   /// CalibrateOptions::correlated_covariance (the default) it holds under residuals correlated
