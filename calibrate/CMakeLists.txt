@@ -11,6 +11,8 @@ axxb_add_module(calibrate
     src/noise_model.cc
     src/refinement.cc
     src/uncertainty.cc
+    src/hac.cc
+    src/halves.cc
     src/verdict.cc
     src/eye_model.cc
     src/conventions.cc
