@@ -28,6 +28,8 @@ struct CalibrateCliOptions {
   std::string conventions = "check";  // --conventions off|check|auto
   std::string report;                 // --report FILE: the HTML report
   bool force = false;                 // --force: answer even when the verdict fails
+  bool no_halves = false;             // --no-split-halves
+  bool iid_covariance = false;        // --iid-covariance
 };
 
 int run_calibrate(const CalibrateCliOptions& o) {
@@ -50,6 +52,8 @@ int run_calibrate(const CalibrateCliOptions& o) {
     throw InvalidArgument("--loss must be cauchy, huber or none, got '" + o.loss + "'");
   }
   co.refine_time_offset = !o.fixed_offset;
+  co.split_halves = !o.no_halves;
+  co.correlated_covariance = !o.iid_covariance;
 
   const io::PoseLog hl = read_poses(o.hand, 2);
   const io::PoseLog el = read_poses(o.eye, 2);
@@ -128,6 +132,12 @@ void setup_calibrate(CLI::App& app) {
   sub->add_flag("--force", o->force,
                 "Print the answer even when a verdict check fails (\"verdict\": {\"ok\": "
                 "false}, exit 0); without it such data exit 1 with the failed checks");
+  sub->add_flag("--no-split-halves", o->no_halves,
+                "Skip the split-half check (diagnostics.halves: both halves of the eye log "
+                "refitted; ~40 % of the run time)");
+  sub->add_flag("--iid-covariance", o->iid_covariance,
+                "Report the i.i.d. covariance as \"covariance\" (no correlation model; "
+                "docs/uncertainty.md)");
   sub->add_flag("--fixed-offset", o->fixed_offset,
                 "Keep the time offset of the alignment (do not refine it with X and W)");
   sub->add_option("--report", o->report,
