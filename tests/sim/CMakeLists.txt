@@ -16,3 +16,13 @@ if(TARGET axxb)
            COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:axxb> -DEXPECT=2
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/cli_bad -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_exit.cmake)
 endif()
+# --noise-correlation-time reaches the simulator (truth.json records it per stream).
+if(TARGET axxb)
+  add_test(NAME sim_cli_simulate_correlated
+           COMMAND axxb simulate --out ${CMAKE_CURRENT_BINARY_DIR}/cli_sim_ar --duration 5 --seed 3
+                   --noise-correlation-time 0.2)
+  add_test(NAME sim_cli_simulate_correlated_bad
+           COMMAND axxb simulate --out ${CMAKE_CURRENT_BINARY_DIR}/cli_sim_ar_bad --duration 5
+                   --noise-correlation-time -1)
+  set_tests_properties(sim_cli_simulate_correlated_bad PROPERTIES WILL_FAIL TRUE)
+endif()
