@@ -89,7 +89,9 @@ int run_calibrate(const CalibrateCliOptions& o) {
   if (!o.report.empty()) io::write_file_atomic(o.report, html);
   if (!c.verdict.ok() && !o.force) throw DataError(c.verdict.refusal("X"), "calibrate");
   for (const Check& k : c.verdict.checks) {
-    if (!k.ok) warn((k.warning ? "" : "--force: ") + k.name + ": " + k.message + " (" + k.advice + ")");
+    if (!k.ok) {
+      warn((k.warning ? "" : "--force: ") + k.name + ": " + k.message + " (" + k.advice + ")");
+    }
   }
 
   // The JSON shared with the Python module (report/calibration_json.h).

@@ -18,6 +18,9 @@ namespace axxb::calibrate::detail {
 // that also carry most of tau's information), and the hand noise enters the tau derivative of the
 // interpolated pose; s^2 H^-1 under-reported tau's spread 3-80x with 2 ms jitter or outliers
 // (bench/streams_accuracy). The sandwich needs no noise model. NaN when H is singular.
+// This neighbour sandwich and block_tau_std below are the estimate for residuals independent
+// beyond neighbouring samples (time_offset_std_iid); with correlated_covariance the Bartlett-
+// kernel sandwich over eye-time lags (hac.cc) widens it, and this one stays a floor.
 double sandwich_tau_variance(const HandModel& hand, const PoseStream& eye,
                              const std::vector<std::size_t>& idx, const NoiseModel& noise,
                              const std::vector<Vector6d>& vel, const Params& p) {
