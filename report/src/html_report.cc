@@ -199,9 +199,17 @@ void estimate_section(Page& pg) {
     for (int k = 0; k < 4; ++k) o << "<td class=\"n\">" << fixed(c.X.matrix()(r, k), 9) << "</td>";
     o << "</tr>\n";
   }
+  const calibrate::CovarianceEstimator& ce = c.diagnostics.covariance_estimator;
   o << "</table>\n<p class=\"note\">1-sigma: the covariance of delta in X_true = X exp(delta), "
-       "delta = (omega, v), scaled by the a-posteriori variance factor; the translation's is "
-       "R Sigma_vv R^T (first order), the rotation's is per axis of X.</p>\n";
+       "delta = (omega, v); the translation's is R Sigma_vv R^T (first order), the rotation's is "
+       "per axis of X. Estimator: "
+    << xml_escape(ce.name)
+    << (ce.name == "bartlett_hac"
+            ? " (residuals correlated in time: Bartlett-kernel sandwich with bandwidth " +
+                  num(ce.bandwidth_s, 3) + " s, never below the independent-noise covariance)"
+            : " (residuals taken as independent: the inverse information scaled by the "
+              "a-posteriori variance factor)")
+    << "; docs/uncertainty.md.</p>\n";
 
 }
 
