@@ -355,9 +355,17 @@ using ::testing::HasSubstr;
 // Runs a shell pipeline whose last stage is `axxb ARGS` (ARGS as in Scratch::run). `timeout`
 // and `ulimit -v` turn a reader that hangs or swallows an endless stream into a test failure
 // (exit 124, or "out of memory") instead of a stuck or swapping machine.
+// AddressSanitizer reserves terabytes of shadow address space and cannot start under
+// `ulimit -v`; its own allocator limits then bound the memory instead.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr const char* kMemoryLimit = "";
+#else
+constexpr const char* kMemoryLimit = "ulimit -v 4000000; ";
+#endif
+
 CliRun run_piped(const Scratch& s, const std::string& producer, const std::string& args) {
   const std::string out = s.path(".pout"), err = s.path(".perr");
-  const std::string cmd = "ulimit -v 4000000; " + producer + " | timeout 20 " +
+  const std::string cmd = std::string(kMemoryLimit) + producer + " | timeout 20 " +
                           std::string(AXXB_CLI) + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
   CliRun r;
