@@ -120,10 +120,11 @@ void real_halves(const std::string& data) {
     return;
   }
   const axxb::calibrate::HalvesAgreement& h = *r->halves;
-  std::printf("\nRobot arm (data/robot_arm_real) split at the middle of the eye log: halves "
-              "differ by %.3f deg, %.1f mm (%zu / %zu inliers); bandwidth %.2f s.\n\n",
-              h.rotation_deg, h.translation * 1000, h.inliers_first, h.inliers_second,
-              r->diagnostics.covariance_estimator.bandwidth_s);
+  std::printf(
+      "\nRobot arm (data/robot_arm_real) split at the middle of the eye log: halves "
+      "differ by %.3f deg, %.1f mm (%zu / %zu inliers); bandwidth %.2f s.\n\n",
+      h.rotation_deg, h.translation * 1000, h.inliers_first, h.inliers_second,
+      r->diagnostics.covariance_estimator.bandwidth_s);
   std::printf("| estimator | d2 of X1 vs X2 (goal <= 16.8) | tau_z (goal within 3) |\n");
   std::printf("|---|---|---|\n");
   std::printf("| covariance_iid | %.1f | %.2f |\n", h.d2_iid, h.tau_z_iid);
@@ -140,20 +141,27 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) {
-      std::fprintf(stderr, "usage: uncertainty_coverage [--trials T] [--duration S] [--seed N] "
-                           "[--data DIR]\n");
+      std::fprintf(stderr,
+                   "usage: uncertainty_coverage [--trials T] [--duration S] [--seed N] "
+                   "[--data DIR]\n");
       return 2;
     }
     const char* v = argv[++i];
-    if (a == "--trials") trials = std::atoi(v);
-    else if (a == "--duration") duration = std::atof(v);
-    else if (a == "--seed") seed = std::strtoull(v, nullptr, 10);
-    else if (a == "--data") data = v;
-    else return 2;
+    if (a == "--trials")
+      trials = std::atoi(v);
+    else if (a == "--duration")
+      duration = std::atof(v);
+    else if (a == "--seed")
+      seed = std::strtoull(v, nullptr, 10);
+    else if (a == "--data")
+      data = v;
+    else
+      return 2;
   }
   std::printf("%d trials per cell, %g s logs.\n\n", trials, duration);
-  std::printf("| pose noise | estimator | trials | X: mean d2/dof | X: inside 95 %% | tau: mean "
-              "z^2 | tau: inside 95 %% |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| pose noise | estimator | trials | X: mean d2/dof | X: inside 95 %% | tau: mean "
+      "z^2 | tau: inside 95 %% |\n|---|---|---|---|---|---|---|\n");
   for (double T : {0.0, 0.2, 1.0}) cell(T, trials, duration, seed);
   real_halves(data);
   return 0;

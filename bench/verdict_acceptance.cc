@@ -42,9 +42,10 @@ sim::SimulationOptions draw(std::uint64_t seed, std::string* what) {
     s->random_gap_length = 3;
   }
   char buf[200];
-  std::snprintf(buf, sizeof buf, "hand %g Hz, eye %g Hz, tau %.3f s, noise %g, outliers %g, "
-                "jitter %g s, %d gaps", o.hand.rate_hz, o.eye.rate_hz, o.time_offset, noise,
-                outliers, jitter, gaps);
+  std::snprintf(buf, sizeof buf,
+                "hand %g Hz, eye %g Hz, tau %.3f s, noise %g, outliers %g, "
+                "jitter %g s, %d gaps",
+                o.hand.rate_hz, o.eye.rate_hz, o.time_offset, noise, outliers, jitter, gaps);
   *what = buf;
   return o;
 }

@@ -46,8 +46,8 @@ void check_grid_size(const invariants::PoseStream& hand, const invariants::PoseS
   if (points > limits::kMaxGridPoints) {
     throw InvalidArgument("--step " + num(ao.step) + ": the logs span " + num(span) +
                           " s, a grid of " + num(points) + " points (at most " +
-                          num(limits::kMaxGridPoints) + "); use --step >= " +
-                          num(span / limits::kMaxGridPoints));
+                          num(limits::kMaxGridPoints) +
+                          "); use --step >= " + num(span / limits::kMaxGridPoints));
   }
   if (!ao.estimate_drift) return;
   // The library's drift grid step: step / (2 T), T the searched part of the eye signal.
@@ -56,8 +56,8 @@ void check_grid_size(const invariants::PoseStream& hand, const invariants::PoseS
   const double candidates = 2 * std::ceil(ao.max_drift / dstep) + 1;
   if (candidates > limits::kMaxDriftCandidates) {
     throw InvalidArgument("--max-drift " + num(ao.max_drift * 1e6) + " ppm with --step " +
-                          num(ao.step) + " s: " + num(candidates) +
-                          " drift candidates (at most " + num(limits::kMaxDriftCandidates) +
+                          num(ao.step) + " s: " + num(candidates) + " drift candidates (at most " +
+                          num(limits::kMaxDriftCandidates) +
                           "); lower --max-drift or raise --step");
   }
 }

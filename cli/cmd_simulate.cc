@@ -3,8 +3,8 @@
 // log: hand 100 Hz, eye 30 Hz, time offset 0.1234 s, 1 mrad / 1 mm noise on both streams.
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -103,16 +103,16 @@ void check_simulation_size(const sim::SimulationOptions& o) {
                             " samples (at most " + num(limits::kMaxSimulatedSamples) + ")");
     }
     if (s->random_gaps > 0 && s->random_gap_length > s->duration) {
-      throw InvalidArgument("--gap-length " + num(s->random_gap_length) +
-                            " s exceeds --duration " + num(s->duration) + " s");
+      throw InvalidArgument("--gap-length " + num(s->random_gap_length) + " s exceeds --duration " +
+                            num(s->duration) + " s");
     }
   }
   const double oscillations = o.hand.duration * o.motion.max_frequency_hz;
   if (oscillations > limits::kMaxOscillations) {
     throw InvalidArgument("--max-freq " + num(o.motion.max_frequency_hz) + " Hz x --duration " +
                           num(o.hand.duration) + " s = " + num(oscillations) +
-                          " oscillations to integrate (at most " +
-                          num(limits::kMaxOscillations) + ")");
+                          " oscillations to integrate (at most " + num(limits::kMaxOscillations) +
+                          ")");
   }
   if (o.motion.min_frequency_hz > o.motion.max_frequency_hz) {
     throw InvalidArgument("--min-freq " + num(o.motion.min_frequency_hz) +
@@ -210,9 +210,11 @@ void setup_simulate(CLI::App& app) {
   auto c = std::make_shared<SimulateCliOptions>();
   sim::SimulationOptions& o = c->sim;
   sub->add_option("--out", c->out, "Output directory (created if needed)")->required();
-  sub->add_option("--seed", o.seed, "Random seed (std::mt19937_64)")->capture_default_str()
+  sub->add_option("--seed", o.seed, "Random seed (std::mt19937_64)")
+      ->capture_default_str()
       ->check(count_in(0, std::numeric_limits<std::uint64_t>::max()));
-  sub->add_option("--duration", c->duration, "Length of both logs (s)")->capture_default_str()
+  sub->add_option("--duration", c->duration, "Length of both logs (s)")
+      ->capture_default_str()
       ->check(positive_up_to(limits::kMaxSeconds));
   sub->add_option("--time-offset,--tau", o.time_offset,
                   "tau (s): the eye pose stamped s was taken at hand time s + tau")

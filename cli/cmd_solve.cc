@@ -64,8 +64,7 @@ double all_pair_count(std::size_t n) {
 // The --pairs mode --pairs auto stands for on n poses: "all" or "window".
 std::string resolve_auto_pairs(std::size_t n, const std::string& method) {
   const bool pose_path = method == "park-martin" || method == "ml";
-  return all_pair_count(n) <= (pose_path ? kAutoMaxPosePairs : kAutoMaxMotions) ? "all"
-                                                                                 : "window";
+  return all_pair_count(n) <= (pose_path ? kAutoMaxPosePairs : kAutoMaxMotions) ? "all" : "window";
 }
 
 // Window K of --pairs auto beyond its limit: the largest K with sum_{d=1..K} (n - d) motions at
@@ -249,7 +248,7 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
   bool from_poses = false;
   std::size_t n_pairs = 0;
   std::string pairs = o.pairs;  // --pairs auto resolved on the paired logs
-  Json conventions;  // the convention check of paired absolute poses (conventions_cli.h)
+  Json conventions;             // the convention check of paired absolute poses (conventions_cli.h)
   if (motions) {
     A = read_poses(o.a).poses;
     B = read_poses(o.b).poses;
@@ -329,11 +328,10 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
                                    : solvers::Loss::kNone;
     const solvers::PairMode mode =
         pairs == "all" ? solvers::PairMode::kAll : solvers::PairMode::kConsecutive;
-    const solvers::HandEyeSolution s =
-        unwrap(from_poses ? solvers::solve_poses_in_data_units(method, Pc, Qc, mode, so,
-                                                               !o.sigma.empty())
-                          : solvers::solve(method, A, B, so),
-               method);
+    const solvers::HandEyeSolution s = unwrap(
+        from_poses ? solvers::solve_poses_in_data_units(method, Pc, Qc, mode, so, !o.sigma.empty())
+                   : solvers::solve(method, A, B, so),
+        method);
     progress.finish();
     j["X"] = pose_json(s.X);
     j["method"] = s.method;

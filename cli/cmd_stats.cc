@@ -1,4 +1,5 @@
-// `axxb stats FILE`: group mean and covariance of a set of poses (docs/math.md 2, review Eqs. 50-51).
+// `axxb stats FILE`: group mean and covariance of a set of poses (docs/math.md 2, review Eqs.
+// 50-51).
 #include <memory>
 
 #include "axxb/stats/mean.h"

@@ -357,8 +357,7 @@ void check_files(const std::vector<FileArg>& inputs, const std::vector<FileArg>&
       const FileArg& other = *seen[k].second;
       throw InvalidArgument(described(out, true) + ": output is the same file as " +
                             (k < n_inputs ? "input " : "output ") +
-                            described(other, k >= n_inputs) +
-                            "; writing it would destroy " +
+                            described(other, k >= n_inputs) + "; writing it would destroy " +
                             (k < n_inputs ? "the input" : "the other output"));
     }
     seen.emplace_back(*id, &out);
@@ -368,8 +367,8 @@ void check_files(const std::vector<FileArg>& inputs, const std::vector<FileArg>&
 
 void write_stdout(const std::string& text) {
   errno = 0;
-  const bool ok = std::fwrite(text.data(), 1, text.size(), stdout) == text.size() &&
-                  std::fflush(stdout) == 0;
+  const bool ok =
+      std::fwrite(text.data(), 1, text.size(), stdout) == text.size() && std::fflush(stdout) == 0;
   if (!ok) {
     const int err = errno != 0 ? errno : EIO;
     std::clearerr(stdout);
@@ -472,9 +471,9 @@ CLI::Validator frame_name() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
         const bool bad = text.empty() || std::any_of(text.begin(), text.end(), [](char c) {
-          const auto u = static_cast<unsigned char>(c);
-          return u <= 0x20 || u == 0x7f;
-        });
+                           const auto u = static_cast<unsigned char>(c);
+                           return u <= 0x20 || u == 0x7f;
+                         });
         if (!bad) return "";
         return "must be a non-empty frame name without spaces or control characters (it is one "
                "field of the 'x y z qx qy qz qw parent child' line)";
@@ -684,8 +683,8 @@ std::string urdf_joint(const Json& j, const std::string& parent, const std::stri
   };
   return "<joint name=\"" + parent + "_to_" + child + "\" type=\"fixed\">\n  <parent link=\"" +
          parent + "\"/>\n  <child link=\"" + child + "\"/>\n  <origin xyz=\"" +
-         three(f.t[0], f.t[1], f.t[2]) + "\" rpy=\"" + three(Json(rpy.x()), Json(rpy.y()), Json(rpy.z())) +
-         "\"/>\n</joint>\n";
+         three(f.t[0], f.t[1], f.t[2]) + "\" rpy=\"" +
+         three(Json(rpy.x()), Json(rpy.y()), Json(rpy.z())) + "\"/>\n</joint>\n";
 }
 
 namespace {
@@ -724,8 +723,9 @@ void write_json_output(const Json& j, const std::string& out) {
   const auto it = output_formats().find(&out);
   const OutputFormat f = it == output_formats().end() ? OutputFormat{} : *it->second;
   if (f.format == "ros") {
-    warn("--format ros is --format ros1 (the positional static_transform_publisher line, "
-         "deprecated in ROS 2); use --format ros2 for ROS 2");
+    warn(
+        "--format ros is --format ros1 (the positional static_transform_publisher line, "
+        "deprecated in ROS 2); use --format ros2 for ROS 2");
   }
   std::string text;
   if (f.format == "yaml") {

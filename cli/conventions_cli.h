@@ -49,8 +49,8 @@ inline void add_setup_option(CLI::App* sub, std::string* setup) {
 inline Json with_setup(Json j, io::Setup setup) {
   j["setup"] = io::to_string(setup);
   if (j.contains("W") && j["W"].contains("matrix")) {
-    const io::SetupTransforms t = io::setup_transforms(setup, pose_from_json(j["X"]),
-                                                       pose_from_json(j["W"]));
+    const io::SetupTransforms t =
+        io::setup_transforms(setup, pose_from_json(j["X"]), pose_from_json(j["W"]));
     j[std::string("T_") + t.target_parent + "_" + t.target_child] = pose_json(t.target);
   }
   return j;
@@ -78,8 +78,8 @@ inline Json check_translation_conventions(std::vector<lie::Se3d>* P, std::vector
   };
   if (mode != calibrate::ConventionMode::kAuto) {
     throw DataError(Error{ErrorCode::kInconsistent,
-                          "a log looks stored as the inverse transform (" + t.summary + "): " +
-                              flag(eye_flag, "--invert-eye") + " (or " +
+                          "a log looks stored as the inverse transform (" + t.summary +
+                              "): " + flag(eye_flag, "--invert-eye") + " (or " +
                               flag(hand_flag, "--invert-hand") +
                               "; the data cannot tell which log is inverted), or pass "
                               "--conventions off"},
@@ -109,8 +109,8 @@ inline Json check_paired_poses(std::vector<lie::Se3d>* P, std::vector<lie::Se3d>
   if (!c.mistake) {
     const Json t = check_translation_conventions(P, Q, mode, hand_flag, eye_flag);
     if (!t.is_null()) {  // auto inverted a log: record it (the rotation check saw no mistake)
-      Json j = with_key(conventions_json(mode, &c, hand_flag, eye_flag, false),
-                        "translation_check", t);
+      Json j =
+          with_key(conventions_json(mode, &c, hand_flag, eye_flag, false), "translation_check", t);
       const bool eye = t["inverted"] == "eye";
       j["changed_by_auto"] = true;
       j[eye ? "eye" : "hand"] = (eye ? eye_flag : hand_flag) ? "as-is" : "inverted";

@@ -214,9 +214,9 @@ invariants::PoseStream stream_from(const py::handle& obj, const char* name,
         throw InvalidArgument(where + ": stamp " + std::to_string(t) +
                               " is not a finite number with |t| <= 1e150");
       }
-      const lie::Se3d H = io::rigid_from_quaternion(
-          Eigen::Vector3d(v(k, 1), v(k, 2), v(k, 3)),
-          Eigen::Quaterniond(v(k, 7), v(k, 4), v(k, 5), v(k, 6)), where);
+      const lie::Se3d H =
+          io::rigid_from_quaternion(Eigen::Vector3d(v(k, 1), v(k, 2), v(k, 3)),
+                                    Eigen::Quaterniond(v(k, 7), v(k, 4), v(k, 5), v(k, 6)), where);
       s.t.push_back(t);
       s.pose.push_back(invert ? H.inverse() : H);
     }
@@ -288,8 +288,7 @@ py::dict calibrate_logs(const py::handle& hand_obj, const py::handle& eye_obj,
                         std::optional<double> max_offset, double window, double alignment_window,
                         const std::string& loss, bool fixed_offset, const std::string& hand_format,
                         const std::string& eye_format, bool invert_hand, bool invert_eye,
-                        const std::string& conventions, bool force,
-                        const std::string& setup_name) {
+                        const std::string& conventions, bool force, const std::string& setup_name) {
   const io::Setup setup = io::parse_setup(setup_name);
   calibrate::CalibrateOptions co;
   co.conventions = calibrate::parse_convention_mode(conventions);
@@ -376,7 +375,8 @@ std::optional<std::vector<Eigen::Vector3d>> vectors_of(const Array& a) {
   if (!flat && !column && !row) return std::nullopt;
   std::vector<Eigen::Vector3d> out(static_cast<std::size_t>(a.shape(0)));
   const double* d = a.data();
-  for (std::size_t k = 0; k < out.size(); ++k) out[k] = Eigen::Vector3d(d[3 * k], d[3 * k + 1], d[3 * k + 2]);
+  for (std::size_t k = 0; k < out.size(); ++k)
+    out[k] = Eigen::Vector3d(d[3 * k], d[3 * k + 1], d[3 * k + 2]);
   return out;
 }
 
@@ -394,8 +394,10 @@ std::vector<lie::Se3d> cv_poses(const py::handle& R_obj, const py::handle& t_obj
   const bool matrices = R.ndim() == 3 && R.shape(1) == 3 && R.shape(2) == 3;
   const auto rodrigues = matrices ? std::nullopt : vectors_of(R);
   if (!matrices && !rodrigues) {
-    throw InvalidArgument(R_name + ": expected n rotation matrices (n, 3, 3) or Rodrigues vectors "
-                          "(n, 3, 1) / (n, 3), got " + shape_text(R));
+    throw InvalidArgument(R_name +
+                          ": expected n rotation matrices (n, 3, 3) or Rodrigues vectors "
+                          "(n, 3, 1) / (n, 3), got " +
+                          shape_text(R));
   }
   if (R.shape(0) != t.shape(0)) {
     throw InvalidArgument(R_name + " holds " + std::to_string(R.shape(0)) + " rotations but " +
@@ -410,7 +412,8 @@ std::vector<lie::Se3d> cv_poses(const py::handle& R_obj, const py::handle& t_obj
         for (int c = 0; c < 3; ++c) M(r, c) = v(k, r, c);
     } else {
       const Eigen::Vector3d& w = (*rodrigues)[static_cast<std::size_t>(k)];
-      if (!w.allFinite()) throw InvalidArgument(R_name + "[" + std::to_string(k) + "] is not finite");
+      if (!w.allFinite())
+        throw InvalidArgument(R_name + "[" + std::to_string(k) + "] is not finite");
       M.topLeftCorner<3, 3>() = lie::So3d::exp(w).matrix();
     }
     M.topRightCorner<3, 1>() = (*tv)[static_cast<std::size_t>(k)];
@@ -421,8 +424,8 @@ std::vector<lie::Se3d> cv_poses(const py::handle& R_obj, const py::handle& t_obj
 
 // cv2's HandEyeCalibrationMethod (its integer value or its short name) or an axxb method name.
 std::string cv_method_name(const py::handle& method) {
-  static const char* const kByCvValue[] = {"tsai-lenz", "park-martin", "horaud-dornaika",
-                                           "andreff", "daniilidis"};  // CALIB_HAND_EYE_* = 0..4
+  static const char* const kByCvValue[] = {"tsai-lenz", "park-martin", "horaud-dornaika", "andreff",
+                                           "daniilidis"};  // CALIB_HAND_EYE_* = 0..4
   if (py::isinstance<py::int_>(method)) {
     const long v = method.cast<long>();
     if (v < 0 || v > 4) {
@@ -516,7 +519,8 @@ solvers::HandEyeSolution cv_solve(const std::string& method, io::Setup setup,
   // and metres give the same X (axxb/solvers/units.h).
   s = unwrap(solvers::solve_poses_in_data_units(method, *P, Q, solvers::PairMode::kAll, {}, false));
   std::vector<lie::Se3d> Ws;
-  for (std::size_t k = 0; k < P->size(); ++k) Ws.push_back(Q[k] * s.X.inverse() * (*P)[k].inverse());
+  for (std::size_t k = 0; k < P->size(); ++k)
+    Ws.push_back(Q[k] * s.X.inverse() * (*P)[k].inverse());
   *W = unwrap(stats::mean_and_covariance(Ws)).mean;
   return s;
 }
@@ -645,8 +649,8 @@ axxb.DataError for data too spread for a unique mean.)doc");
         py::arg("alignment_window") = 0.1, py::arg("loss") = "cauchy",
         py::arg("fixed_offset") = false, py::arg("hand_format") = "auto",
         py::arg("eye_format") = "auto", py::arg("invert_hand") = false,
-        py::arg("invert_eye") = false, py::arg("conventions") = "check",
-        py::arg("force") = false, py::arg("setup") = "eye-in-hand",
+        py::arg("invert_eye") = false, py::arg("conventions") = "check", py::arg("force") = false,
+        py::arg("setup") = "eye-in-hand",
         R"doc(X, the time offset and W from two unsynchronized stamped pose logs (`axxb calibrate`).
 
 hand: P(t) = T_base_hand, eye: Q(s) = T_world_eye; each a path to a pose log with stamps (TUM,
@@ -689,10 +693,10 @@ The convention check runs first (check_conventions=False skips it): poses that f
 with one argument pair inverted raise axxb.DataError naming both pairs (the data cannot tell
 which one is inverted). Raises ValueError for bad shapes, non-rigid matrices or unknown methods;
 axxb.DataError when the motions cannot determine X.)doc");
-  m.def("calibrate_robot_world_hand_eye", &calibrate_robot_world_hand_eye,
-        py::arg("R_world2cam"), py::arg("t_world2cam"), py::arg("R_base2gripper"),
-        py::arg("t_base2gripper"), py::arg("method") = "ml", py::kw_only(),
-        py::arg("return_result") = false, py::arg("check_conventions") = true,
+  m.def("calibrate_robot_world_hand_eye", &calibrate_robot_world_hand_eye, py::arg("R_world2cam"),
+        py::arg("t_world2cam"), py::arg("R_base2gripper"), py::arg("t_base2gripper"),
+        py::arg("method") = "ml", py::kw_only(), py::arg("return_result") = false,
+        py::arg("check_conventions") = true,
         R"doc(cv2.calibrateRobotWorldHandEye's arguments and results (docs/coming_from_opencv.md).
 
 R_world2cam, t_world2cam: T_cam_world (the target/world in the camera, solvePnP's output);

@@ -133,8 +133,10 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
   // Split-half agreement (halves.cc), reported only; a failed half is a warning.
   if (o.split_halves) {
     Result<HalvesAgreement> h = detail::split_halves(*hand, *eye, cal, o);
-    if (h.ok()) cal.halves = *h;
-    else d.warnings.push_back("split halves: " + h.error().message);
+    if (h.ok())
+      cal.halves = *h;
+    else
+      d.warnings.push_back("split halves: " + h.error().message);
   }
 
   // 6. The verdict: refuse an answer the data do not determine, unless forced.

@@ -33,8 +33,8 @@ double gap_threshold(const PoseStream& s, double max_gap, double gap_factor) {
 // one segment for tau moving during the refinement. Only flagged, never re-interpolated, so a
 // good sample flagged on smooth exact data costs a few eye samples, not exactness.
 Correspondences drop_near_hand_outliers(const PoseStream& hand, const PoseStream& eye,
-                                        Correspondences c, double tau,
-                                        const CalibrateOptions& o, std::size_t* dropped) {
+                                        Correspondences c, double tau, const CalibrateOptions& o,
+                                        std::size_t* dropped) {
   *dropped = 0;
   if (!(o.alignment.outlier_threshold > 0)) return c;
   const invariants::OutlierRejection rej = invariants::reject_outlier_poses(

@@ -1,13 +1,12 @@
 // The covariance of (X, W, tau) that holds under residuals correlated in time (pipeline.h): a
 // Newey-West (Bartlett-kernel HAC) sandwich on the per-sample scores of the final least-squares
 // stage, with the bandwidth from the residuals' own autocorrelation (docs/uncertainty.md).
-#include <algorithm>
-#include <cmath>
-#include <utility>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <utility>
 
 #include "pipeline.h"
 
@@ -62,8 +61,7 @@ std::pair<double, double> sokal_window(const std::vector<Vector13d>& z, std::siz
 // Bartlett-weighted sum of score outer products: G = sum_{i,j} w(t_i - t_j) g_i g_j^T with
 // w(d) = max(0, 1 - |d| / B). The triangle's Fourier transform is non-negative, so G is
 // positive semi-definite for any (irregular) stamps.
-Matrix13d bartlett_scores(const std::vector<Vector13d>& g, const std::vector<double>& t,
-                          double B) {
+Matrix13d bartlett_scores(const std::vector<Vector13d>& g, const std::vector<double>& t, double B) {
   Matrix13d G = Matrix13d::Zero();
   for (std::size_t i = 0; i < g.size(); ++i) {
     Vector13d acc = g[i];
@@ -91,8 +89,8 @@ HacCovariance hac_covariance(const HandModel& hand, const PoseStream& eye,
   std::vector<double> t(n);
   for (std::size_t i = 0; i < n; ++i) {
     Eigen::Matrix<double, 6, 13> J;
-    const Vector6d r = eye_residual(hand, eye.pose[idx[i]].inverse(), eye.t[idx[i]], noise,
-                                    vel[i], X, W, p.tau[0], &J);
+    const Vector6d r = eye_residual(hand, eye.pose[idx[i]].inverse(), eye.t[idx[i]], noise, vel[i],
+                                    X, W, p.tau[0], &J);
     if (!with_tau) J.col(12).setZero();
     H += J.transpose() * J;
     g[i] = J.transpose() * r;

@@ -1,14 +1,13 @@
 // The split-half agreement of a calibration (pipeline.h, calibrate.h HalvesAgreement): the two
 // halves of the eye log refitted alone, started at the full answer, and their difference
 // measured against the uncertainty each half reports.
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
-
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 
 #include "pipeline.h"
 
@@ -39,9 +38,7 @@ double mahalanobis2(const Vector6d& delta, const std::optional<Matrix6d>& C1,
   return delta.dot(ldlt.solve(delta));
 }
 
-double z_score(double a, double b, double sa, double sb) {
-  return (a - b) / std::hypot(sa, sb);
-}
+double z_score(double a, double b, double sa, double sb) { return (a - b) / std::hypot(sa, sb); }
 
 }  // namespace
 

@@ -120,7 +120,8 @@ CorrespondenceStage correspondence_stage(const PoseStream& eye, const Correspond
   if (PA.size() >= 2) gate_pairs(&PA, &PB);
   cs.pairs = PA.size();
   if (PA.size() < 2) {
-    cs.error = Error{ErrorCode::kTooFewSamples, "fewer than 2 motion pairs from the correspondences"};
+    cs.error =
+        Error{ErrorCode::kTooFewSamples, "fewer than 2 motion pairs from the correspondences"};
     return cs;
   }
   Result<solvers::HandEyeSolution> pm = solvers::solve("park-martin", PA, PB);
@@ -158,7 +159,8 @@ InitialEstimate initial_estimate(const PoseStream& hand, const PoseStream& eye, 
   BatchStage& bs = e.batch;
   CorrespondenceStage& cs = e.correspondence;
   if (c.eye_index.empty()) return e;
-  if (bs.ok()) std::tie(bs.median_rotation_deg, bs.median_translation) = residual_medians(eye, c, *bs.X);
+  if (bs.ok())
+    std::tie(bs.median_rotation_deg, bs.median_translation) = residual_medians(eye, c, *bs.X);
   if (cs.ok()) {
     std::tie(cs.median_rotation_deg, cs.median_translation) = residual_medians(eye, c, *cs.X);
   }

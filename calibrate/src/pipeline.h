@@ -59,8 +59,8 @@ InitialEstimate initial_estimate(const PoseStream& hand, const PoseStream& eye, 
 /// c without the eye samples whose hand segment, or a neighbouring one, holds an outlier hand
 /// pose (invariants::reject_outlier_poses at o.alignment's threshold); *dropped counts them.
 Correspondences drop_near_hand_outliers(const PoseStream& hand, const PoseStream& eye,
-                                        Correspondences c, double tau,
-                                        const CalibrateOptions& o, std::size_t* dropped);
+                                        Correspondences c, double tau, const CalibrateOptions& o,
+                                        std::size_t* dropped);
 
 /// Unweighted residuals (omega, t) of E_k = Q_k^-1 W P(s_k + tau) X for the eye samples idx;
 /// with u, also the hand-segment fraction of each.
@@ -110,9 +110,9 @@ struct StageOutput {
   std::optional<Matrix6d> cov_X, cov_W;
 };
 StageOutput run_stage(const std::string& name, const HandModel& hand, const PoseStream& eye,
-                      const std::vector<std::size_t>& idx, RobustLoss loss,
-                      const NoiseModel& noise, const std::vector<Vector6d>& vel,
-                      const CalibrateOptions& o, Params* p, bool covariance);
+                      const std::vector<std::size_t>& idx, RobustLoss loss, const NoiseModel& noise,
+                      const std::vector<Vector6d>& vel, const CalibrateOptions& o, Params* p,
+                      bool covariance);
 
 // --- uncertainty.cc ------------------------------------------------------------------------
 
@@ -137,7 +137,8 @@ double block_tau_std(const HandModel& hand, const PoseStream& eye,
 /// window of the scores' integrated autocorrelation time (the smallest lag M >= 8 tau_int(M),
 /// tau_int(M) = 1 + 2 sum_{l<=M} rho(l), rho the pooled autocorrelation of L^-1 g_k, H = L L^T)
 /// times the sample period, clamped to [3 sample periods, span / 4]; c = 1 / (1 - b + b^2/3),
-/// b = B / span, the fixed-b correction. A positive `bandwidth` (s) replaces the rule. ok false for fewer than 2 samples or a singular H.
+/// b = B / span, the fixed-b correction. A positive `bandwidth` (s) replaces the rule. ok false for
+/// fewer than 2 samples or a singular H.
 struct HacCovariance {
   bool ok = false;
   Eigen::Matrix<double, 13, 13> cov = Eigen::Matrix<double, 13, 13>::Zero();

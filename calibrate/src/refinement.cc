@@ -2,13 +2,12 @@
 // inlier gate between its two stages, and the answer's covariance and residuals (calibrate.h).
 #include <ceres/ceres.h>
 
-#include <chrono>
-#include <cmath>
-#include <sstream>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <chrono>
+#include <cmath>
+#include <sstream>
 
 #include "pipeline.h"
 
@@ -17,9 +16,9 @@ namespace axxb::calibrate {
 namespace detail {
 
 StageOutput run_stage(const std::string& name, const HandModel& hand, const PoseStream& eye,
-                      const std::vector<std::size_t>& idx, RobustLoss loss,
-                      const NoiseModel& noise, const std::vector<Vector6d>& vel,
-                      const CalibrateOptions& o, Params* p, bool covariance) {
+                      const std::vector<std::size_t>& idx, RobustLoss loss, const NoiseModel& noise,
+                      const std::vector<Vector6d>& vel, const CalibrateOptions& o, Params* p,
+                      bool covariance) {
   StageOutput out;
   out.info.name = name;
   out.info.loss = to_string(loss);
@@ -143,8 +142,7 @@ std::optional<Error> inlier_gate(Refinement* f) {
 void correlated_covariances(const Refinement& f, Calibration* cal) {
   CovarianceEstimator& e = cal->diagnostics.covariance_estimator;
   const HacCovariance hac = hac_covariance(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity,
-                                           f.p, f.o.refine_time_offset,
-                                           f.o.covariance_bandwidth);
+                                           f.p, f.o.refine_time_offset, f.o.covariance_bandwidth);
   if (!hac.ok || !cal->covariance_iid || !cal->covariance_W_iid) {
     cal->diagnostics.warnings.push_back(
         "the correlation-robust covariance failed: the i.i.d. one is reported");
@@ -164,8 +162,7 @@ void correlated_covariances(const Refinement& f, Calibration* cal) {
   const Eigen::LLT<Matrix6d> llt(*cal->covariance_iid);
   if (llt.info() == Eigen::Success) {
     const Matrix6d Li = Matrix6d(llt.matrixL()).inverse();
-    e.inflation_X = Eigen::SelfAdjointEigenSolver<Matrix6d>(
-                        Li * *cal->covariance * Li.transpose())
+    e.inflation_X = Eigen::SelfAdjointEigenSolver<Matrix6d>(Li * *cal->covariance * Li.transpose())
                         .eigenvalues()
                         .maxCoeff();
   }
@@ -179,10 +176,9 @@ void correlated_covariances(const Refinement& f, Calibration* cal) {
 // tau's standard error without the correlation model: the larger of the neighbour sandwich and
 // the block refits (each misses what the other sees; uncertainty.cc).
 void iid_time_offset_std(const Refinement& f, Calibration* cal) {
-  const double sandwich = std::sqrt(
-      sandwich_tau_variance(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity, f.p));
-  const double blocks =
-      block_tau_std(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity, f.p);
+  const double sandwich =
+      std::sqrt(sandwich_tau_variance(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity, f.p));
+  const double blocks = block_tau_std(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity, f.p);
   cal->diagnostics.time_offset_std_sandwich = sandwich;
   cal->diagnostics.time_offset_std_blocks = blocks;
   cal->time_offset_std_iid = std::isfinite(blocks) ? std::max(sandwich, blocks) : sandwich;
@@ -249,9 +245,9 @@ void finish(const Refinement& f, Calibration* cal) {
 
 std::string too_few_message(const Correspondences& c, double tau, std::size_t need) {
   std::ostringstream msg;
-  msg << "only " << c.eye_index.size() << " eye samples have a hand pose at tau = " << tau
-      << " s (" << c.dropped_outside << " outside the hand log, " << c.dropped_gap
-      << " in hand gaps); need " << need;
+  msg << "only " << c.eye_index.size() << " eye samples have a hand pose at tau = " << tau << " s ("
+      << c.dropped_outside << " outside the hand log, " << c.dropped_gap << " in hand gaps); need "
+      << need;
   return msg.str();
 }
 
@@ -276,8 +272,8 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
   Calibration cal;
   CalibrationDiagnostics& d = cal.diagnostics;
   detail::Refinement f(hand, eye, o, correspond(hand, eye, tau0, o.max_gap, o.gap_factor));
-  f.c = detail::drop_near_hand_outliers(hand, eye, std::move(f.c), tau0, o,
-                                        &d.dropped_hand_outlier);
+  f.c =
+      detail::drop_near_hand_outliers(hand, eye, std::move(f.c), tau0, o, &d.dropped_hand_outlier);
   d.eye_samples = eye.size();
   d.correspondences = cal.correspondences = f.c.eye_index.size();
   d.dropped_outside = f.c.dropped_outside;

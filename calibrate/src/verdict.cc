@@ -163,8 +163,7 @@ std::pair<double, Eigen::Vector3d> largest_sigma(const Eigen::Matrix3d& S) {
   return {std::sqrt(std::max(es.eigenvalues()(2), 0.0)), es.eigenvectors().col(2)};
 }
 
-void identifiability(const Calibration& cal, double lever, const VerdictOptions& v,
-                     Verdict* out) {
+void identifiability(const Calibration& cal, double lever, const VerdictOptions& v, Verdict* out) {
   Check r, t;
   r.name = "identifiability_rotation";
   t.name = "identifiability_translation";
@@ -215,11 +214,13 @@ void time_offset(const PoseStream& hand, const PoseStream& eye, const Calibratio
   c.value = d;
   c.limit = std::max(o.verdict.max_offset_disagreement_sigmas * std::hypot(sa, sf), 0.5 * T);
   c.ok = d <= c.limit;
-  c.message = "the refined time offset " + fmt(cal.time_offset, 6) + " s differs from the "
-              "alignment's " + fmt(a.offset, 6) + " s by " + fmt(d) + " s (at most " +
-              fmt(c.limit) + " s allowed)";
-  c.advice = "the two time estimates disagree: check the logs' clocks (drift: axxb align "
-             "--drift) or bound the search with --max-offset";
+  c.message = "the refined time offset " + fmt(cal.time_offset, 6) +
+              " s differs from the "
+              "alignment's " +
+              fmt(a.offset, 6) + " s by " + fmt(d) + " s (at most " + fmt(c.limit) + " s allowed)";
+  c.advice =
+      "the two time estimates disagree: check the logs' clocks (drift: axxb align "
+      "--drift) or bound the search with --max-offset";
   out->add(c);
 }
 
@@ -232,8 +233,9 @@ void fit(const Spread& eye, const Calibration& cal, const VerdictOptions& v, Ver
   in.message = std::to_string(cal.inliers) + " of " + std::to_string(cal.correspondences) +
                " eye samples fit the model (" + fmt(100 * in.value) + " %, at least " +
                fmt(100 * in.limit) + " % needed)";
-  in.advice = "most samples contradict the model: check the time offset (--max-offset), the "
-              "conventions (--invert-eye) and that both logs saw the same motion";
+  in.advice =
+      "most samples contradict the model: check the time offset (--max-offset), the "
+      "conventions (--invert-eye) and that both logs saw the same motion";
   out->add(in);
 
   Check r;
@@ -242,12 +244,13 @@ void fit(const Spread& eye, const Calibration& cal, const VerdictOptions& v, Ver
   r.value = cal.residuals.rotation_rms_deg / motion_deg;
   r.limit = v.max_residual_to_motion;
   r.ok = r.value <= r.limit;
-  r.message = "the rotation residual RMS " + fmt(cal.residuals.rotation_rms_deg) +
-              " deg is " + fmt(r.value) + " of the eye's RMS rotation " + fmt(motion_deg) +
-              " deg (at most " + fmt(r.limit) + ")";
-  r.advice = "the model Q = W P X does not explain the motion: check the conventions "
-             "(--invert-eye / --invert-hand), the time offset and that both logs saw one rigid "
-             "motion";
+  r.message = "the rotation residual RMS " + fmt(cal.residuals.rotation_rms_deg) + " deg is " +
+              fmt(r.value) + " of the eye's RMS rotation " + fmt(motion_deg) + " deg (at most " +
+              fmt(r.limit) + ")";
+  r.advice =
+      "the model Q = W P X does not explain the motion: check the conventions "
+      "(--invert-eye / --invert-hand), the time offset and that both logs saw one rigid "
+      "motion";
   out->add(r);
 
   Check t;
@@ -268,11 +271,11 @@ std::string unit_name(double ratio) {
     double ratio;
     const char* text;
   };
-  static const Known known[] = {{1000, "eye in mm, hand in m?"}, {1e-3, "hand in mm, eye in m?"},
-                                {100, "eye in cm, hand in m?"},  {1e-2, "hand in cm, eye in m?"},
-                                {10, "eye in mm, hand in cm?"},  {0.1, "hand in mm, eye in cm?"},
-                                {39.37, "eye in inches, hand in m?"},
-                                {1 / 39.37, "hand in inches, eye in m?"}};
+  static const Known known[] = {
+      {1000, "eye in mm, hand in m?"},      {1e-3, "hand in mm, eye in m?"},
+      {100, "eye in cm, hand in m?"},       {1e-2, "hand in cm, eye in m?"},
+      {10, "eye in mm, hand in cm?"},       {0.1, "hand in mm, eye in cm?"},
+      {39.37, "eye in inches, hand in m?"}, {1 / 39.37, "hand in inches, eye in m?"}};
   for (const Known& k : known) {
     if (std::abs(std::log(ratio / k.ratio)) < std::log(1.5)) return k.text;
   }
@@ -298,8 +301,10 @@ Check units(const std::vector<Se3d>& A, const std::vector<Se3d>& B, const Verdic
   const double corr = saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
   if (!(std::abs(corr) >= kMinSlideCorrelation)) {
     c.value = 1;
-    c.message = "inconclusive: the screw slides of the paired motions are too small to compare "
-                "the logs' length units (correlation " + fmt(corr) + ")";
+    c.message =
+        "inconclusive: the screw slides of the paired motions are too small to compare "
+        "the logs' length units (correlation " +
+        fmt(corr) + ")";
     return c;
   }
   const double ratio = sab / saa;  // eye slide per hand slide, least squares through 0
@@ -341,9 +346,12 @@ Check plausibility(const Calibration& cal, double hand_spread, const VerdictOpti
   const Se3d alt = cal.W.inverse();
   c.message = "|t_X| = " + fmt(c.value) + " against the hand's RMS position spread " +
               fmt(hand_spread) + " (a warning above " + fmt(c.limit) + ")";
-  c.advice = "a large X can be real (a long rig); if both logs are stored inverted, X is W^-1 "
-             "of this fit, t = " + vec(alt.translation()) + ": then pass --invert-hand "
-             "--invert-eye";
+  c.advice =
+      "a large X can be real (a long rig); if both logs are stored inverted, X is W^-1 "
+      "of this fit, t = " +
+      vec(alt.translation()) +
+      ": then pass --invert-hand "
+      "--invert-eye";
   return c;
 }
 

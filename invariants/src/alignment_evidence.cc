@@ -35,9 +35,9 @@ Check time_offset_significance(const TimeAlignment& a, const PoseStream& hand,
   const double T = correlation_time(a, o);
   const double duration = static_cast<double>(a.overlap_samples) * o.step;
   const double n_eff = std::max(duration / (T * std::sqrt(kPi)), 1.0);
-  const double span = std::min(std::isfinite(o.max_offset) ? 2 * o.max_offset
-                                                           : std::numeric_limits<double>::infinity(),
-                               (hand.back() - hand.front()) + (eye.back() - eye.front()));
+  const double span = std::min(
+      std::isfinite(o.max_offset) ? 2 * o.max_offset : std::numeric_limits<double>::infinity(),
+      (hand.back() - hand.front()) + (eye.back() - eye.front()));
   const double m = std::max(span / (T * std::sqrt(kPi)), 2.0);
   Check s;
   s.name = "time_offset_significance";
@@ -49,8 +49,9 @@ Check time_offset_significance(const TimeAlignment& a, const PoseStream& hand,
               " s correlation time) stands " + fmt(s.value) +
               " sigma (Fisher z) above chance (at least " + fmt(s.limit) + " needed among " +
               fmt(m) + " independent offsets searched)";
-  s.advice = "record a longer overlap with varied motion, or bound the search with --max-offset "
-             "if the offset is roughly known";
+  s.advice =
+      "record a longer overlap with varied motion, or bound the search with --max-offset "
+      "if the offset is roughly known";
   return s;
 }
 

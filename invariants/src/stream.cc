@@ -83,10 +83,11 @@ constexpr double kRoundingScale = 1e-9;
 // Floor of the robust scale as a fraction of the motion between samples (the 90th percentile of
 // the angle and translation of H_k^-1 H_{k+1}): a sample closer to its neighbours' geodesic than
 // a hundredth of a typical step is no spike (the curvature of smooth motion is ~1e-3 of a step at
-// 100 Hz; a precise robot log's noise is about 1e-2 of it, so the floor leaves its gate alone). Without it a log that stands still for most of its
-// length (stop-and-go) has a median and MAD of ~0 from the static samples, and the curvature
-// residuals of the moving ones (|acceleration| dt^2 / 8) all read as outliers: noise-free
-// stop-and-go logs lost their motion and the alignment failed as "periodic".
+// 100 Hz; a precise robot log's noise is about 1e-2 of it, so the floor leaves its gate alone).
+// Without it a log that stands still for most of its length (stop-and-go) has a median and MAD of
+// ~0 from the static samples, and the curvature residuals of the moving ones (|acceleration| dt^2 /
+// 8) all read as outliers: noise-free stop-and-go logs lost their motion and the alignment failed
+// as "periodic".
 constexpr double kStepFraction = 0.01;
 constexpr double kStepPercentile = 0.9;
 

@@ -130,18 +130,17 @@ Scan scan_row(const char* s, const char* e, const std::string& file, int line, R
     const std::from_chars_result r = std::from_chars(first, s, x);
     const int col = row->columns + 1;
     if (r.ec == std::errc::result_out_of_range && r.ptr == s) {
-      throw ParseError(file, line,
-                       quoted(tok) + " in column " + std::to_string(col) +
-                           " is out of the range of a double");
+      throw ParseError(
+          file, line,
+          quoted(tok) + " in column " + std::to_string(col) + " is out of the range of a double");
     }
     if (r.ec != std::errc() || r.ptr != s) {
       if (row->columns == 0) {
         *first_field = quoted(tok);
         return Scan::kNotNumeric;
       }
-      throw ParseError(
-          file, line,
-          quoted(tok) + " in column " + std::to_string(col) + " is not a number");
+      throw ParseError(file, line,
+                       quoted(tok) + " in column " + std::to_string(col) + " is not a number");
     }
     if (!std::isfinite(x)) {
       throw ParseError(file, line,
@@ -198,10 +197,10 @@ lie::Se3d quaternion_pose(const double* v, const std::string& file, int line,
   const double sign = opt.jpl ? -1.0 : 1.0;
   double dev = 0;
   try {
-    const lie::Se3d H = rigid_from_quaternion(
-        Eigen::Vector3d(v[0], v[1], v[2]),
-        Eigen::Quaterniond(w, sign * xyz[0], sign * xyz[1], sign * xyz[2]), "",
-        opt.quaternion_reject_tolerance, &dev);
+    const lie::Se3d H =
+        rigid_from_quaternion(Eigen::Vector3d(v[0], v[1], v[2]),
+                              Eigen::Quaterniond(w, sign * xyz[0], sign * xyz[1], sign * xyz[2]),
+                              "", opt.quaternion_reject_tolerance, &dev);
     if (dev > opt.quaternion_warn_tolerance) {
       ++rep->quaternions_normalized;
       rep->max_quaternion_dev = std::max(rep->max_quaternion_dev, dev);
@@ -317,9 +316,8 @@ struct UnitScale {
   TimeUnit unit;
   double per_second;  // stamps of this unit in one second
 };
-constexpr UnitScale kSubSecondUnits[] = {{TimeUnit::kMilliseconds, 1e3},
-                                         {TimeUnit::kMicroseconds, 1e6},
-                                         {TimeUnit::kNanoseconds, 1e9}};
+constexpr UnitScale kSubSecondUnits[] = {
+    {TimeUnit::kMilliseconds, 1e3}, {TimeUnit::kMicroseconds, 1e6}, {TimeUnit::kNanoseconds, 1e9}};
 
 double per_second(TimeUnit unit) {
   for (const UnitScale& u : kSubSecondUnits) {
@@ -444,9 +442,9 @@ class PoseParser {
     if (static_cast<size_t>(e - s) > kMaxLineBytes) too_long(line_ + 1);
   }
   [[noreturn]] void too_long(int line) const {
-    throw ParseError(name_, line,
-                     "line longer than " + std::to_string(kMaxLineBytes) +
-                         " bytes: not a pose file");
+    throw ParseError(
+        name_, line,
+        "line longer than " + std::to_string(kMaxLineBytes) + " bytes: not a pose file");
   }
   void check_columns(int columns);
   void sort_stamps();
@@ -486,8 +484,8 @@ void PoseParser::line(const char* s, const char* e) {
     }
     std::string why = first_field_ + " in column 1 is not a number";
     if (header_line_ > 0 && first_data_line_ == 0) {
-      why += " (only one header line is allowed; line " + std::to_string(header_line_) +
-             " was one)";
+      why +=
+          " (only one header line is allowed; line " + std::to_string(header_line_) + " was one)";
     }
     throw ParseError(name_, line_, why);
   }

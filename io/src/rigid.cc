@@ -26,8 +26,8 @@ std::string num(double x) {
 void check_number(double x, const std::string& name, std::string_view where) {
   if (!std::isfinite(x)) refuse(where, name + " is " + num(x) + ": NaN and inf are not allowed");
   if (std::abs(x) > kMaxPoseMagnitude) {
-    refuse(where, name + " = " + num(x) +
-                      " is too large (|x| > 1e150: poses made of it would overflow)");
+    refuse(where,
+           name + " = " + num(x) + " is too large (|x| > 1e150: poses made of it would overflow)");
   }
 }
 
@@ -55,8 +55,8 @@ lie::Se3d rigid_from_matrix(const Eigen::Matrix4d& M, std::string_view where,
       }
     }
   }
-  const double bottom = std::max({std::abs(M(3, 0)), std::abs(M(3, 1)), std::abs(M(3, 2)),
-                                  std::abs(M(3, 3) - 1)});
+  const double bottom =
+      std::max({std::abs(M(3, 0)), std::abs(M(3, 1)), std::abs(M(3, 2)), std::abs(M(3, 3) - 1)});
   if (bottom > reject_tolerance) {
     refuse(where, "not a rigid motion: bottom row (" + num(M(3, 0)) + " " + num(M(3, 1)) + " " +
                       num(M(3, 2)) + " " + num(M(3, 3)) + ") is not (0 0 0 1)");
@@ -90,8 +90,8 @@ lie::Se3d rigid_from_quaternion(const Eigen::Vector3d& t, const Eigen::Quaternio
   if (n == 0) refuse(where, "zero quaternion (qx qy qz qw all 0)");
   const double dev = std::abs(n - 1);
   if (dev >= reject_tolerance) {
-    refuse(where, "quaternion norm " + num(n) + " is off 1 by " + num(100 * dev) +
-                      "% (at least " + num(100 * reject_tolerance) +
+    refuse(where, "quaternion norm " + num(n) + " is off 1 by " + num(100 * dev) + "% (at least " +
+                      num(100 * reject_tolerance) +
                       "%): not a unit quaternion (columns must be tx ty tz qx qy qz qw)");
   }
   if (deviation != nullptr) *deviation = dev;

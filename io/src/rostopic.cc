@@ -20,11 +20,17 @@ namespace {
 
 // Fields of one transform after %time, in rostopic's order.
 constexpr int kFieldsPerTransform = 11;
-const char* const kSuffixes[kFieldsPerTransform] = {
-    ".header.seq",           ".header.stamp",          ".header.frame_id",
-    ".child_frame_id",       ".transform.translation.x", ".transform.translation.y",
-    ".transform.translation.z", ".transform.rotation.x", ".transform.rotation.y",
-    ".transform.rotation.z", ".transform.rotation.w"};
+const char* const kSuffixes[kFieldsPerTransform] = {".header.seq",
+                                                    ".header.stamp",
+                                                    ".header.frame_id",
+                                                    ".child_frame_id",
+                                                    ".transform.translation.x",
+                                                    ".transform.translation.y",
+                                                    ".transform.translation.z",
+                                                    ".transform.rotation.x",
+                                                    ".transform.rotation.y",
+                                                    ".transform.rotation.z",
+                                                    ".transform.rotation.w"};
 constexpr double kNanosecondsPerSecond = 1e9;
 
 std::vector<std::string_view> split_commas(std::string_view line) {
@@ -53,8 +59,9 @@ double ns_to_seconds(std::string_view field, const std::string& path, int line) 
   long long ns = 0;
   const auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), ns);
   if (ec != std::errc() || end != field.data() + field.size()) {
-    throw ParseError(path, line, "'" + std::string(field.substr(0, 40)) +
-                                     "' is not an integer stamp in nanoseconds");
+    throw ParseError(
+        path, line,
+        "'" + std::string(field.substr(0, 40)) + "' is not an integer stamp in nanoseconds");
   }
   const long long sec = ns / 1000000000LL, rem = ns % 1000000000LL;
   return static_cast<double>(sec) + static_cast<double>(rem) / kNanosecondsPerSecond;
@@ -113,8 +120,9 @@ PoseLog read_rostopic_tf_csv(const std::string& path, const std::string& parent,
     const int line = static_cast<int>(i) + 1;
     const std::vector<std::string_view> f = split_commas(lines[i]);
     if ((f.size() - 1) % kFieldsPerTransform != 0) {
-      throw ParseError(path, line, std::to_string(f.size()) +
-                                       " fields: a tf line has %time and 11 per transform");
+      throw ParseError(
+          path, line,
+          std::to_string(f.size()) + " fields: a tf line has %time and 11 per transform");
     }
     for (std::size_t g = 1; g < f.size(); g += kFieldsPerTransform) {
       const std::string_view p = frame(f[g + 2]), c = frame(f[g + 3]);
@@ -133,8 +141,9 @@ PoseLog read_rostopic_tf_csv(const std::string& path, const std::string& parent,
   if (source_line.empty()) {
     std::string seen;
     for (const std::string& s : pairs) seen += (seen.empty() ? "" : ", ") + s;
-    throw ParseError(path, 0, "no transform " + parent + ":" + child + " (the file holds " +
-                                  (seen.empty() ? std::string("none") : seen) + ")");
+    throw ParseError(path, 0,
+                     "no transform " + parent + ":" + child + " (the file holds " +
+                         (seen.empty() ? std::string("none") : seen) + ")");
   }
   ReadOptions opt = options;
   opt.format = PoseFormat::kTum8;

@@ -46,9 +46,9 @@ Json alignment_json(const invariants::TimeAlignment& a) {
 
 }  // namespace
 
-nlohmann::json conventions_json(calibrate::ConventionMode mode,
-                                const calibrate::ConventionCheck* c, bool hand_flag,
-                                bool eye_flag, bool applied, const std::string& note) {
+nlohmann::json conventions_json(calibrate::ConventionMode mode, const calibrate::ConventionCheck* c,
+                                bool hand_flag, bool eye_flag, bool applied,
+                                const std::string& note) {
   Json j;
   j["mode"] = calibrate::to_string(mode);
   const bool inv_hand = hand_flag != (applied && c != nullptr && c->invert_hand);

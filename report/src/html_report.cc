@@ -94,7 +94,6 @@ std::string triple(const Eigen::Vector3d& v, double scale, int decimals) {
          fixed(v(2) * scale, decimals);
 }
 
-
 // What every section of the page needs.
 struct Page {
   const ReportData& d;
@@ -130,7 +129,8 @@ void head_section(Page& pg, const ReportInfo& info) {
     << "th,td{border:1px solid #ccc;padding:3px 8px;text-align:left;vertical-align:top;}\n"
     << "th{background:#f3f3f3;font-weight:normal;}td.n{font-family:monospace;}\n"
     << "tr.fail td{background:#fde2e2;}tr.warn td{background:#fff4d6;}\n"
-    << "p.refused{font-size:16px;color:#a00;font-weight:bold;}p.passed{font-size:16px;color:#060;}\n"
+    << "p.refused{font-size:16px;color:#a00;font-weight:bold;}p.passed{font-size:16px;color:#060;}"
+       "\n"
     << "svg.plot{display:block;margin:10px 0;border:1px solid #ddd;}\n"
     << "p.note{font-size:13px;color:#444;}code{font-size:13px;}\n"
     << "</style>\n</head>\n<body>\n";
@@ -159,8 +159,7 @@ void verdict_section(Page& pg) {
     const char* cls = k.ok ? "" : k.warning ? " class=\"warn\"" : " class=\"fail\"";
     o << "<tr" << cls << "><td>" << xml_escape(k.name) << (k.ok ? " &#10003;" : " &#10007;")
       << "</td><td>" << num(k.value, 4) << " / " << num(k.limit, 4) << "</td><td>"
-      << xml_escape(k.message) << "</td><td>" << xml_escape(k.ok ? "" : k.advice)
-      << "</td></tr>\n";
+      << xml_escape(k.message) << "</td><td>" << xml_escape(k.ok ? "" : k.advice) << "</td></tr>\n";
   }
   o << "</table>\n<p class=\"note\">docs/trust.md explains each check and its limit.</p>\n";
 }
@@ -210,7 +209,6 @@ void estimate_section(Page& pg) {
             : " (residuals taken as independent: the inverse information scaled by the "
               "a-posteriori variance factor)")
     << "; docs/uncertainty.md.</p>\n";
-
 }
 
 void signal_plots(Page& pg) {
@@ -371,7 +369,6 @@ void segment_plot(Page& pg) {
     p.height = 240;
     o << svg_plot(p);
   }
-
 }
 
 void residual_section(Page& pg) {
@@ -423,7 +420,6 @@ void residual_section(Page& pg) {
     if (top > 0) p.y_max = top;
     o << svg_plot(p);
   }
-
 }
 
 void numbers_section(Page& pg) {
@@ -465,13 +461,14 @@ void numbers_section(Page& pg) {
           std::to_string(al.eye_outliers) + " eye");
   row(o, "initial X route", calibrate::to_string(diag.initial_route),
       "Batch " +
-          std::string(diag.batch.ok() ? "ok" : "refused: " + calibrate::describe(diag.batch.error)) +
-          " (" +
-          std::to_string(diag.batch.n_A) + " hand, " + std::to_string(diag.batch.n_B) +
+          std::string(diag.batch.ok() ? "ok"
+                                      : "refused: " + calibrate::describe(diag.batch.error)) +
+          " (" + std::to_string(diag.batch.n_A) + " hand, " + std::to_string(diag.batch.n_B) +
           " eye motions); Park-Martin " +
-          (diag.correspondence.ok() ? "ok"
-                                   : "refused: " + calibrate::describe(diag.correspondence.error)) + " (" +
-          std::to_string(diag.correspondence.pairs) + " pairs)");
+          (diag.correspondence.ok()
+               ? "ok"
+               : "refused: " + calibrate::describe(diag.correspondence.error)) +
+          " (" + std::to_string(diag.correspondence.pairs) + " pairs)");
   for (const calibrate::RefineStage& s : diag.stages) {
     row(o, "refinement stage '" + s.name + "' (" + s.loss + ")",
         std::to_string(s.residual_blocks) + " residuals, " + std::to_string(s.iterations) +

@@ -156,9 +156,10 @@ void write_simulation(const SimulationResult& r, const std::string& directory) {
   // One set: a full disk or a kill leaves the previous set whole, never a new hand.tum next to
   // an old truth.json. truth.json goes last, as the mark of a complete set.
   try {
-    io::write_files_atomic({{(dir / "hand.tum").string(), tum_text(r.hand, "hand log P = T_base_hand")},
-                            {(dir / "eye.tum").string(), tum_text(r.eye, "eye log Q = T_world_eye")},
-                            {(dir / "truth.json").string(), truth_json(r)}});
+    io::write_files_atomic(
+        {{(dir / "hand.tum").string(), tum_text(r.hand, "hand log P = T_base_hand")},
+         {(dir / "eye.tum").string(), tum_text(r.eye, "eye log Q = T_world_eye")},
+         {(dir / "truth.json").string(), truth_json(r)}});
   } catch (const io::IoError& e) {
     throw InvalidArgument(std::string(e.what()));
   }

@@ -78,11 +78,12 @@ TEST(Calibrate, NoiseFreeIsExact) {
   std::cout << "[ measured ] noise-free: rot " << rot_err(s.X, c.X) << " rad, trans "
             << trans_err(s.X, c.X) << " m, tau " << c.time_offset - s.options.time_offset
             << " s, route " << axxb::calibrate::to_string(c.diagnostics.initial_route) << " (batch "
-            << (c.diagnostics.batch.ok() ? "ok" : axxb::calibrate::describe(c.diagnostics.batch.error)) << ", batch median "
-            << c.diagnostics.batch.median_rotation_deg << " deg vs Park-Martin "
-            << c.diagnostics.correspondence.median_rotation_deg << " deg), alignment error "
-            << c.diagnostics.alignment.offset - s.options.time_offset << " s, "
-            << c.diagnostics.total_seconds << " s wall\n";
+            << (c.diagnostics.batch.ok() ? "ok"
+                                         : axxb::calibrate::describe(c.diagnostics.batch.error))
+            << ", batch median " << c.diagnostics.batch.median_rotation_deg
+            << " deg vs Park-Martin " << c.diagnostics.correspondence.median_rotation_deg
+            << " deg), alignment error " << c.diagnostics.alignment.offset - s.options.time_offset
+            << " s, " << c.diagnostics.total_seconds << " s wall\n";
   EXPECT_LE(rot_err(s.X, c.X), 1e-6);
   EXPECT_LE(trans_err(s.X, c.X), 1e-6);
   EXPECT_LE(std::abs(c.time_offset - s.options.time_offset), 1e-6);
@@ -118,8 +119,8 @@ TEST(Calibrate, NoisyWithinAFewSigma) {
             << c.time_offset_std << "), alignment err "
             << c.diagnostics.alignment.offset - s.options.time_offset << " s, mahalanobis "
             << mahalanobis(s.X, c) << ", inliers " << c.inliers << "/" << c.correspondences
-            << ", route " << axxb::calibrate::to_string(c.diagnostics.initial_route) << ", " << c.diagnostics.total_seconds
-            << " s\n";
+            << ", route " << axxb::calibrate::to_string(c.diagnostics.initial_route) << ", "
+            << c.diagnostics.total_seconds << " s\n";
   // Six components: sqrt(chi2_6) exceeds 5 with probability 1.4e-4.
   EXPECT_LE(mahalanobis(s.X, c), 5.0);
   // The tau error (~1e-4 s here) exceeds the covariance's sigma (~2e-5 s) by up to ~6: the

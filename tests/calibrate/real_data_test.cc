@@ -73,10 +73,13 @@ TEST(CalibrateRealData, RobotArmMatchesTheReferenceAndBeatsItsResidual) {
             << "), X - ref: " << rot_deg << " deg, " << dt * 1000
             << " mm; t_X = " << c.X.translation().transpose()
             << ", q_X = " << c.X.so3().quaternion().coeffs().transpose() << "\n"
-            << "[ measured ] route " << axxb::calibrate::to_string(c.diagnostics.initial_route) << " (batch "
-            << (c.diagnostics.batch.ok() ? "ok" : axxb::calibrate::describe(c.diagnostics.batch.error)) << "), inliers "
-            << c.inliers << "/" << c.correspondences << ", sigma " << c.sigma_rotation << " rad / "
-            << c.sigma_translation << " m, " << c.diagnostics.total_seconds << " s\n"
+            << "[ measured ] route " << axxb::calibrate::to_string(c.diagnostics.initial_route)
+            << " (batch "
+            << (c.diagnostics.batch.ok() ? "ok"
+                                         : axxb::calibrate::describe(c.diagnostics.batch.error))
+            << "), inliers " << c.inliers << "/" << c.correspondences << ", sigma "
+            << c.sigma_rotation << " rad / " << c.sigma_translation << " m, "
+            << c.diagnostics.total_seconds << " s\n"
             << "[ measured ] residual RMS over all " << eth.count << " correspondences:\n"
             << "             ETH X, tau -0.0345, W averaged: " << eth.translation_rms * 1000
             << " mm / " << eth.rotation_rms_deg << " deg\n"

@@ -47,7 +47,8 @@ struct Case {
 
 std::vector<Case> corpus() {
   return {
-      {"motionless", {"excitation", "weak correlation", "flat"},
+      {"motionless",
+       {"excitation", "weak correlation", "flat"},
        [](double n) {
          const sim::SimulationResult s = simulated(n, 3, [](sim::SimulationOptions* o) {
            o->motion.min_angular_amplitude = 1e-5;
@@ -57,7 +58,8 @@ std::vector<Case> corpus() {
          });
          return std::make_pair(to_stream(s.hand), to_stream(s.eye));
        }},
-      {"single_axis", {"rotation_axes", "parallel"},
+      {"single_axis",
+       {"rotation_axes", "parallel"},
        [](double n) {
          const sim::SimulationResult s = simulated(n, 3, [](sim::SimulationOptions* o) {
            o->motion.kind = sim::MotionKind::kSingleAxis;
@@ -69,14 +71,16 @@ std::vector<Case> corpus() {
        [](double n) {
          return std::make_pair(to_stream(simulated(n, 3).hand), to_stream(simulated(n, 77).eye));
        }},
-      {"eye_played_backwards", {"inlier_fraction", "fit_rotation", "unrelated", "time_offset"},
+      {"eye_played_backwards",
+       {"inlier_fraction", "fit_rotation", "unrelated", "time_offset"},
        [](double n) {
          const sim::SimulationResult s = simulated(n);
          PoseStream eye = to_stream(s.eye);
          std::reverse(eye.pose.begin(), eye.pose.end());
          return std::make_pair(to_stream(s.hand), eye);
        }},
-      {"hand_angles_doubled", {"inlier_fraction", "fit_rotation", "unrelated", "time_offset"},
+      {"hand_angles_doubled",
+       {"inlier_fraction", "fit_rotation", "unrelated", "time_offset"},
        [](double n) {
          const sim::SimulationResult s = simulated(n);
          PoseStream hand = mapped(to_stream(s.hand), [](const Se3d& p) {
@@ -84,14 +88,17 @@ std::vector<Case> corpus() {
          });
          return std::make_pair(hand, to_stream(s.eye));
        }},
-      {"hand_in_mm", {"units"},
+      {"hand_in_mm",
+       {"units"},
        [](double n) {
          const sim::SimulationResult s = simulated(n);
-         PoseStream hand = mapped(to_stream(s.hand),
-                                  [](const Se3d& p) { return Se3d(p.so3(), 1000 * p.translation()); });
+         PoseStream hand = mapped(to_stream(s.hand), [](const Se3d& p) {
+           return Se3d(p.so3(), 1000 * p.translation());
+         });
          return std::make_pair(hand, to_stream(s.eye));
        }},
-      {"eye_inverted", {"--invert-eye"},
+      {"eye_inverted",
+       {"--invert-eye"},
        [](double n) {
          const sim::SimulationResult s = simulated(n);
          return std::make_pair(to_stream(s.hand), inverted(to_stream(s.eye)));
@@ -113,8 +120,8 @@ TEST(Verdict, DegenerateCorpusIsRefusedAtEveryNoiseLevel) {
     for (double noise : kNoise) {
       const auto [hand, eye] = c.make(noise);
       const Result<Calibration> r = calibrate(hand, eye);
-      ASSERT_FALSE(r.ok()) << c.name << " at noise " << noise << ": exit 0 with X t = "
-                           << r->X.translation().transpose();
+      ASSERT_FALSE(r.ok()) << c.name << " at noise " << noise
+                           << ": exit 0 with X t = " << r->X.translation().transpose();
       const std::string& why = r.error().message;
       EXPECT_TRUE(names_one_of(why, c.reasons))
           << c.name << " at noise " << noise << ": refused, but for another reason: " << why;
@@ -140,9 +147,8 @@ TEST(Verdict, GoodLogsPassWithEveryCheckOk) {
 // force returns the refused answer with the failed checks; without it the same data are an error
 // whose message lists exactly the failed checks of the forced verdict.
 TEST(Verdict, ForceReturnsTheAnswerWithTheFailedChecks) {
-  const sim::SimulationResult s = simulated(1e-3, 3, [](sim::SimulationOptions* o) {
-    o->motion.kind = sim::MotionKind::kSingleAxis;
-  });
+  const sim::SimulationResult s = simulated(
+      1e-3, 3, [](sim::SimulationOptions* o) { o->motion.kind = sim::MotionKind::kSingleAxis; });
   CalibrateOptions o;
   o.force = true;
   const Result<Calibration> forced = calibrate(to_stream(s.hand), to_stream(s.eye), o);

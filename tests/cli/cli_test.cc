@@ -405,7 +405,9 @@ TEST(CliReading, EndlessAndBinaryInputsStopAtTheFirstBadLine) {
 
 TEST(CliReading, ByteOrderMarkAndCarriageReturns) {
   Scratch s;
-  spit(s.path("bom.csv"), "\xEF\xBB\xBF" "0,0,0,0,0,0,0,1\n1,0.1,0,0,0,0,0,1\n");
+  spit(s.path("bom.csv"),
+       "\xEF\xBB\xBF"
+       "0,0,0,0,0,0,0,1\n1,0.1,0,0,0,0,0,1\n");
   const CliRun bom = s.run("stats " + s.path("bom.csv"));
   ASSERT_EQ(bom.code, 0) << bom.err;
   EXPECT_EQ(nlohmann::json::parse(bom.out)["n"], 2);
@@ -453,7 +455,8 @@ TEST(CliReading, NanosecondLogsCalibrateAsSeconds) {
   spit(s.path("eye.tum"), eye);
   spit(s.path("hand_ns.tum"), scale_stamps(hand, 1e9));
   spit(s.path("eye_ns.tum"), scale_stamps(eye, 1e9));
-  const CliRun sec = s.run("calibrate --hand " + s.path("hand.tum") + " --eye " + s.path("eye.tum"));
+  const CliRun sec =
+      s.run("calibrate --hand " + s.path("hand.tum") + " --eye " + s.path("eye.tum"));
   ASSERT_EQ(sec.code, 0) << sec.err;
   const std::vector<double> X = x_matrix(sec.out);
   for (const std::string& args :
@@ -464,7 +467,8 @@ TEST(CliReading, NanosecondLogsCalibrateAsSeconds) {
     const CliRun ns = run_piped(s, "true", "calibrate " + args);
     ASSERT_EQ(ns.code, 0) << args << "\n" << ns.err;
     const std::vector<double> Xn = x_matrix(ns.out);
-    for (size_t i = 0; i < X.size(); ++i) EXPECT_NEAR(Xn[i], X[i], 1e-9 * (1 + std::abs(X[i]))) << args;
+    for (size_t i = 0; i < X.size(); ++i)
+      EXPECT_NEAR(Xn[i], X[i], 1e-9 * (1 + std::abs(X[i]))) << args;
     const bool auto_unit = args.find("time-unit") == std::string::npos;
     EXPECT_EQ(ns.err.find("stamps read as nanoseconds") != std::string::npos, auto_unit) << ns.err;
   }

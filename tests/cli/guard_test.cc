@@ -195,9 +195,9 @@ TEST(CliGuard, GridsAndCountsAreBoundedBeforeTheWork) {
   for (const char* step : {"1e-6", "1e-9"}) {
     const CliRun r = s.run("align " + arm + " --step " + step);
     EXPECT_EQ(r.code, 2) << r.err;
-    EXPECT_THAT(r.err, HasSubstr("--step " + std::string(step == std::string("1e-6") ? "1e-06"
-                                                                                      : "1e-09") +
-                                 ": the logs span 56.8084 s"));
+    EXPECT_THAT(r.err,
+                HasSubstr("--step " + std::string(step == std::string("1e-6") ? "1e-06" : "1e-09") +
+                          ": the logs span 56.8084 s"));
     EXPECT_THAT(r.err, HasSubstr("(at most 1e+07); use --step >= 5.68084e-06"));
   }
   const CliRun drift = s.run("align " + arm + " --drift --max-drift 99999 --step 0.001");
@@ -207,8 +207,9 @@ TEST(CliGuard, GridsAndCountsAreBoundedBeforeTheWork) {
   const std::string out = " --out " + s.path("sim");
   const std::vector<BadOption> cases = {
       {"simulate" + out + " --sinusoids 100000", "--sinusoids: must be an integer in [1, 1000]"},
-      {"simulate" + out + " --hand-rate 1e6", "--hand-rate 1e+06 Hz x --duration 60 s = 6e+07 "
-                                              "samples (at most 1e+07)"},
+      {"simulate" + out + " --hand-rate 1e6",
+       "--hand-rate 1e+06 Hz x --duration 60 s = 6e+07 "
+       "samples (at most 1e+07)"},
       {"simulate" + out + " --max-freq 1e5", "--max-freq 100000 Hz x --duration 60 s"},
       {"simulate" + out + " --eye-random-gaps 100001", "--eye-random-gaps: must be an integer"},
   };
@@ -222,8 +223,8 @@ TEST(CliGuard, GridsAndCountsAreBoundedBeforeTheWork) {
   std::string many;
   for (int i = 0; i < 5000; ++i) many += std::to_string(i) + " 0 0 0 0 0 0 1\n";
   spit(s.path("many.tum"), many);
-  const CliRun pairs = s.run("solve --hand " + s.path("many.tum") + " --eye " +
-                             s.path("many.tum") + " --pairs selected --conventions off");
+  const CliRun pairs = s.run("solve --hand " + s.path("many.tum") + " --eye " + s.path("many.tum") +
+                             " --pairs selected --conventions off");
   EXPECT_EQ(pairs.code, 2) << pairs.err;
   EXPECT_THAT(pairs.err, HasSubstr("--pairs selected on 5000 poses forms 12497500 motions (at "
                                    "most 10000000)"));

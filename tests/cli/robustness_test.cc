@@ -153,7 +153,8 @@ TEST_F(CliConventions, CalibrateCorrectLogsPassUntouched) {
 TEST_F(CliConventions, CalibrateInvertedEyeLogFailsNamingTheFlag) {
   const CliRun r = run("calibrate --hand " + p("hand.tum") + " --eye " + p("eye_inv.tum"));
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_TRUE(has(r.err, "axxb: error: calibrate: inconsistent: one log is stored inverted")) << r.err;
+  EXPECT_TRUE(has(r.err, "axxb: error: calibrate: inconsistent: one log is stored inverted"))
+      << r.err;
   EXPECT_TRUE(has(r.err, "use --invert-eye")) << r.err;
   EXPECT_TRUE(has(r.err, "--invert-hand")) << r.err;
   EXPECT_TRUE(r.out.empty());

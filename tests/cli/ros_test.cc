@@ -115,8 +115,8 @@ TEST(CliRos, Ros2AndRos1LinesCarryX) {
   EXPECT_THAT(r2.out, HasSubstr(" --frame-id tool0 --child-frame-id camera_link\n"));
   const Eigen::Quaterniond q = X.so3().quaternion();
   const char* names[] = {"--x ", "--y ", "--z ", "--qx ", "--qy ", "--qz ", "--qw "};
-  const double want[] = {X.translation().x(), X.translation().y(), X.translation().z(),
-                         q.x(), q.y(), q.z(), q.w()};
+  const double want[] = {
+      X.translation().x(), X.translation().y(), X.translation().z(), q.x(), q.y(), q.z(), q.w()};
   const double sign = numbers_after(r2.out, "--qw ", 1)[0] * q.w() < 0 ? -1 : 1;
   for (int k = 0; k < 7; ++k) {
     EXPECT_NEAR(numbers_after(r2.out, names[k], 1)[0], (k < 3 ? 1 : sign) * want[k], kExactTol)
@@ -139,9 +139,9 @@ TEST(CliRos, UrdfRpyRoundTrip) {
   std::mt19937_64 rng(2);
   // A generic rotation, and one at pitch = +90 deg (gimbal lock: roll and yaw not separable).
   const Se3d generic = random_pose(rng, 1.0, 0.3);
-  const Se3d locked(So3d::exp(Eigen::Vector3d(0, M_PI / 2, 0)) *
-                        So3d::exp(Eigen::Vector3d(0.3, 0, 0)),
-                    Eigen::Vector3d(0.1, -0.2, 0.3));
+  const Se3d locked(
+      So3d::exp(Eigen::Vector3d(0, M_PI / 2, 0)) * So3d::exp(Eigen::Vector3d(0.3, 0, 0)),
+      Eigen::Vector3d(0.1, -0.2, 0.3));
   for (const Se3d& X : {generic, locked}) {
     write_eye_in_hand(s, X);
     const CliRun r = s.run("solve --hand " + s.path("P.txt") + " --eye " + s.path("Q.txt") +
@@ -178,14 +178,15 @@ TEST(CliRos, EasyHandeyeYamlKeysAndFrames) {
   EXPECT_NEAR(numbers_after(r.out, "  x: ", 1)[0], X.translation().x(), kExactTol);
   EXPECT_NEAR(numbers_after(r.out, "  z: ", 1)[0], X.translation().z(), kExactTol);
   // Eye on base: the transformation's parent is the robot base (--parent-frame).
-  const CliRun b = s.run(solve + " --setup eye-to-hand --robot-effector-frame ee --conventions off");
+  const CliRun b =
+      s.run(solve + " --setup eye-to-hand --robot-effector-frame ee --conventions off");
   ASSERT_EQ(b.code, 0) << b.err;
   EXPECT_THAT(b.out, HasSubstr("  eye_on_hand: false\n"));
   EXPECT_THAT(b.out, HasSubstr("  robot_base_frame: \"tool0\"\n"));
   EXPECT_THAT(b.out, HasSubstr("  robot_effector_frame: \"ee\"\n"));
   // yaml is the JSON result itself, rendered as YAML.
-  const CliRun y = s.run("solve --hand " + s.path("P.txt") + " --eye " + s.path("Q.txt") +
-                         " --format yaml");
+  const CliRun y =
+      s.run("solve --hand " + s.path("P.txt") + " --eye " + s.path("Q.txt") + " --format yaml");
   ASSERT_EQ(y.code, 0) << y.err;
   EXPECT_THAT(y.out, HasSubstr("X:\n  matrix:\n"));
   EXPECT_THAT(y.out, HasSubstr("setup: \"eye-in-hand\"\n"));
@@ -232,8 +233,8 @@ TEST(CliRos, EyeInHandAndEyeToHandExact) {
   EXPECT_EQ(wrong.code, 1) << wrong.out;
   EXPECT_THAT(wrong.err, HasSubstr("--invert-"));
   // --setup needs absolute poses.
-  const CliRun motions = s.run("solve --a " + s.path("P2.txt") + " --b " + s.path("Q2.txt") +
-                               " --setup eye-to-hand");
+  const CliRun motions =
+      s.run("solve --a " + s.path("P2.txt") + " --b " + s.path("Q2.txt") + " --setup eye-to-hand");
   EXPECT_EQ(motions.code, 2);
   EXPECT_THAT(motions.err, HasSubstr("--setup applies to --hand/--eye"));
 }
@@ -297,8 +298,8 @@ TEST(CliRos, RostopicCsvAndQuaternionOptionsSolveExactly) {
     std::snprintf(buf, sizeof buf,
                   "%lld,%d,%lld,map,odom,0,0,0,0,0,0,1,%d,%lld,/base_link,tool0,%.17g,%.17g,%.17g,"
                   "%.17g,%.17g,%.17g,%.17g\n",
-                  ns, i, ns, i, ns, P.translation().x(), P.translation().y(),
-                  P.translation().z(), p.x(), p.y(), p.z(), p.w());
+                  ns, i, ns, i, ns, P.translation().x(), P.translation().y(), P.translation().z(),
+                  p.x(), p.y(), p.z(), p.w());
     csv += buf;
     // JPL numbers of Q's rotation: the conjugate of its Hamilton quaternion; w first.
     std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
@@ -309,7 +310,8 @@ TEST(CliRos, RostopicCsvAndQuaternionOptionsSolveExactly) {
   spit(s.path("tf.csv"), csv);
   spit(s.path("eye.txt"), eye);
   const std::string args = "solve --hand " + s.path("tf.csv") + " --eye " + s.path("eye.txt");
-  const CliRun r = s.run(args + " --hand-frame base_link:tool0 --eye-quaternion-order wxyz --eye-jpl");
+  const CliRun r =
+      s.run(args + " --hand-frame base_link:tool0 --eye-quaternion-order wxyz --eye-jpl");
   ASSERT_EQ(r.code, 0) << r.err;
   const Se3d got = pose_of(nlohmann::json::parse(r.out)["X"]);
   EXPECT_LT(rot_err(got, X), kExactTol);
@@ -323,8 +325,8 @@ TEST(CliRos, RostopicCsvAndQuaternionOptionsSolveExactly) {
   EXPECT_EQ(wrong.code, 2);
   EXPECT_THAT(wrong.err, HasSubstr("base_link:tool0, map:odom"));
   // convert writes the selected transform as TUM (stamps in s).
-  const CliRun c = s.run("convert " + s.path("tf.csv") + " " + s.path("hand.tum") +
-                         " --frame base_link:tool0");
+  const CliRun c =
+      s.run("convert " + s.path("tf.csv") + " " + s.path("hand.tum") + " --frame base_link:tool0");
   ASSERT_EQ(c.code, 0) << c.err;
   EXPECT_THAT(axxb_test::slurp(s.path("hand.tum")), HasSubstr("1700000000.1 "));
 }
@@ -358,7 +360,8 @@ Se3d usda_reference() {
   for (std::string line; std::getline(in, line);) {
     std::istringstream l(line);
     double t[3], q[4];
-    if (l >> name && name == "X_hand_eye" && l >> t[0] >> t[1] >> t[2] >> q[0] >> q[1] >> q[2] >> q[3]) {
+    if (l >> name && name == "X_hand_eye" &&
+        l >> t[0] >> t[1] >> t[2] >> q[0] >> q[1] >> q[2] >> q[3]) {
       return Se3d(So3d::from_quaternion(Eigen::Quaterniond(q[3], q[0], q[1], q[2])),
                   Eigen::Vector3d(t[0], t[1], t[2]));
     }
@@ -371,8 +374,8 @@ TEST(CliRos, UsdaDefaultsLandNearTheReference) {
   Scratch s;
   const Se3d ref = usda_reference();
   for (const char* method : {"park-martin", "daniilidis", "andreff", "ml"}) {
-    const CliRun r = s.run("solve --hand " + kUsda + "hand.tum --eye " + kUsda +
-                           "eye.tum --method " + method);
+    const CliRun r =
+        s.run("solve --hand " + kUsda + "hand.tum --eye " + kUsda + "eye.tum --method " + method);
     ASSERT_EQ(r.code, 0) << method << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["pairs"], "all") << method;
@@ -389,7 +392,8 @@ TEST(CliRos, UsdaDefaultsLandNearTheReference) {
 // translation test refuses it (docs/robustness.md), and auto inverts it back.
 TEST(CliRos, UsdaInvertedEyeIsRefusedByTheTranslationTest) {
   Scratch s;
-  const std::string args = "solve --hand " + kUsda + "hand.tum --eye " + kUsda + "eye.tum --invert-eye";
+  const std::string args =
+      "solve --hand " + kUsda + "hand.tum --eye " + kUsda + "eye.tum --invert-eye";
   const CliRun bad = s.run(args);
   EXPECT_EQ(bad.code, 1);
   EXPECT_THAT(bad.err, HasSubstr("per-pose translation residual RMS"));

@@ -2,8 +2,8 @@
 //
 // The reference uses neither axxb::lie nor axxb::stats (nor axxb::io): 4x4 matrices with Eigen's
 // unsupported MatrixFunctions (matrix exp() and log()), the generic fixed-point iteration
-// M <- M expm(mean_i logm(M^-1 H_i)) started from the polar mean of the rotations (docs/math.md 2 says
-// it agrees with axxb's decoupled algorithm to 4e-16), and Sigma = (1/n) sum_i x_i x_i^T with
+// M <- M expm(mean_i logm(M^-1 H_i)) started from the polar mean of the rotations (docs/math.md 2
+// says it agrees with axxb's decoupled algorithm to 4e-16), and Sigma = (1/n) sum_i x_i x_i^T with
 // x_i = vee(logm(M^-1 H_i)) in (omega, v) order. The sample sets range from concentrated to wide
 // (rotation standard deviations 0.01 to 0.8 rad per axis, mean angles 0.3 to 3 rad), are written
 // in each of the four file formats with 17 significant digits, and the binary must agree with

@@ -18,7 +18,9 @@ using axxb::lie::Se3d;
 using axxb_test::CliRun;
 using axxb_test::Scratch;
 
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
 
 const char* const kNoise[] = {"0", "1e-5", "1e-3"};
 
@@ -26,8 +28,9 @@ class CliVerdict : public ::testing::Test {
  protected:
   // `axxb simulate` into DIR (30 s, seed 3) with the given noise and extra options.
   void simulate(const std::string& dir, const std::string& noise, const std::string& extra = "") {
-    const CliRun r = s_.run("simulate --out " + s_.path(dir) + " --duration 30 --seed 3 --rot-noise " +
-                            noise + " --trans-noise " + noise + " " + extra);
+    const CliRun r =
+        s_.run("simulate --out " + s_.path(dir) + " --duration 30 --seed 3 --rot-noise " + noise +
+               " --trans-noise " + noise + " " + extra);
     ASSERT_EQ(r.code, 0) << r.err;
   }
   // Rewrites DIR/NAME.tum with every pose mapped by f.

@@ -3,19 +3,18 @@
 // normalization warnings, and a round-trip property.
 #include "axxb/io/pose_io.h"
 
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
-
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <charconv>
 #include <fstream>
 #include <random>
 #include <string>
@@ -474,13 +473,15 @@ TEST(PoseIo, LoneCarriageReturnsEndLines) {
 TEST(PoseIo, LongTokensAreCutInMessages) {
   const std::string junk(1000000, 'z');
   const std::string e = error_of("0 0 0 0 0 0 0 1\n1 0 " + junk + " 0 0 0 0 1\n");
-  EXPECT_EQ(e, "f.txt:2: '" + std::string(40, 'z') + "...' (1000000 bytes) in column 3 is not a number");
+  EXPECT_EQ(
+      e, "f.txt:2: '" + std::string(40, 'z') + "...' (1000000 bytes) in column 3 is not a number");
   const std::string h = error_of(junk + "\n" + junk + "\n");
   EXPECT_LT(h.size(), 200u);
   EXPECT_THAT(h, HasSubstr("(1000000 bytes) in column 1 is not a number"));
   // A UTF-8 sequence across the cut is not split.
   const std::string utf8 = std::string(39, 'a') + "\xC3\xA9" + std::string(10, 'b');
-  EXPECT_THAT(error_of("0 " + utf8 + "\n"), HasSubstr("'" + std::string(39, 'a') + "...' (51 bytes)"));
+  EXPECT_THAT(error_of("0 " + utf8 + "\n"),
+              HasSubstr("'" + std::string(39, 'a') + "...' (51 bytes)"));
   EXPECT_THROW(parse_format_name(junk), InvalidArgument);
   try {
     parse_format_name(junk);
@@ -495,15 +496,16 @@ TEST(PoseIo, OverlongLinesAndNulBytesAreRefusedAsTheyArrive) {
   EXPECT_EQ(error_of("# comment \0\n0 0 0 0 0 0 0 1\n"s),
             "f.txt:1: binary data (a NUL byte): not a text pose file");
   // /dev/zero never ends and has no line end: refused at its first bytes, in bounded memory.
-  EXPECT_EQ([] {
-    try {
-      read_pose_file("/dev/zero");
-    } catch (const ParseError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  }(),
-            "/dev/zero:1: binary data (a NUL byte): not a text pose file");
+  EXPECT_EQ(
+      [] {
+        try {
+          read_pose_file("/dev/zero");
+        } catch (const ParseError& e) {
+          return std::string(e.what());
+        }
+        return std::string("no error");
+      }(),
+      "/dev/zero:1: binary data (a NUL byte): not a text pose file");
   try {
     read_pose_file("/dev/urandom");
     ADD_FAILURE() << "no error";
@@ -630,10 +632,11 @@ TEST(PoseIo, TimeUnitsAreDetectedAndConverted) {
       EXPECT_TRUE(log.warnings.empty()) << c.what;
     } else {
       ASSERT_EQ(log.warnings.size(), 1u) << c.what;
-      EXPECT_THAT(log.warnings[0], HasSubstr(std::string("stamps read as ") +
-                                             (c.unit == TimeUnit::kNanoseconds    ? "nanoseconds"
-                                              : c.unit == TimeUnit::kMicroseconds ? "microseconds"
-                                                                                  : "milliseconds")));
+      EXPECT_THAT(log.warnings[0],
+                  HasSubstr(std::string("stamps read as ") +
+                            (c.unit == TimeUnit::kNanoseconds    ? "nanoseconds"
+                             : c.unit == TimeUnit::kMicroseconds ? "microseconds"
+                                                                 : "milliseconds")));
       EXPECT_THAT(log.warnings[0], HasSubstr("--time-unit"));
     }
   }

@@ -1,5 +1,7 @@
 // Tests of the ROS-facing inputs of axxb::io: the quaternion column order, JPL quaternions
 // (ReadOptions), and the `rostopic echo -p /tf` CSV reader (axxb/io/rostopic.h).
+#include "axxb/io/rostopic.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -9,7 +11,6 @@
 #include <string>
 
 #include "axxb/io/io.h"
-#include "axxb/io/rostopic.h"
 
 namespace {
 
@@ -19,8 +20,8 @@ using axxb::io::ReadOptions;
 using ::testing::HasSubstr;
 
 // A rotation of 0.9 rad about a skewed axis: q = (x y z w) Hamilton.
-const double kQ[4] = {0.3 * 0.4349655341112302, 0.5 * 0.4349655341112302,
-                      -0.7 * 0.4349655341112302, 0.9004471023526769};
+const double kQ[4] = {0.3 * 0.4349655341112302, 0.5 * 0.4349655341112302, -0.7 * 0.4349655341112302,
+                      0.9004471023526769};
 
 std::string temp_file(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + "/" + name;
@@ -46,8 +47,7 @@ TEST(QuaternionOptions, WxyzOrderReadsTheSamePose) {
 
 TEST(QuaternionOptions, JplIsTheTransposedRotation) {
   char line[256];
-  std::snprintf(line, sizeof line, "0 1 2 3 %.17g %.17g %.17g %.17g\n", kQ[0], kQ[1], kQ[2],
-                kQ[3]);
+  std::snprintf(line, sizeof line, "0 1 2 3 %.17g %.17g %.17g %.17g\n", kQ[0], kQ[1], kQ[2], kQ[3]);
   const PoseLog h = axxb::io::parse_pose_text(line, "h");
   ReadOptions o;
   o.jpl = true;
@@ -97,16 +97,17 @@ TEST(RostopicCsv, ErrorsNameTheLineOrTheFramesHeld) {
     EXPECT_EQ(e.line(), 3);
     EXPECT_THAT(e.reason(), HasSubstr("11 per transform"));
   }
-  const std::string ok = temp_file("tf_ok.csv", std::string(kHeader) +
-                                                    "1,1,1,base,tool0,0,0,0,0,0,0,1\n");
+  const std::string ok =
+      temp_file("tf_ok.csv", std::string(kHeader) + "1,1,1,base,tool0,0,0,0,0,0,0,1\n");
   try {
     axxb::io::read_rostopic_tf_csv(ok, "tool0", "base");
     FAIL() << "no error";
   } catch (const ParseError& e) {
     EXPECT_THAT(e.reason(), HasSubstr("no transform tool0:base (the file holds base:tool0)"));
   }
-  const std::string bad_quat = temp_file(
-      "tf_q.csv", std::string(kHeader) + "1,1,1,base,tool0,0,0,0,0,0,0,1\n2,1,2,base,tool0,0,0,0,0,0,0,0\n");
+  const std::string bad_quat =
+      temp_file("tf_q.csv", std::string(kHeader) +
+                                "1,1,1,base,tool0,0,0,0,0,0,0,1\n2,1,2,base,tool0,0,0,0,0,0,0,0\n");
   try {
     axxb::io::read_rostopic_tf_csv(bad_quat, "base", "tool0");
     FAIL() << "no error";

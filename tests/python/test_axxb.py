@@ -44,8 +44,8 @@ def se3_exp(xi):
 
 def rotation_angle(R):
     """Angle of a rotation matrix as atan2(|axial|, trace - 1): accurate to rounding at 0 (about
-    1e-16 rad), where arccos((trace - 1) / 2) cannot resolve angles below about 1.5e-8 rad (its
-    derivative is infinite at 1), so exact answers would read as 2e-8 rad depending on the CPU."""
+    1e-16 rad), where the inverse cosine of (trace - 1) / 2 cannot resolve angles below about
+    1.5e-8 rad (its derivative is infinite at 1): exact answers would read as 2e-8 rad."""
     axial = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
     return float(np.arctan2(np.linalg.norm(axial), np.trace(R) - 1))
 

@@ -69,22 +69,21 @@ TEST(CalibrationJson, KeysAndValues) {
   in.eye_path = "e.tum";
   in.input_warnings = {"reader warning"};
   const nlohmann::json j = nlohmann::json::parse(calibration_json(c.cal, in));
-  EXPECT_EQ(keys(j),
-            (std::set<std::string>{"X", "W", "method", "time_offset", "time_offset_std",
-                                   "time_offset_convention", "covariance", "covariance_W",
-                                   "covariance_order", "residuals", "diagnostics", "hand", "eye",
-                                   "verdict", "conventions", "covariance_iid", "covariance_W_iid",
-                                   "time_offset_std_iid"}));
+  EXPECT_EQ(keys(j), (std::set<std::string>{"X", "W", "method", "time_offset", "time_offset_std",
+                                            "time_offset_convention", "covariance", "covariance_W",
+                                            "covariance_order", "residuals", "diagnostics", "hand",
+                                            "eye", "verdict", "conventions", "covariance_iid",
+                                            "covariance_W_iid", "time_offset_std_iid"}));
   EXPECT_EQ(j["diagnostics"]["covariance_estimator"]["name"],
             c.cal.diagnostics.covariance_estimator.name);
   EXPECT_EQ(j["diagnostics"]["covariance_estimator"]["bandwidth_s"].get<double>(),
             c.cal.diagnostics.covariance_estimator.bandwidth_s);
   EXPECT_EQ(j["diagnostics"]["halves"].is_null(), !c.cal.halves.has_value());
   if (c.cal.halves) {
-    EXPECT_EQ(keys(j["diagnostics"]["halves"]),
-              (std::set<std::string>{"split_time", "inliers_first", "inliers_second",
-                                     "rotation_deg", "translation_mm", "d2", "d2_iid", "tau_z",
-                                     "tau_z_iid", "seconds"}));
+    EXPECT_EQ(
+        keys(j["diagnostics"]["halves"]),
+        (std::set<std::string>{"split_time", "inliers_first", "inliers_second", "rotation_deg",
+                               "translation_mm", "d2", "d2_iid", "tau_z", "tau_z_iid", "seconds"}));
   }
   EXPECT_TRUE(j.at("verdict").at("ok").get<bool>());
   EXPECT_EQ(j.at("verdict").at("checks").size(), c.cal.verdict.checks.size());

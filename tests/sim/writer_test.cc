@@ -156,7 +156,6 @@ TEST(Writer, RefusesAPathItCannotCreate) {
   std::filesystem::remove_all(dir);
 }
 
-
 #ifdef AXXB_SIM_TEST_HAVE_IO
 std::string slurp(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

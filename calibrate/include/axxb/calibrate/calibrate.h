@@ -218,8 +218,8 @@ struct CovarianceEstimator {
   /// Integrated autocorrelation time of the scores, (1 + 2 sum_l rho(l)) x the sample period
   /// (s): the spacing of effectively independent samples (one period for i.i.d. residuals).
   double autocorrelation_time_s = 0;
-  double bandwidth_s = 0;         ///< Bartlett bandwidth B (weights 1 - |dt| / B)
-  double fixed_b_factor = 1;      ///< 1 / (1 - b + b^2/3), b = B / span
+  double bandwidth_s = 0;     ///< Bartlett bandwidth B (weights 1 - |dt| / B)
+  double fixed_b_factor = 1;  ///< 1 / (1 - b + b^2/3), b = B / span
   /// Equivalent degrees of freedom nu = 3 span / B of the sandwich's middle, and the factor
   /// nu / (nu - 7) applied to X's and W's sandwich (nu / (nu - 2) to tau's) so that the
   /// Mahalanobis distance of the error has the right mean (Hotelling's T^2).
@@ -235,10 +235,10 @@ struct CovarianceEstimator {
 /// span, same options, started at the full answer. Under the reported uncertainty d2 is about
 /// chi-square with 6 dof (99 % below 16.8) and tau_z about N(0, 1).
 struct HalvesAgreement {
-  double split_time = 0;       ///< eye-clock time of the split (s)
+  double split_time = 0;  ///< eye-clock time of the split (s)
   std::size_t inliers_first = 0, inliers_second = 0;
-  double rotation_deg = 0;     ///< |log(R_1^T R_2)|
-  double translation = 0;      ///< |t_1 - t_2| (length unit)
+  double rotation_deg = 0;  ///< |log(R_1^T R_2)|
+  double translation = 0;   ///< |t_1 - t_2| (length unit)
   /// delta^T (C_1 + C_2)^-1 delta, delta = log(X_1^-1 X_2), with C = Calibration::covariance
   /// (d2) or covariance_iid (d2_iid); NaN without covariances.
   double d2 = std::numeric_limits<double>::quiet_NaN();
@@ -254,10 +254,10 @@ struct CalibrationDiagnostics {
   BatchStage batch;                     ///< stage 2 (no correspondence)
   CorrespondenceStage correspondence;   ///< stage 2 fallback / cross-check
   InitialRoute initial_route = InitialRoute::kBatch;
-  std::size_t eye_samples = 0;          ///< eye log size
-  std::size_t correspondences = 0;      ///< eye samples with a hand pose at tau0
-  std::size_t dropped_outside = 0;      ///< eye samples outside the hand log at tau0
-  std::size_t dropped_gap = 0;          ///< eye samples inside a hand gap at tau0
+  std::size_t eye_samples = 0;      ///< eye log size
+  std::size_t correspondences = 0;  ///< eye samples with a hand pose at tau0
+  std::size_t dropped_outside = 0;  ///< eye samples outside the hand log at tau0
+  std::size_t dropped_gap = 0;      ///< eye samples inside a hand gap at tau0
   /// Eye samples refined without: their hand segment (or a neighbouring one) has an outlier
   /// hand pose (invariants::reject_outlier_poses with alignment.outlier_threshold).
   std::size_t dropped_hand_outlier = 0;
@@ -288,13 +288,13 @@ struct CalibrationDiagnostics {
 /// order, with their residual E_k = Q_k^-1 W P(s_k + tau) X at the final (X, W, tau) and whether
 /// the inlier gate kept them.
 struct SampleTrace {
-  std::vector<std::size_t> eye_index;     ///< k, into the eye stream the fit saw
-  std::vector<double> eye_time;           ///< s_k (eye clock, s)
-  std::vector<double> rotation_deg;       ///< angle of R_E
-  std::vector<double> translation;        ///< |t_E| (length unit)
-  std::vector<char> inlier;               ///< passed the gate (whitened |r_k| <= threshold)
-  double gate_sigma_rotation = 0;         ///< the gate's per-component sigma at u = 1/2 (rad)
-  double gate_sigma_translation = 0;      ///< the same for translation (length unit)
+  std::vector<std::size_t> eye_index;  ///< k, into the eye stream the fit saw
+  std::vector<double> eye_time;        ///< s_k (eye clock, s)
+  std::vector<double> rotation_deg;    ///< angle of R_E
+  std::vector<double> translation;     ///< |t_E| (length unit)
+  std::vector<char> inlier;            ///< passed the gate (whitened |r_k| <= threshold)
+  double gate_sigma_rotation = 0;      ///< the gate's per-component sigma at u = 1/2 (rad)
+  double gate_sigma_translation = 0;   ///< the same for translation (length unit)
 };
 
 /// What the convention check saw and did (CalibrateOptions::conventions).
@@ -336,9 +336,9 @@ struct Calibration {
   /// Split-half agreement (CalibrateOptions::split_halves; empty when off or a half failed,
   /// with a warning).
   std::optional<HalvesAgreement> halves;
-  double sigma_rotation = 0;             ///< estimated per-component residual noise (rad)
-  double sigma_translation = 0;          ///< estimated per-component residual noise (length unit)
-  std::size_t inliers = 0;               ///< correspondences kept by the inlier gate
+  double sigma_rotation = 0;     ///< estimated per-component residual noise (rad)
+  double sigma_translation = 0;  ///< estimated per-component residual noise (length unit)
+  std::size_t inliers = 0;       ///< correspondences kept by the inlier gate
   std::size_t correspondences = 0;
   double inlier_fraction = 0;   ///< inliers / correspondences
   ResidualStats residuals;      ///< over the inliers

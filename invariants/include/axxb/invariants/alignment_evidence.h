@@ -21,8 +21,7 @@ double correlation_time(const TimeAlignment& a, const TimeAlignmentOptions& o);
 /// max_offset, or the two logs' durations together) and sqrt(2 ln M) about the largest of M
 /// standard normals. Fails for a weak peak over a short overlap, or logs of different motions.
 Check time_offset_significance(const TimeAlignment& a, const PoseStream& hand,
-                               const PoseStream& eye, const TimeAlignmentOptions& o,
-                               double margin);
+                               const PoseStream& eye, const TimeAlignmentOptions& o, double margin);
 
 /// The verdict of a time alignment (`axxb align`): time_offset_significance with the default
 /// margin of 3 sigmas (the calibrate verdict's VerdictOptions::min_peak_significance_margin).

@@ -125,7 +125,8 @@ struct PoseLog {
   std::vector<std::string> warnings;      ///< one line per kind of repair, "FILE: what (count)"
   PoseFormat format = PoseFormat::kAuto;  ///< the detected (or forced) format
   std::vector<int> lines;                 ///< the 1-based source line of each pose (after sorting)
-  TimeUnit time_unit = TimeUnit::kSeconds;  ///< the unit the stamps were written in (detected or given)
+  TimeUnit time_unit =
+      TimeUnit::kSeconds;  ///< the unit the stamps were written in (detected or given)
 };
 
 /// Reads a pose file (formats above), opened once (a named FIFO works) and read with read(2) in
@@ -135,11 +136,11 @@ struct PoseLog {
 /// std::from_chars; 1e6 TUM lines (140 MB) take about 0.7 s of CPU time.
 /// Throws ParseError for: a missing or unreadable file, a file without poses, fewer than
 /// min_poses poses, a garbage token, NaN or inf, a number with |x| > 1e150, a column count that is
-/// not 7, 8, 12 or 16 (or not the forced format's), a NUL byte, a line longer than 4 MiB, a row whose column count differs from the first
-/// row's, a second non-numeric line, a zero quaternion, a quaternion norm off 1 by >= 10%, a
-/// non-orthonormal, reflected or non-rigid matrix, and (with repair_stamps = false) unsorted or
-/// repeated stamps, stamps of no plausible time unit (TimeUnit). Quoted input in messages is cut
-/// to 40 bytes ("'abc...' (N bytes)").
+/// not 7, 8, 12 or 16 (or not the forced format's), a NUL byte, a line longer than 4 MiB, a row
+/// whose column count differs from the first row's, a second non-numeric line, a zero quaternion, a
+/// quaternion norm off 1 by >= 10%, a non-orthonormal, reflected or non-rigid matrix, and (with
+/// repair_stamps = false) unsorted or repeated stamps, stamps of no plausible time unit (TimeUnit).
+/// Quoted input in messages is cut to 40 bytes ("'abc...' (N bytes)").
 PoseLog read_pose_file(const std::string& path, const ReadOptions& options = {});
 
 /// As read_pose_file, from an input already open (e.g. InputFile(0, "<stdin>")); messages name

@@ -20,13 +20,13 @@ namespace axxb {
 /// One piece of evidence. value and limit are in the unit the name says (e.g. "_deg", "_s");
 /// whether a check passes above or below its limit is stated in its message.
 struct Check {
-  std::string name;     ///< stable identifier, e.g. "identifiability", "time_offset_peak"
-  bool ok = true;       ///< the value is on the right side of the limit
-  double value = 0;     ///< what was measured
-  double limit = 0;     ///< what it was held to
-  std::string message;  ///< one sentence: what was measured, in words
-  std::string advice;   ///< when !ok: what data or option would fix it ("" when ok)
-  bool warning = false; ///< informative only: a failed warning never refuses the answer
+  std::string name;      ///< stable identifier, e.g. "identifiability", "time_offset_peak"
+  bool ok = true;        ///< the value is on the right side of the limit
+  double value = 0;      ///< what was measured
+  double limit = 0;      ///< what it was held to
+  std::string message;   ///< one sentence: what was measured, in words
+  std::string advice;    ///< when !ok: what data or option would fix it ("" when ok)
+  bool warning = false;  ///< informative only: a failed warning never refuses the answer
 };
 
 /// The checks of one answer. ok: every check that is not a warning passed.
@@ -59,8 +59,7 @@ struct Verdict {
 
   /// Error{kNotDetermined, what + ": " + failures()}: the refusal a failed verdict gives.
   Error refusal(const std::string& what) const {
-    return Error{ErrorCode::kNotDetermined,
-                 what + " is not determined by the data: " + failures()};
+    return Error{ErrorCode::kNotDetermined, what + " is not determined by the data: " + failures()};
   }
 };
 

@@ -5,8 +5,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <cmath>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "axxb/lie/se3.h"

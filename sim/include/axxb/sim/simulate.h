@@ -52,8 +52,8 @@ struct StreamOptions {
   /// each eta_i keeps the marginal N(0, diag(sigma^2)) of the i.i.d. case and
   /// corr(eta_i, eta_j) = exp(-|c_i - c_j| / T). 0: i.i.d. (the same draws, bit for bit).
   double noise_correlation_time = 0;
-  std::vector<Interval> gaps;       ///< no stamp of this stream lies in any of these
-  int random_gaps = 0;              ///< extra gaps of random_gap_length at uniform random starts
+  std::vector<Interval> gaps;  ///< no stamp of this stream lies in any of these
+  int random_gaps = 0;         ///< extra gaps of random_gap_length at uniform random starts
   double random_gap_length = 5.0;
 
   /// The defaults above with another rate.

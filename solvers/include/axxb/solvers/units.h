@@ -112,10 +112,10 @@ inline bool data_noise(const std::vector<lie::Se3d>& P, const std::vector<lie::S
     s.X = lie::Se3d(s.X.so3(), s.X.translation() * u.length_scale);
     auto it = s.diagnostics.find("translation_residual_rms");  // back in the input's units
     if (it != s.diagnostics.end()) it->second *= u.length_scale;
-    s.notes.push_back("solved in the length unit sigma_t / sigma_r = " +
-                      std::to_string(u.length_scale) +
-                      " input units (the data's noise ratio; daniilidis weighs rotation against "
-                      "translation by the unit)");
+    s.notes.push_back(
+        "solved in the length unit sigma_t / sigma_r = " + std::to_string(u.length_scale) +
+        " input units (the data's noise ratio; daniilidis weighs rotation against "
+        "translation by the unit)");
   }
   if (u.sigmas_from_data) {
     s.notes.push_back("ml sigmas from the data (park-martin residual RMS per axis): " +
