@@ -57,9 +57,14 @@ class Scratch {
   /// Runs `axxb ARGS` (ARGS is passed through the shell unquoted: keep paths simple). Standard
   /// input is /dev/null unless ARGS redirects it with '<'.
   CliRun run(const std::string& args) const {
+    return run_after("", args + (args.find('<') == std::string::npos ? " </dev/null" : ""));
+  }
+
+  /// Runs the shell command `PREFIX axxb ARGS` (PREFIX e.g. "yes | timeout 20 ") and captures
+  /// the binary's exit code, stdout and stderr.
+  CliRun run_after(const std::string& prefix, const std::string& args) const {
     const std::string out = path(".stdout"), err = path(".stderr");
-    const std::string cmd = std::string(AXXB_CLI) + " " + args + " >" + out + " 2>" + err +
-                            (args.find('<') == std::string::npos ? " </dev/null" : "");
+    const std::string cmd = prefix + std::string(AXXB_CLI) + " " + args + " >" + out + " 2>" + err;
     const int status = std::system(cmd.c_str());
     CliRun r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

@@ -364,17 +364,7 @@ constexpr const char* kMemoryLimit = "ulimit -v 4000000; ";
 #endif
 
 CliRun run_piped(const Scratch& s, const std::string& producer, const std::string& args) {
-  const std::string out = s.path(".pout"), err = s.path(".perr");
-  const std::string cmd = std::string(kMemoryLimit) + producer + " | timeout 20 " +
-                          std::string(AXXB_CLI) + " " + args + " >" + out + " 2>" + err;
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  std::remove(out.c_str());
-  std::remove(err.c_str());
-  return r;
+  return s.run_after(std::string(kMemoryLimit) + producer + " | timeout 20 ", args);
 }
 
 // Endless or binary inputs stop at their first bad line with the usual error, in bounded
