@@ -33,6 +33,16 @@ inline void spit(const std::string& path, const std::string& text) {
   out << text;
 }
 
+// Five poses near the identity, TUM layout: two pure translations by +-0.1 m along x, two pure
+// rotations by +-0.1 rad about z, and the identity. The mean is exactly the identity.
+inline constexpr const char* kSmallTum =
+    "# t tx ty tz qx qy qz qw\n"
+    "0.0 0.1 0 0 0 0 0 1\n"
+    "0.1 -0.1 0 0 0 0 0 1\n"
+    "0.2 0 0 0 0 0 0.0499791692706783 0.99875026039496628\n"
+    "0.3 0 0 0 0 0 -0.0499791692706783 0.99875026039496628\n"
+    "0.4 0 0 0 0 0 0 1\n";
+
 /// A fresh scratch directory, removed with its files at the end of the test.
 class Scratch {
  public:

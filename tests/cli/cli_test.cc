@@ -19,15 +19,6 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-// Five poses near the identity, TUM layout: two pure translations by +-0.1 m along x, two pure
-// rotations by +-0.1 rad about z, and the identity. The mean is exactly the identity.
-const char* kSmallTum =
-    "# t tx ty tz qx qy qz qw\n"
-    "0.0 0.1 0 0 0 0 0 1\n"
-    "0.1 -0.1 0 0 0 0 0 1\n"
-    "0.2 0 0 0 0 0 0.0499791692706783 0.99875026039496628\n"
-    "0.3 0 0 0 0 0 -0.0499791692706783 0.99875026039496628\n"
-    "0.4 0 0 0 0 0 0 1\n";
 
 TEST(Cli, HelpListsSubcommands) {
   Scratch s;

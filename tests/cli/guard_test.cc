@@ -18,13 +18,6 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-const char* kSmallTum =
-    "# t tx ty tz qx qy qz qw\n"
-    "0.0 0.1 0 0 0 0 0 1\n"
-    "0.1 -0.1 0 0 0 0 0 1\n"
-    "0.2 0 0 0 0 0 0.0499791692706783 0.99875026039496628\n"
-    "0.3 0 0 0 0 0 -0.0499791692706783 0.99875026039496628\n"
-    "0.4 0 0 0 0 0 0 1\n";
 
 const std::string kArm = std::string(AXXB_SOURCE_DIR) + "/data/robot_arm_real/";
 
