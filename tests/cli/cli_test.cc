@@ -417,8 +417,11 @@ std::string scale_stamps(const std::string& text, double factor) {
 }
 
 std::vector<double> x_matrix(const std::string& json) {
+  // The parsed document is named: a range-for over parse(json).at(...) would iterate a
+  // reference into a temporary destroyed before the loop body (AddressSanitizer caught it).
+  const nlohmann::json doc = nlohmann::json::parse(json);
   std::vector<double> m;
-  for (const auto& row : nlohmann::json::parse(json).at("X").at("matrix"))
+  for (const auto& row : doc.at("X").at("matrix"))
     for (const auto& v : row) m.push_back(v.get<double>());
   return m;
 }
