@@ -507,6 +507,23 @@ bool is_scalar_array(const Json& j) {
   return true;
 }
 
+// The keys a reader looks for first lead every result, in this order (the answer, then its
+// evidence); the others follow in sorted order. Nested objects keep sorted order.
+constexpr const char* kLeadingKeys[] = {"X", "time_offset", "time_offset_std", "verdict", "W"};
+
+std::vector<std::string> key_order(const Json& j, bool top_level) {
+  std::vector<std::string> keys;
+  if (top_level) {
+    for (const char* k : kLeadingKeys) {
+      if (j.contains(k)) keys.emplace_back(k);
+    }
+  }
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) keys.push_back(it.key());
+  }
+  return keys;
+}
+
 // Like dump(2), but an array of scalars stays on one line, so a 6x6 matrix reads as 6 rows.
 void dump_compact(const Json& j, int indent, std::string* out) {
   const std::string pad(static_cast<size_t>(indent), ' ');
@@ -514,10 +531,10 @@ void dump_compact(const Json& j, int indent, std::string* out) {
   if (j.is_object() && !j.empty()) {
     *out += "{\n";
     size_t k = 0;
-    for (auto it = j.begin(); it != j.end(); ++it, ++k) {
-      *out += inner + dump_scalar(Json(it.key())) + ": ";
-      dump_compact(it.value(), indent + 2, out);
-      *out += k + 1 < j.size() ? ",\n" : "\n";
+    for (const std::string& key : key_order(j, indent == 0)) {
+      *out += inner + dump_scalar(Json(key)) + ": ";
+      dump_compact(j.at(key), indent + 2, out);
+      *out += ++k < j.size() ? ",\n" : "\n";
     }
     *out += pad + "}";
   } else if (j.is_array() && !j.empty() && !is_scalar_array(j)) {
@@ -600,9 +617,9 @@ void dump_yaml_value(const Json& v, int indent, std::string* out) {
 
 void dump_yaml(const Json& j, int indent, std::string* out) {
   const std::string pad(static_cast<size_t>(indent), ' ');
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    *out += pad + yaml_key(it.key()) + ":";
-    const Json& v = it.value();
+  for (const std::string& key : key_order(j, indent == 0)) {
+    *out += pad + yaml_key(key) + ":";
+    const Json& v = j.at(key);
     if (!v.is_structured() || (v.is_array() && is_scalar_array(v)) || v.empty()) *out += " ";
     dump_yaml_value(v, indent, out);
   }

@@ -29,7 +29,8 @@
 namespace axxb::cli {
 
 /// The JSON type of every result (nlohmann::json itself, so code written with either name mixes
-/// freely, e.g. in `cond ? matrix_json(M) : nlohmann::json()`). Keys print in sorted order.
+/// freely, e.g. in `cond ? matrix_json(M) : nlohmann::json()`). json_text and yaml_text print
+/// "X", "time_offset", "time_offset_std", "verdict" and "W" first, the other keys sorted.
 using Json = nlohmann::json;
 
 inline constexpr int kExitOk = 0;

@@ -443,6 +443,9 @@ TEST(CliReading, NanosecondLogsCalibrateAsSeconds) {
       s.run("calibrate --hand " + s.path("hand.tum") + " --eye " + s.path("eye.tum"));
   ASSERT_EQ(sec.code, 0) << sec.err;
   const std::vector<double> X = x_matrix(sec.out);
+  // The answer leads the result, then its time offset (the other keys follow sorted).
+  EXPECT_EQ(sec.out.rfind("{\n  \"X\": {", 0), 0u) << sec.out.substr(0, 200);
+  EXPECT_LT(sec.out.find("\n  \"time_offset\": "), sec.out.find("\n  \"W\": ")) << sec.out;
   for (const std::string& args :
        {"--hand " + s.path("hand_ns.tum") + " --eye " + s.path("eye_ns.tum"),
         "--hand " + s.path("hand_ns.tum") + " --eye " + s.path("eye.tum"),

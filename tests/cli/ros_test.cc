@@ -188,7 +188,7 @@ TEST(CliRos, EasyHandeyeYamlKeysAndFrames) {
   const CliRun y =
       s.run("solve --hand " + s.path("P.txt") + " --eye " + s.path("Q.txt") + " --format yaml");
   ASSERT_EQ(y.code, 0) << y.err;
-  EXPECT_THAT(y.out, HasSubstr("X:\n  matrix:\n"));
+  EXPECT_EQ(y.out.rfind("X:\n  matrix:\n", 0), 0u) << "the answer leads:\n" << y.out;
   EXPECT_THAT(y.out, HasSubstr("setup: \"eye-in-hand\"\n"));
 }
 
