@@ -1,13 +1,18 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages axxb builds and tests with, skipping those already present.
-# Usage: scripts/install-deps.sh [--bench]   (--bench adds OpenCV and Google Benchmark for bench/)
+# Usage: scripts/install-deps.sh [--cli | --bench]
+#   --cli    only what the library and the `axxb` executable need (the Quick start's first
+#            command: the test tools, the Python module's headers, clang and chromium are left out)
+#   --bench  everything, plus OpenCV and Google Benchmark for bench/
 # chromium renders the HTML report in the report_chromium test (skipped without it).
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libeigen3-dev libceres-dev libsundials-dev libsdp-dev liblapack-dev libblas-dev
-      libcli11-dev nlohmann-json3-dev libfftw3-dev libgtest-dev libgmock-dev librapidcheck-dev
-      python3-dev python3-numpy pybind11-dev chromium)
-pkgs+=(ccache)                     # compiler cache: cheap rebuilds of the three build trees
-pkgs+=(clang libclang-rt-14-dev)  # scripts/test-all.sh: the libFuzzer build (clang and its fuzzer runtime)
+      libcli11-dev nlohmann-json3-dev libfftw3-dev)
+pkgs+=(ccache)  # compiler cache: cheap rebuilds of the build trees
+if [[ ${1:-} != --cli ]]; then
+  pkgs+=(libgtest-dev libgmock-dev librapidcheck-dev python3-dev python3-numpy pybind11-dev chromium)
+  pkgs+=(clang libclang-rt-14-dev)  # scripts/test-all.sh: the libFuzzer build (clang, its fuzzer runtime)
+fi
 # python3-opencv: the optional cv2 comparison in tests/python/test_opencv_compat.py.
 if [[ ${1:-} == --bench ]]; then pkgs+=(libbenchmark-dev libopencv-dev python3-opencv); fi
 missing=()

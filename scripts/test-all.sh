@@ -1,25 +1,31 @@
 #!/usr/bin/env bash
 # The whole test suite as CI runs it (README Quick start, second command; .ci/run):
-#  1. build/           the normal build (Release) and every ctest test (Python module and
-#                      consumer.install_and_build included);
+#  1. build/           the normal build (Release; the tests at -O1, tests/CMakeLists.txt) and
+#                      every ctest test (Python module and consumer.install_and_build included);
+#                      tests and examples are switched on here, since the Quick start's first
+#                      command configures build/ with the CLI alone;
 #  2. build-sanitize/  gcc with ASan + UBSan (-DAXXB_SANITIZE=ON, RelWithDebInfo at -O1 with
-#                      assertions on), every ctest test, except: the Python module is not built
-#                      (an ASan-instrumented extension needs the ASan runtime preloaded into the
-#                      interpreter) and consumer.install_and_build is skipped (it installs and
-#                      links a consumer against the tree, which step 1 already checks; benches are
-#                      off by default in both). UBSan findings abort (-fno-sanitize-recover and
-#                      halt_on_error=1), ASan findings too, each failing its test;
+#                      assertions on; -g1: the line tables a sanitizer's stack trace needs, at a
+#                      fraction of -g's compile and link time), every ctest test, except: the
+#                      Python module is not built (an ASan-instrumented extension needs the ASan
+#                      runtime preloaded into the interpreter) and consumer.install_and_build is
+#                      skipped (it installs and links a consumer against the tree, which step 1
+#                      already checks; benches are off by default in both). UBSan findings abort
+#                      (-fno-sanitize-recover and halt_on_error=1), ASan findings too, each
+#                      failing its test;
 #  3. build-fuzz/      clang with -DAXXB_FUZZ=ON: each libFuzzer target of tests/fuzz runs for
-#                      FUZZ_SECONDS (default 60) from a copy of its seed corpus
+#                      FUZZ_SECONDS (default 30) from a copy of its seed corpus
 #                      (tests/fuzz/corpus/<target>), two at a time; a crash, a sanitizer finding
 #                      or a violated invariant fails the run and leaves the input in
 #                      build-fuzz/fuzz-runs/<target>/.
 # Usage: scripts/test-all.sh [normal|sanitize|fuzz ...]   (default: all three, in that order)
-# Environment: JOBS (build and ctest parallelism, default 2), FUZZ_SECONDS (default 60).
+# Environment: JOBS (build and ctest parallelism, default 2), FUZZ_SECONDS (default 30: six of
+#              the seven targets drive one reader, and CI has 45 minutes on 2 cores;
+#              FUZZ_SECONDS=600 for a longer run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=${JOBS:-2}
-fuzz_seconds=${FUZZ_SECONDS:-60}
+fuzz_seconds=${FUZZ_SECONDS:-30}
 steps=("$@")
 ((${#steps[@]})) || steps=(normal sanitize fuzz)
 
@@ -30,13 +36,14 @@ stamp() { echo "== axxb test-all: $* ($(date -u +%H:%M:%S))" >&2; }
 
 normal() {
   stamp "normal build and tests"
-  cmake -S . -B build && cmake --build build -j"$jobs" && ctest --test-dir build --output-on-failure -j"$jobs"
+  cmake -S . -B build -DAXXB_BUILD_TESTS=ON -DAXXB_BUILD_EXAMPLES=ON
+  cmake --build build -j"$jobs" && ctest --test-dir build --output-on-failure -j"$jobs"
 }
 
 sanitize() {
   stamp "ASan + UBSan build and tests"
   cmake -S . -B build-sanitize -DAXXB_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_DISABLE_FIND_PACKAGE_Python3=ON
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_DISABLE_FIND_PACKAGE_Python3=ON
   cmake --build build-sanitize -j"$jobs"
   ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -E '^consumer\.'
 }

@@ -16,7 +16,7 @@ axxb_add_test(calibrate_verdict_test SOURCES verdict_test.cc LIBS axxb::calibrat
 # check (~3 s in Release; labelled slow so that a sanitizer run can skip it: ctest -LE slow).
 add_executable(calibrate_correlated_test correlated_covariance_test.cc)
 target_link_libraries(calibrate_correlated_test PRIVATE axxb::calibrate axxb::sim axxb::io
-                      GTest::gtest_main axxb_warnings)
+                      GTest::gtest_main axxb_warnings axxb_test_flags)
 target_compile_definitions(calibrate_correlated_test PRIVATE AXXB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_test(NAME calibrate_correlated_test COMMAND calibrate_correlated_test)
 set_tests_properties(calibrate_correlated_test PROPERTIES LABELS slow TIMEOUT 300)
