@@ -1,5 +1,6 @@
 // `axxb calibrate --hand H --eye E`: X, the time offset and W from two unsynchronized stamped
 // pose logs, without being told the correspondence (axxb/calibrate/calibrate.h; docs/math.md 7).
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -57,8 +58,11 @@ int run_calibrate(const CalibrateCliOptions& o) {
   co.split_halves = !o.no_halves;
   co.correlated_covariance = !o.iid_covariance;
 
+  const auto read_start = std::chrono::steady_clock::now();
   const io::PoseLog hl = read_poses(o.hand, 2);
   const io::PoseLog el = read_poses(o.eye, 2);
+  const double read_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
   // Eye-to-hand: the solver's hand log is T_gripper_base (axxb/io/setup.h).
   calibrate::PoseStream hand = stamped_stream(hl, o.hand.path);
   const io::Setup setup = io::parse_setup(o.setup);
@@ -70,7 +74,8 @@ int run_calibrate(const CalibrateCliOptions& o) {
   co.force = true;  // a failed verdict is refused below, after the report is written
   Progress progress("calibrate", is_terminal(2) && !quiet(), std::cerr);
   co.progress = progress.callback();
-  const calibrate::Calibration c = unwrap(calibrate::calibrate(hand, eye, co), "calibrate");
+  calibrate::Calibration c = unwrap(calibrate::calibrate(hand, eye, co), "calibrate");
+  c.diagnostics.stage_seconds["read"] = read_seconds;
   std::string html;
   if (!o.report.empty()) {
     progress.update("report", 1.0);

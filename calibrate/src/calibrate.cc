@@ -90,6 +90,8 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
   hand_in.validate();
   eye_in.validate();
   const auto t0 = std::chrono::steady_clock::now();
+  std::map<std::string, double> seconds;  // of the stages before refine(), which times its own
+  detail::StageClock clock(&seconds);
 
   // 1. Time offset (no X needed). The pipeline's model has no drift.
   detail::progress(o, "time alignment", 0.0);
@@ -98,6 +100,7 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
   Result<invariants::TimeAlignment> al = invariants::estimate_time_offset(hand_in, eye_in, ao);
   if (!al.ok()) return Error{al.error().code, "time alignment: " + al.error().message};
   const double tau0 = al->offset;
+  clock.lap("align");
 
   // 2. Conventions, then the initial X.
   ConventionRecord conventions;
@@ -107,6 +110,7 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
   if (auto e = detail::convention_stage(&hand, &eye, tau0, o, &conventions, &inverted_log)) {
     return *e;
   }
+  clock.lap("conventions");
   detail::progress(o, "initial X", 0.15);
   const Correspondences c = correspond(*hand, *eye, tau0, o.max_gap, o.gap_factor);
   if (c.eye_index.size() < o.min_correspondences) {
@@ -119,12 +123,17 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
                      "; Park-Martin: " + describe(init.correspondence.error)};
   }
 
+  clock.lap("seed");
+
   // 3-5. Correspondences, joint refinement, covariance.
   Result<Calibration> r = refine(*hand, *eye, InitialGuess{init.X(), tau0, std::nullopt}, o);
   if (!r.ok()) return r;
+  clock.skip();
   Calibration cal = std::move(r).value();
   cal.conventions = conventions;
   CalibrationDiagnostics& d = cal.diagnostics;
+  d.stage_seconds.insert(seconds.begin(), seconds.end());
+  detail::StageClock tail(&d.stage_seconds);
   d.alignment = *al;
   d.batch = init.batch;
   d.correspondence = init.correspondence;
@@ -138,9 +147,11 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
     else
       d.warnings.push_back("split halves: " + h.error().message);
   }
+  tail.lap("halves");
 
   // 6. The verdict: refuse an answer the data do not determine, unless forced.
   cal.verdict = detail::calibration_verdict(*hand, *eye, cal, o);
+  tail.lap("checks");
   d.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!cal.verdict.ok() && !o.force) return cal.verdict.refusal("X");
   return cal;

@@ -10,7 +10,9 @@
 // calibrate.cc runs them in that order.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -31,6 +33,26 @@ void check_options(const CalibrateOptions& o);
 
 /// CalibrateOptions::progress(stage, fraction), when set.
 void progress(const CalibrateOptions& o, const char* stage, double fraction);
+
+/// CalibrationDiagnostics::stage_seconds: lap(name) adds the wall time since the previous lap
+/// (or since construction) to seconds[name]; skip() drops the time since the previous lap (a
+/// callee that times its own stages).
+class StageClock {
+ public:
+  explicit StageClock(std::map<std::string, double>* seconds) : seconds_(seconds) {}
+  void lap(const char* name) { (*seconds_)[name] += elapsed(); }
+  void skip() { elapsed(); }
+
+ private:
+  double elapsed() {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+    return s;
+  }
+  std::map<std::string, double>* seconds_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 /// Error{kTooFewSamples} saying how many eye samples have a hand pose at tau and why the others
 /// do not.

@@ -185,9 +185,8 @@ void iid_time_offset_std(const Refinement& f, Calibration* cal) {
   cal->time_offset_std = cal->time_offset_std_iid;
 }
 
-// Stage 2: least squares on the inliers (maximum likelihood for Gaussian noise), then the
-// covariances scaled by the a-posteriori variance factor 2 F / (m - p), tau's standard error,
-// and (by default) their correlation-robust versions.
+// Stage 2: least squares on the inliers (maximum likelihood for Gaussian noise), and the
+// covariances scaled by the a-posteriori variance factor 2 F / (m - p).
 std::optional<Error> inlier_stage(Refinement* f, Calibration* cal) {
   const CalibrateOptions& o = f->o;
   const StageOutput s = run_stage("inliers", f->model, f->eye, f->inliers, RobustLoss::kNone,
@@ -205,11 +204,17 @@ std::optional<Error> inlier_stage(Refinement* f, Calibration* cal) {
     cal->diagnostics.warnings.push_back("ceres::Covariance failed: no covariance for X");
   }
   if (cal->covariance) cal->diagnostics.covariance_estimator.name = "iid";
-  if (o.compute_covariance && o.refine_time_offset) iid_time_offset_std(*f, cal);
-  if (o.compute_covariance && o.correlated_covariance && cal->covariance) {
-    correlated_covariances(*f, cal);
-  }
   return std::nullopt;
+}
+
+// After the inlier stage: tau's standard error and (by default) the correlation-robust
+// versions of the covariances.
+void uncertainty_stage(const Refinement& f, Calibration* cal) {
+  const CalibrateOptions& o = f.o;
+  if (o.compute_covariance && o.refine_time_offset) iid_time_offset_std(f, cal);
+  if (o.compute_covariance && o.correlated_covariance && cal->covariance) {
+    correlated_covariances(f, cal);
+  }
 }
 
 // The answer: the estimate, its residual statistics and the per-sample trace.
@@ -271,6 +276,7 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
 
   Calibration cal;
   CalibrationDiagnostics& d = cal.diagnostics;
+  detail::StageClock clock(&d.stage_seconds);
   detail::Refinement f(hand, eye, o, correspond(hand, eye, tau0, o.max_gap, o.gap_factor));
   f.c =
       detail::drop_near_hand_outliers(hand, eye, std::move(f.c), tau0, o, &d.dropped_hand_outlier);
@@ -290,13 +296,18 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
   detail::to_parameters(initial.X, f.p.x);
   detail::to_parameters(initial.W ? *initial.W : average_world(eye, f.c, initial.X), f.p.w);
   f.p.tau[0] = tau0;
+  clock.lap("correspond");
 
   detail::progress(o, "refinement (robust)", 0.35);
   if (auto e = detail::robust_stage(&f, &cal)) return *e;
   if (auto e = detail::inlier_gate(&f)) return *e;
   detail::progress(o, "refinement (inliers)", 0.7);
   if (auto e = detail::inlier_stage(&f, &cal)) return *e;
+  clock.lap("refine");
+  detail::uncertainty_stage(f, &cal);
+  clock.lap("uncertainty");
   detail::finish(f, &cal);
+  clock.lap("residuals");
   d.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   detail::progress(o, "done", 1.0);
   return cal;

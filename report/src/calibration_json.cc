@@ -198,6 +198,7 @@ std::string calibration_json(const calibrate::Calibration& c, const CalibrationJ
   }
   dj["refinement"] = stages;
   dj["seconds"] = d.total_seconds;
+  dj["stage_seconds"] = d.stage_seconds;
   Json warnings = Json::array();
   for (const std::string& w : in.input_warnings) warnings.push_back(w);
   for (const std::string& w : d.warnings) warnings.push_back(w);

@@ -19,7 +19,6 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-
 TEST(Cli, HelpListsSubcommands) {
   Scratch s;
   const CliRun r = s.run("--help");

@@ -85,6 +85,17 @@ TEST(CalibrationJson, KeysAndValues) {
         (std::set<std::string>{"split_time", "inliers_first", "inliers_second", "rotation_deg",
                                "translation_mm", "d2", "d2_iid", "tau_z", "tau_z_iid", "seconds"}));
   }
+  // Every stage of calibrate() is timed, and the stages account for its wall time.
+  EXPECT_EQ(keys(j["diagnostics"]["stage_seconds"]),
+            (std::set<std::string>{"align", "conventions", "seed", "correspond", "refine",
+                                   "uncertainty", "residuals", "halves", "checks"}));
+  double staged = 0;
+  for (const auto& [stage, seconds] : j["diagnostics"]["stage_seconds"].items()) {
+    EXPECT_GE(seconds.get<double>(), 0) << stage;
+    staged += seconds.get<double>();
+  }
+  EXPECT_LE(staged, c.cal.diagnostics.total_seconds);
+  EXPECT_GE(staged, 0.9 * c.cal.diagnostics.total_seconds);
   EXPECT_TRUE(j.at("verdict").at("ok").get<bool>());
   EXPECT_EQ(j.at("verdict").at("checks").size(), c.cal.verdict.checks.size());
   EXPECT_EQ(j.at("conventions").at("mode"), "check");

@@ -56,6 +56,7 @@
 #include <cstddef>
 #include <functional>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -280,6 +281,13 @@ struct CalibrationDiagnostics {
   CovarianceEstimator covariance_estimator;
   std::vector<RefineStage> stages;
   double total_seconds = 0;  ///< wall time of calibrate()
+  /// Wall time (s) of each stage, summing to about total_seconds: "align" (the invariant time
+  /// alignment), "conventions", "seed" (correspondences at tau0 and the initial X), "correspond"
+  /// (the refinement's correspondences and the logs' noise), "refine" (the robust, gate and inlier
+  /// solves), "uncertainty" (tau's std and the correlation-robust covariance), "residuals",
+  /// "halves" (split_halves) and "checks" (the verdict). refine() fills the four it runs; the CLI
+  /// adds "read" (parsing both logs).
+  std::map<std::string, double> stage_seconds;
   std::vector<std::string> warnings;
 };
 
