@@ -16,6 +16,7 @@
 #include "axxb/batch/batch.h"
 #include "axxb/invariants/selection.h"
 #include "axxb/io/setup.h"
+#include "axxb/report/json_values.h"
 #include "axxb/solvers/solvers.h"
 #include "axxb/solvers/units.h"
 #include "axxb/stats/mean.h"
@@ -39,6 +40,7 @@ struct SolveCliOptions {
   bool smooth_weights = false;
   std::vector<double> noise_a, noise_b;  // (sigma_rot rad, sigma_trans length)
   std::vector<double> sigma;             // ml noise model (sigma_rot, sigma_trans)
+  double hand_scale = 1, eye_scale = 1;  // --hand-scale / --eye-scale: length unit conversion
   std::string loss = "none";
   std::size_t vq_clusters = 12;
   std::string conventions = "check";  // --conventions off|check|auto (--hand/--eye pairs)
@@ -221,6 +223,35 @@ Json with_target(Json j, const std::vector<lie::Se3d>& P, const std::vector<lie:
   return j;
 }
 
+// --hand-scale / --eye-scale: every translation of the log times s (a length unit conversion,
+// which the units check of the verdict offers when the logs' screw slides disagree).
+void scale_translations(std::vector<lie::Se3d>* H, double s) {
+  if (s == 1) return;
+  for (lie::Se3d& h : *H) h = lie::Se3d(h.so3(), s * h.translation());
+}
+
+// The solver's answer as JSON, its verdict included. A failed verdict reached here only with
+// --force (the library refused otherwise): each failed check is printed as a warning.
+Json solution_json(const solvers::HandEyeSolution& s, std::size_t n_pairs) {
+  for (const Check& k : s.verdict.checks) {
+    if (!k.ok)
+      warn((k.warning ? "" : "--force: ") + k.name + ": " + k.message + " (" + k.advice + ")");
+  }
+  Json j;
+  j["X"] = pose_json(s.X);
+  j["method"] = s.method;
+  j["n_pairs"] = n_pairs;
+  if (s.covariance) j["covariance"] = matrix_json(*s.covariance);
+  Json d;
+  for (const auto& [key, value] : s.diagnostics) d[key] = value;
+  Json notes = Json::array();
+  for (const std::string& n : s.notes) notes.push_back(n);
+  d["notes"] = notes;
+  j["diagnostics"] = d;
+  j["verdict"] = report::verdict_json(s.verdict);
+  return j;
+}
+
 int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
   check_files(
       {{"--a", o.a.path}, {"--b", o.b.path}, {"--hand", o.hand.path}, {"--eye", o.eye.path}},
@@ -252,6 +283,8 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
   if (motions) {
     A = read_poses(o.a).poses;
     B = read_poses(o.b).poses;
+    scale_translations(&A, o.hand_scale);
+    scale_translations(&B, o.eye_scale);
     if (!o.unordered && A.size() != B.size()) {
       throw InvalidArgument(
           o.a.path + " has " + std::to_string(A.size()) + " motions but " + o.b.path + " has " +
@@ -260,7 +293,9 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
     }
   } else {
     io::PoseLog P = read_poses(o.hand, 2);
-    const io::PoseLog Q = read_poses(o.eye, 2);
+    io::PoseLog Q = read_poses(o.eye, 2);
+    scale_translations(&P.poses, o.hand_scale);
+    scale_translations(&Q.poses, o.eye_scale);
     io::hand_log_for_solver(setup, &P.poses);  // eye-to-hand: T_gripper_base (io/setup.h)
     if (o.unordered) {
       for (std::size_t i = 0; i + 1 < P.poses.size(); ++i)
@@ -323,6 +358,10 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
       so.sigma_rotation = o.sigma[0];
       so.sigma_translation = o.sigma[1];
     }
+    so.force = o.force;
+    // --conventions off: the caller vouches for the conventions; otherwise the library checks
+    // them again on the logs as solved (after --conventions auto's inversion, if any).
+    so.verdict.check_conventions = o.conventions != "off";
     so.loss = o.loss == "huber"    ? solvers::Loss::kHuber
               : o.loss == "cauchy" ? solvers::Loss::kCauchy
                                    : solvers::Loss::kNone;
@@ -333,16 +372,7 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
                    : solvers::solve(method, A, B, so),
         method);
     progress.finish();
-    j["X"] = pose_json(s.X);
-    j["method"] = s.method;
-    j["n_pairs"] = n_pairs;
-    if (s.covariance) j["covariance"] = matrix_json(*s.covariance);
-    Json d;
-    for (const auto& [key, value] : s.diagnostics) d[key] = value;
-    Json notes = Json::array();
-    for (const std::string& n : s.notes) notes.push_back(n);
-    d["notes"] = notes;
-    j["diagnostics"] = d;
+    j = solution_json(s, n_pairs);
   }
   if (j.contains("covariance"))
     j["covariance_order"] = "omega_x omega_y omega_z v_x v_y v_z (right perturbation X exp(xi))";
@@ -390,8 +420,16 @@ void setup_solve(CLI::App& app) {
   sub->add_flag("--unordered", o->unordered,
                 "The two sets have no correspondence (sizes may differ): Batch method");
   sub->add_flag("--force", o->force,
-                "Batch: return the best candidate even when the data are degenerate or ambiguous "
-                "(flagged in diagnostics.forced)");
+                "Print the answer even when a verdict check fails (\"verdict\": {\"ok\": "
+                "false}, exit 0; docs/trust.md); batch: return the best candidate even when the "
+                "data are degenerate or ambiguous (flagged in diagnostics.forced)");
+  sub->add_option("--hand-scale", o->hand_scale,
+                  "Multiply every hand translation by this (length unit conversion, e.g. 0.001 "
+                  "for a hand log in mm when the eye log is in m)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--eye-scale", o->eye_scale,
+                  "Multiply every eye translation by this (e.g. 0.001 for an eye log in mm)")
+      ->check(CLI::PositiveNumber);
   sub->add_flag("--refine", o->refine, "Batch: refine X with Ceres and report its covariance");
   sub->add_flag("--smooth-weights", o->smooth_weights,
                 "Batch: smooth angle weights in the group means, for widely spread motions");
@@ -402,7 +440,8 @@ void setup_solve(CLI::App& app) {
       ->expected(2);
   sub->add_option(
          "--sigma", o->sigma,
-         "ml: noise model of the B motions: sigma_rot (rad) sigma_trans (default 1e-3 1e-3)")
+         "ml: noise model of the B motions: sigma_rot (rad) sigma_trans (default: estimated "
+         "from the residuals)")
       ->expected(2);
   sub->add_option("--loss", o->loss, "ml/horaud-nonlinear robust loss")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));

@@ -104,9 +104,47 @@ py::array_t<double> to_vector(const Eigen::VectorXd& v) {
   return a;
 }
 
+/// The verdict as the CLI's JSON: {"ok", "checks": [{"name", "ok", "value", "limit", "message",
+/// "advice", "warning"}]} (axxb/lie/verdict.h).
+py::dict verdict_dict(const Verdict& v) {
+  py::list checks;
+  for (const Check& c : v.checks) {
+    py::dict d;
+    d["name"] = c.name;
+    d["ok"] = c.ok;
+    d["value"] = std::isfinite(c.value) ? py::object(py::float_(c.value)) : py::object(py::none());
+    d["limit"] = std::isfinite(c.limit) ? py::object(py::float_(c.limit)) : py::object(py::none());
+    d["message"] = c.message;
+    d["advice"] = c.advice;
+    d["warning"] = c.warning;
+    checks.append(d);
+  }
+  py::dict out;
+  out["ok"] = v.ok();
+  out["checks"] = checks;
+  return out;
+}
+
+/// A solver's answer: the 4x4 X, or with return_result the dict of the CLI's JSON keys.
+py::object solver_answer(const solvers::HandEyeSolution& s, bool return_result) {
+  if (!return_result) return to_array(s.X.matrix());
+  py::dict d;
+  d["X"] = to_array(s.X.matrix());
+  d["method"] = s.method;
+  d["covariance"] = s.covariance ? py::object(to_array(*s.covariance)) : py::object(py::none());
+  d["covariance_order"] = "omega_x omega_y omega_z v_x v_y v_z (right perturbation X exp(xi))";
+  py::dict diag;
+  for (const auto& [key, value] : s.diagnostics) diag[py::str(key)] = value;
+  d["diagnostics"] = diag;
+  d["notes"] = s.notes;
+  d["verdict"] = verdict_dict(s.verdict);
+  return std::move(d);
+}
+
 /// axxb.solve: X from motion pairs (paired methods) or from unordered sets (method "batch").
-py::array_t<double> solve(const py::handle& A_obj, const py::handle& B_obj,
-                          const std::optional<std::string>& method_arg, bool unordered) {
+py::object solve(const py::handle& A_obj, const py::handle& B_obj,
+                 const std::optional<std::string>& method_arg, bool unordered, bool force,
+                 bool return_result) {
   const std::string method = method_arg ? *method_arg : (unordered ? "batch" : "park-martin");
   if (unordered != (method == "batch")) {
     throw InvalidArgument(unordered
@@ -117,10 +155,13 @@ py::array_t<double> solve(const py::handle& A_obj, const py::handle& B_obj,
   const std::vector<lie::Se3d> B = poses_from_array(B_obj, "B");
   if (method == "batch") {
     if (A.empty() || B.empty()) throw InvalidArgument("A and B must each hold at least one motion");
+    if (return_result) throw InvalidArgument("return_result applies to the paired methods");
     lie::Se3d X;
     {
       py::gil_scoped_release release;  // numpy objects are created only after it is re-taken
-      X = unwrap(batch::solve_batch(A, B)).X;
+      batch::BatchOptions bo;
+      bo.force = force;
+      X = unwrap(batch::solve_batch(A, B, bo)).X;
     }
     return to_array(X.matrix());
   }
@@ -128,12 +169,39 @@ py::array_t<double> solve(const py::handle& A_obj, const py::handle& B_obj,
     throw InvalidArgument("paired methods need as many A as B motions: got " +
                           std::to_string(A.size()) + " and " + std::to_string(B.size()));
   }
+  solvers::SolveOptions so;
+  so.force = force;
   solvers::HandEyeSolution s;
   {
     py::gil_scoped_release release;
-    s = unwrap(solvers::solve(method, A, B));
+    s = unwrap(solvers::solve(method, A, B, so));
   }
-  return to_array(s.X.matrix());
+  return solver_answer(s, return_result);
+}
+
+/// axxb.solve_poses: X from paired absolute poses, as `axxb solve --hand --eye --pairs P`.
+py::object solve_poses(const py::handle& P_obj, const py::handle& Q_obj, const std::string& method,
+                       const std::string& pairs, bool force, bool return_result) {
+  if (pairs != "all" && pairs != "consecutive") {
+    throw InvalidArgument("pairs must be 'all' or 'consecutive', got '" + pairs + "'");
+  }
+  const std::vector<lie::Se3d> P = poses_from_array(P_obj, "P");
+  const std::vector<lie::Se3d> Q = poses_from_array(Q_obj, "Q");
+  if (P.size() != Q.size()) {
+    throw InvalidArgument("P and Q must hold as many poses: got " + std::to_string(P.size()) +
+                          " and " + std::to_string(Q.size()));
+  }
+  solvers::SolveOptions so;
+  so.force = force;
+  const solvers::PairMode mode =
+      pairs == "all" ? solvers::PairMode::kAll : solvers::PairMode::kConsecutive;
+  solvers::HandEyeSolution s;
+  {
+    py::gil_scoped_release release;
+    // As the CLI: daniilidis in the data's length unit (axxb/solvers/units.h).
+    s = unwrap(solvers::solve_poses_in_data_units(method, P, Q, mode, so, false));
+  }
+  return solver_answer(s, return_result);
 }
 
 /// axxb.mean_cov: group mean M and covariance Sigma (6x6, (omega, v)) of (n, 4, 4) poses.
@@ -544,6 +612,7 @@ py::dict solution_dict(const solvers::HandEyeSolution& s, io::Setup setup, const
   for (const auto& [key, value] : s.diagnostics) diag[py::str(key)] = value;
   d["diagnostics"] = diag;
   d["notes"] = s.notes;
+  d["verdict"] = verdict_dict(s.verdict);
   return d;
 }
 
@@ -626,15 +695,31 @@ PYBIND11_MODULE(axxb, m) {
   });
 
   m.def("solve", &solve, py::arg("A"), py::arg("B"), py::arg("method") = py::none(),
-        py::arg("unordered") = false,
+        py::arg("unordered") = false, py::kw_only(), py::arg("force") = false,
+        py::arg("return_result") = false,
         R"doc(Solves A_i X = X B_i for X = T_hand_eye; returns a 4x4 numpy array.
 
 A, B: (n, 4, 4) rigid motions, A_i = P_i^-1 P_j (hand), B_i = Q_i^-1 Q_j (eye).
 method: a name from axxb.methods(); default "park-martin" (review 3.2), or "batch" when
 unordered=True. unordered=True: A and B are unordered sets (sizes may differ, at least 10 each)
 solved by the Batch method (review 3.8, docs/math.md 4); it requires method="batch" or None.
+Paired methods hold the answer to the verdict of `axxb solve` (docs/trust.md): a failed check
+(motionless hand, one rotation axis, mm against m, a poor fit) raises axxb.DataError
+("not_determined: X is not determined by the data: <failed checks with advice>"); force=True
+returns the answer anyway. return_result=True: a dict with "X", "method", "covariance" (6x6,
+from the noise the residuals show), "diagnostics", "notes" and "verdict" ({"ok", "checks"}).
 Raises ValueError for bad shapes, non-rigid matrices, unknown methods or unequal paired sizes;
 axxb.DataError (RuntimeError) when the data cannot be answered (degenerate motion, ambiguity).)doc");
+  m.def("solve_poses", &solve_poses, py::arg("P"), py::arg("Q"), py::arg("method") = "park-martin",
+        py::arg("pairs") = "all", py::kw_only(), py::arg("force") = false,
+        py::arg("return_result") = false,
+        R"doc(X = T_hand_eye from paired absolute poses, as `axxb solve --hand --eye`.
+
+P: (n, 4, 4) hand poses T_base_hand, Q: (n, 4, 4) eye poses T_world_eye taken at the same
+instants (Q_k = W P_k X). pairs: "all" (every i < j, default) or "consecutive". method "ml" fits
+the pose model over X and W. The covariance is that of the pose model (the pairs of one log
+share noise). The verdict adds the conventions check (a log stored inverted). Refusal, force and
+return_result as in solve().)doc");
   m.def("mean_cov", &mean_cov, py::arg("H"), py::arg("weights") = py::none(),
         R"doc(Group mean and covariance of (n, 4, 4) poses (review Eqs. 50-51, docs/math.md 2).
 
@@ -687,8 +772,8 @@ and result["target"] = T_gripper_marker (docs/setups.md).
 return_result=True: a dict instead, with "R", "t", "X" (4x4), "camera" / "target" (the two
 transforms to publish) with "camera_frames" / "target_frames", "W", "covariance" (6x6 for ml,
 else None; (omega, v) right perturbation of X), "residuals" (per pair, rotation rad and
-translation), "diagnostics", "notes", "method", "setup". The solvers give no verdict (that is
-axxb.calibrate's), so there is no "verdict" key.
+translation), "diagnostics", "notes", "method", "setup", "verdict" (the checks of `axxb solve`; a failed
+one raises axxb.DataError, as axxb.solve_poses).
 The convention check runs first (check_conventions=False skips it): poses that fit far better
 with one argument pair inverted raise axxb.DataError naming both pairs (the data cannot tell
 which one is inverted). Raises ValueError for bad shapes, non-rigid matrices or unknown methods;

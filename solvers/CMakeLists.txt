@@ -38,6 +38,8 @@ axxb_add_module(solvers
     src/csdp_problem.cc
     src/heller_global.cc
     src/zhao_linf.cc
+    src/residual_covariance.cc
+    src/verdict.cc
   DEPENDS lie stats
   PRIVATE_LIBS Ceres::ceres SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense
                SUNDIALS::sunmatrixdense CSDP::CSDP

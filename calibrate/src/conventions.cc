@@ -33,7 +33,11 @@ struct PairedMotions {
 void fit(const std::vector<lie::Se3d>& A, const std::vector<lie::Se3d>& B, double expected,
          ConventionHypothesis* h) {
   h->evaluated = true;
-  Result<solvers::HandEyeSolution> s = solvers::solve("park-martin", A, B);
+  // One fit per hypothesis, wrong ones included: compared by their residuals, not judged.
+  solvers::SolveOptions unjudged;
+  unjudged.run_verdict = false;
+  unjudged.compute_covariance = false;
+  Result<solvers::HandEyeSolution> s = solvers::solve("park-martin", A, B, unjudged);
   if (!s.ok()) {
     h->error = std::string(to_string(s.error().code)) + ": " + s.error().message;
     return;

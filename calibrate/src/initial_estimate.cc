@@ -124,7 +124,11 @@ CorrespondenceStage correspondence_stage(const PoseStream& eye, const Correspond
         Error{ErrorCode::kTooFewSamples, "fewer than 2 motion pairs from the correspondences"};
     return cs;
   }
-  Result<solvers::HandEyeSolution> pm = solvers::solve("park-martin", PA, PB);
+  // The seed of the refinement, judged by calibrate's own verdict (not solve's).
+  solvers::SolveOptions seed;
+  seed.run_verdict = false;
+  seed.compute_covariance = false;
+  Result<solvers::HandEyeSolution> pm = solvers::solve("park-martin", PA, PB, seed);
   if (!pm.ok()) {
     cs.error = pm.error();
     return cs;

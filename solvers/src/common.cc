@@ -68,7 +68,7 @@ Result<HandEyeSolution> seed_solution(const char* method, const std::vector<Se3d
                           ": seed_method must be a closed-form method, not '" +
                           options.seed_method + "'");
   }
-  Result<HandEyeSolution> seed = solve(options.seed_method, A, B, options);
+  Result<HandEyeSolution> seed = solve_method(options.seed_method, A, B, options);
   if (!seed) {
     return Error{seed.error().code, std::string(method) + ": seed " + options.seed_method +
                                         " failed: " + seed.error().message};

@@ -6,6 +6,11 @@
 #include <vector>
 
 #include "axxb/solvers/solvers.h"
+#include "axxb/solvers/verdict.h"
+
+namespace ceres {
+class LossFunction;
+}
 
 namespace axxb::solvers::detail {
 
@@ -58,6 +63,44 @@ void add_residual_diagnostics(const std::vector<lie::Se3d>& A, const std::vector
                                                     const std::vector<lie::Se3d>& A,
                                                     const std::vector<lie::Se3d>& B,
                                                     const SolveOptions& options);
+
+/// ml options: sigmas >= 0 and finite (0 = estimate), loss_scale > 0 with a robust loss, a
+/// closed-form seed_method. Throws InvalidArgument.
+void check_ml_options(const SolveOptions& options);
+
+/// Whether ml estimates its sigmas (either one not given).
+inline bool estimates_sigmas(const SolveOptions& o) {
+  return !(o.sigma_rotation > 0) || !(o.sigma_translation > 0);
+}
+
+/// Whether the noise at the answer changed sigma_t / sigma_r by more than kSigmaRatioResolve
+/// from the (sr, st) the answer was whitened with (then ml re-solves once).
+bool weighting_moved(double sr, double st, const ResidualCovariance& now);
+
+/// The ceres loss of options.loss (nullptr for kNone), owned by the problem it is given to.
+ceres::LossFunction* robust_loss(const SolveOptions& options);
+
+/// The named method alone: no residual covariance, no verdict (what solve() adds). For the
+/// seeds of the iterative methods and solve_poses, which judge the answer themselves.
+[[nodiscard]] Result<HandEyeSolution> solve_method(const std::string& method,
+                                                   const std::vector<lie::Se3d>& A,
+                                                   const std::vector<lie::Se3d>& B,
+                                                   const SolveOptions& options);
+
+/// solve_poses without the covariance and the verdict (poses.cc), as solve_method.
+[[nodiscard]] Result<HandEyeSolution> solve_poses_method(const std::string& method,
+                                                         const std::vector<lie::Se3d>& P,
+                                                         const std::vector<lie::Se3d>& Q,
+                                                         PairMode mode,
+                                                         const SolveOptions& options);
+
+/// Records the residual noise in s's diagnostics ("estimated_sigma_rotation",
+/// "estimated_sigma_translation", "covariance_model") and, unless the method gave one, its
+/// covariance (verdict.cc).
+void attach_noise(const ResidualCovariance& c, HandEyeSolution* s);
+
+/// s when its verdict passed or options.force, else the verdict's refusal (kNotDetermined).
+[[nodiscard]] Result<HandEyeSolution> judged(HandEyeSolution s, const SolveOptions& options);
 
 /// Adds a note "skipped k of n motions with rotation angle < min_rotation_angle" when k > 0.
 void note_skipped(int skipped, std::size_t n, double min_angle, HandEyeSolution* out);

@@ -46,18 +46,65 @@ struct GeodesicResidual {
   }
 };
 
+// One Ceres solve with weights 1/sr, 1/st from x in place; the covariance into *cov when given.
+Result<ceres::Solver::Summary> solve_motion_model(const std::vector<Se3d>& A,
+                                                  const std::vector<Se3d>& B,
+                                                  const SolveOptions& options, double sr, double st,
+                                                  double* x, HandEyeSolution* cov) {
+  ceres::Problem problem;
+  for (std::size_t i = 0; i < A.size(); ++i) {
+    auto* f = new GeodesicResidual{A[i], B[i].inverse(), 1 / sr, 1 / st};
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GeodesicResidual, 6, 7>(f),
+                             detail::robust_loss(options), x);
+  }
+  problem.SetManifold(x, new detail::Se3RightManifold);
+  ceres::Solver::Summary summary;
+  ceres::Solve(detail::solver_options(options.max_iterations), &problem, &summary);
+  Result<bool> ok = detail::check_summary(summary, "ml");
+  if (!ok) return ok.error();
+  if (cov != nullptr) {
+    cov->covariance = detail::tangent_covariance(&problem, x, options.loss != Loss::kNone,
+                                                 "the information matrix J^T J", &cov->notes);
+  }
+  return summary;
+}
+
 }  // namespace
 
-Result<HandEyeSolution> ml(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                           const SolveOptions& options) {
-  detail::require_same_size(A, B, "ml");
-  if (!(options.sigma_rotation > 0) || !(options.sigma_translation > 0) ||
+namespace detail {
+
+void check_ml_options(const SolveOptions& options) {
+  if (!(options.sigma_rotation >= 0) || !(options.sigma_translation >= 0) ||
       !std::isfinite(options.sigma_rotation) || !std::isfinite(options.sigma_translation)) {
-    throw InvalidArgument("ml: sigma_rotation and sigma_translation must be positive and finite");
+    throw InvalidArgument(
+        "ml: sigma_rotation and sigma_translation must be finite and >= 0 (0: estimate)");
   }
   if (options.loss != Loss::kNone && !(options.loss_scale > 0)) {
     throw InvalidArgument("ml: loss_scale must be positive");
   }
+  if (options.seed_method == "ml" || options.seed_method == "horaud-nonlinear") {
+    throw InvalidArgument("ml: seed_method must be a closed-form method, not '" +
+                          options.seed_method + "'");
+  }
+}
+
+bool weighting_moved(double sr, double st, const ResidualCovariance& now) {
+  const double ratio = (now.sigma_translation / now.sigma_rotation) / (st / sr);
+  return std::abs(std::log(ratio)) > std::log(kSigmaRatioResolve);
+}
+
+ceres::LossFunction* robust_loss(const SolveOptions& options) {
+  if (options.loss == Loss::kHuber) return new ceres::HuberLoss(options.loss_scale);
+  if (options.loss == Loss::kCauchy) return new ceres::CauchyLoss(options.loss_scale);
+  return nullptr;
+}
+
+}  // namespace detail
+
+Result<HandEyeSolution> ml(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
+                           const SolveOptions& options) {
+  detail::require_same_size(A, B, "ml");
+  detail::check_ml_options(options);
   Result<MotionCheck> check = check_motions(A, B, options);
   if (!check) return Error{check.error().code, "ml: " + check.error().message};
   Result<HandEyeSolution> seed = detail::seed_solution("ml", A, B, options);
@@ -65,36 +112,49 @@ Result<HandEyeSolution> ml(const std::vector<Se3d>& A, const std::vector<Se3d>& 
 
   double x[7];
   detail::to_parameters(seed->X, x);
-  ceres::Problem problem;
-  const double wr = 1 / options.sigma_rotation, wt = 1 / options.sigma_translation;
-  for (std::size_t i = 0; i < A.size(); ++i) {
-    ceres::LossFunction* loss = nullptr;
-    if (options.loss == Loss::kHuber) loss = new ceres::HuberLoss(options.loss_scale);
-    if (options.loss == Loss::kCauchy) loss = new ceres::CauchyLoss(options.loss_scale);
-    auto* f = new GeodesicResidual{A[i], B[i].inverse(), wr, wt};
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GeodesicResidual, 6, 7>(f), loss, x);
-  }
-  problem.SetManifold(x, new detail::Se3RightManifold);
-  ceres::Solver::Summary summary;
-  ceres::Solve(detail::solver_options(options.max_iterations), &problem, &summary);
-  Result<bool> ok = detail::check_summary(summary, "ml");
-  if (!ok) return ok.error();
-
+  // Sigmas not given: the seed's residual noise, then the answer's (re-solving once when the
+  // weighting moved; SolveOptions::sigma_rotation).
+  const bool estimate = detail::estimates_sigmas(options);
+  auto noise_at = [&](const Se3d& X) {
+    return motion_residual_covariance(A, B, X, options.sigma_rotation, options.sigma_translation);
+  };
+  ResidualCovariance noise = noise_at(seed->X);
+  double sr = noise.sigma_rotation, st = noise.sigma_translation;
+  if (!estimate) sr = options.sigma_rotation, st = options.sigma_translation;
   HandEyeSolution out;
+  const bool ceres_cov = options.compute_covariance && !estimate;
+  Result<ceres::Solver::Summary> summary =
+      solve_motion_model(A, B, options, sr, st, x, ceres_cov ? &out : nullptr);
+  if (!summary) return summary.error();
+  if (estimate) {
+    noise = noise_at(detail::from_parameters(x));
+    const bool resolve = detail::weighting_moved(sr, st, noise);
+    sr = noise.sigma_rotation;
+    st = noise.sigma_translation;
+    if (resolve) {
+      summary = solve_motion_model(A, B, options, sr, st, x, nullptr);
+      if (!summary) return summary.error();
+      out.notes.push_back("re-solved with the sigmas of the first answer's residuals");
+    }
+  }
+
   out.X = detail::from_parameters(x);
   out.method = "ml";
   detail::add_residual_diagnostics(A, B, &out);
-  out.diagnostics["initial_cost"] = summary.initial_cost;
-  out.diagnostics["final_cost"] = summary.final_cost;
-  out.diagnostics["iterations"] = static_cast<double>(summary.iterations.size());
-  out.diagnostics["whitened_rms"] =
-      std::sqrt(2 * summary.final_cost / (6.0 * static_cast<double>(A.size())));
-  out.notes.push_back("seeded by " + options.seed_method);
-
-  if (options.compute_covariance) {
-    out.covariance = detail::tangent_covariance(&problem, x, options.loss != Loss::kNone,
-                                                "the information matrix J^T J", &out.notes);
+  out.diagnostics["initial_cost"] = summary->initial_cost;
+  out.diagnostics["final_cost"] = summary->final_cost;
+  out.diagnostics["iterations"] = static_cast<double>(summary->iterations.size());
+  double wss = 0;  // sum |D r|^2 in the sigmas used (~1 per component when they fit)
+  const Se3d Xf = out.X, Xfi = Xf.inverse();
+  for (std::size_t i = 0; i < A.size(); ++i) {
+    const Vector6d r = (B[i].inverse() * Xfi * A[i] * Xf).log();
+    wss += r.head<3>().squaredNorm() / (sr * sr) + r.tail<3>().squaredNorm() / (st * st);
   }
+  out.diagnostics["whitened_rms"] = std::sqrt(wss / (6.0 * static_cast<double>(A.size())));
+  out.diagnostics["sigma_rotation"] = sr;
+  out.diagnostics["sigma_translation"] = st;
+  out.notes.push_back("seeded by " + options.seed_method +
+                      (estimate ? "; sigmas estimated from the residuals" : ""));
   return out;
 }
 

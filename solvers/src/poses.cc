@@ -203,21 +203,37 @@ struct PoseResidual {
   }
 };
 
+// One Ceres solve of the pose model with weights 1/sr, 1/st from (x, w) in place; the covariance
+// of X (W marginalized) into *cov when cov is given.
+Result<ceres::Solver::Summary> solve_pose_model(const std::vector<Se3d>& P,
+                                                const std::vector<Se3d>& Q,
+                                                const SolveOptions& options, double sr, double st,
+                                                double* x, double* w, HandEyeSolution* cov) {
+  ceres::Problem problem;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    auto* f = new PoseResidual{P[i], Q[i].inverse(), 1 / sr, 1 / st};
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PoseResidual, 6, 7, 7>(f),
+                             detail::robust_loss(options), x, w);
+  }
+  problem.SetManifold(x, new detail::Se3RightManifold);
+  problem.SetManifold(w, new detail::Se3RightManifold);
+  ceres::Solver::Summary summary;
+  ceres::Solve(detail::solver_options(options.max_iterations), &problem, &summary);
+  Result<bool> ok = detail::check_summary(summary, "ml");
+  if (!ok) return ok.error();
+  if (cov != nullptr) {
+    cov->covariance = detail::tangent_covariance(&problem, x, options.loss != Loss::kNone,
+                                                 "the information matrix of (X, W)", &cov->notes);
+  }
+  return summary;
+}
+
 Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<Se3d>& Q,
                                  PairMode mode, const SolveOptions& options) {
-  if (!(options.sigma_rotation > 0) || !(options.sigma_translation > 0) ||
-      !std::isfinite(options.sigma_rotation) || !std::isfinite(options.sigma_translation)) {
-    throw InvalidArgument("ml: sigma_rotation and sigma_translation must be positive and finite");
-  }
-  if (options.loss != Loss::kNone && !(options.loss_scale > 0)) {
-    throw InvalidArgument("ml: loss_scale must be positive");
-  }
-  if (options.seed_method == "ml" || options.seed_method == "horaud-nonlinear") {
-    throw InvalidArgument("ml: seed_method must be a closed-form method, not '" +
-                          options.seed_method + "'");
-  }
+  detail::check_ml_options(options);
   // The seed runs the degeneracy check on the motions of the mode.
-  Result<HandEyeSolution> seed = solve_poses(options.seed_method, P, Q, mode, options);
+  Result<HandEyeSolution> seed =
+      detail::solve_poses_method(options.seed_method, P, Q, mode, options);
   if (!seed) {
     return Error{seed.error().code,
                  "ml: seed " + options.seed_method + " failed: " + seed.error().message};
@@ -236,23 +252,32 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   double x[7], w[7];
   detail::to_parameters(seed->X, x);
   detail::to_parameters(W0, w);
-  ceres::Problem problem;
-  const double wr = 1 / options.sigma_rotation, wt = 1 / options.sigma_translation;
-  for (std::size_t i = 0; i < P.size(); ++i) {
-    ceres::LossFunction* loss = nullptr;
-    if (options.loss == Loss::kHuber) loss = new ceres::HuberLoss(options.loss_scale);
-    if (options.loss == Loss::kCauchy) loss = new ceres::CauchyLoss(options.loss_scale);
-    auto* f = new PoseResidual{P[i], Q[i].inverse(), wr, wt};
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PoseResidual, 6, 7, 7>(f), loss, x, w);
-  }
-  problem.SetManifold(x, new detail::Se3RightManifold);
-  problem.SetManifold(w, new detail::Se3RightManifold);
-  ceres::Solver::Summary summary;
-  ceres::Solve(detail::solver_options(options.max_iterations), &problem, &summary);
-  Result<bool> ok = detail::check_summary(summary, "ml");
-  if (!ok) return ok.error();
-
+  // Sigmas not given: the seed's residual noise, then the answer's (re-solving once when the
+  // weighting moved; SolveOptions::sigma_rotation).
+  const bool estimate = detail::estimates_sigmas(options);
+  auto noise_at = [&](const Se3d& X) {
+    return pose_residual_covariance(P, Q, X, options.sigma_rotation, options.sigma_translation);
+  };
+  ResidualCovariance noise = noise_at(seed->X);
+  double sr = noise.sigma_rotation, st = noise.sigma_translation;
+  if (!estimate) sr = options.sigma_rotation, st = options.sigma_translation;
   HandEyeSolution out;
+  const bool ceres_cov = options.compute_covariance && !estimate;
+  Result<ceres::Solver::Summary> summary =
+      solve_pose_model(P, Q, options, sr, st, x, w, ceres_cov ? &out : nullptr);
+  if (!summary) return summary.error();
+  if (estimate) {
+    noise = noise_at(detail::from_parameters(x));
+    const bool resolve = detail::weighting_moved(sr, st, noise);
+    sr = noise.sigma_rotation;
+    st = noise.sigma_translation;
+    if (resolve) {
+      summary = solve_pose_model(P, Q, options, sr, st, x, w, nullptr);
+      if (!summary) return summary.error();
+      out.notes.push_back("re-solved with the sigmas of the first answer's residuals");
+    }
+  }
+
   out.X = detail::from_parameters(x);
   out.method = "ml";
   const Se3d W = detail::from_parameters(w);
@@ -266,32 +291,48 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   const double np = static_cast<double>(P.size());
   out.diagnostics["pose_rotation_residual_rms"] = std::sqrt(pr / np);
   out.diagnostics["pose_translation_residual_rms"] = std::sqrt(pt / np);
-  out.diagnostics["initial_cost"] = summary.initial_cost;
-  out.diagnostics["final_cost"] = summary.final_cost;
-  out.diagnostics["iterations"] = static_cast<double>(summary.iterations.size());
-  out.diagnostics["whitened_rms"] = std::sqrt(2 * summary.final_cost / (6.0 * np));
+  out.diagnostics["initial_cost"] = summary->initial_cost;
+  out.diagnostics["final_cost"] = summary->final_cost;
+  out.diagnostics["iterations"] = static_cast<double>(summary->iterations.size());
+  // sqrt(mean |D r|^2) in the sigmas used: ~1 when they fit the residuals.
+  out.diagnostics["whitened_rms"] = std::sqrt((pr / (sr * sr) + pt / (st * st)) / (6.0 * np));
+  out.diagnostics["sigma_rotation"] = sr;
+  out.diagnostics["sigma_translation"] = st;
   out.notes.push_back(
       "pose model Q_i = W P_i X exp(eta_i) (W estimated and marginalized), seeded by " +
-      options.seed_method);
-
-  if (options.compute_covariance) {
-    out.covariance = detail::tangent_covariance(&problem, x, options.loss != Loss::kNone,
-                                                "the information matrix of (X, W)", &out.notes);
-  }
+      options.seed_method + (estimate ? "; sigmas estimated from the residuals" : ""));
   return out;
 }
 
 }  // namespace
 
-Result<HandEyeSolution> solve_poses(const std::string& method, const std::vector<Se3d>& P,
-                                    const std::vector<Se3d>& Q, PairMode mode,
-                                    const SolveOptions& options) {
-  detail::require_same_size(P, Q, "solve_poses");
+namespace detail {
+
+Result<HandEyeSolution> solve_poses_method(const std::string& method, const std::vector<Se3d>& P,
+                                           const std::vector<Se3d>& Q, PairMode mode,
+                                           const SolveOptions& options) {
+  require_same_size(P, Q, "solve_poses");
   if (method == "park-martin" && mode == PairMode::kAll)
     return park_martin_all_pairs(P, Q, options);
   if (method == "ml") return ml_poses(P, Q, mode, options);
   const MotionPairs m = relative_motions(P, Q, mode);
-  return solve(method, m.A, m.B, options);
+  return solve_method(method, m.A, m.B, options);
+}
+
+}  // namespace detail
+
+Result<HandEyeSolution> solve_poses(const std::string& method, const std::vector<Se3d>& P,
+                                    const std::vector<Se3d>& Q, PairMode mode,
+                                    const SolveOptions& options) {
+  Result<HandEyeSolution> r = detail::solve_poses_method(method, P, Q, mode, options);
+  if (!r.ok() || (!options.run_verdict && !options.compute_covariance)) return r;
+  HandEyeSolution s = std::move(r).value();
+  // The pose model whatever the mode: pairs of one log share pose noise (solvers.h).
+  const ResidualCovariance noise = pose_residual_covariance(P, Q, s.X);
+  detail::attach_noise(noise, &s);
+  if (!options.run_verdict) return s;
+  s.verdict = solve_poses_verdict(P, Q, s, noise, options);
+  return detail::judged(std::move(s), options);
 }
 
 }  // namespace axxb::solvers

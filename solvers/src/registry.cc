@@ -69,15 +69,34 @@ const std::vector<MethodInfo>& methods() {
   return list;
 }
 
-Result<HandEyeSolution> solve(const std::string& method, const std::vector<lie::Se3d>& A,
-                              const std::vector<lie::Se3d>& B, const SolveOptions& options) {
-  detail::require_same_size(A, B, "solve");
+namespace detail {
+
+Result<HandEyeSolution> solve_method(const std::string& method, const std::vector<lie::Se3d>& A,
+                                     const std::vector<lie::Se3d>& B, const SolveOptions& options) {
+  require_same_size(A, B, "solve");
   for (const Entry& e : entries()) {
     if (e.info.name == method) return e.fn(A, B, options);
   }
   std::string names;
   for (const Entry& e : entries()) names += (names.empty() ? "" : ", ") + e.info.name;
   throw InvalidArgument("unknown hand-eye method '" + method + "'; known methods: " + names);
+}
+
+}  // namespace detail
+
+Result<HandEyeSolution> solve(const std::string& method, const std::vector<lie::Se3d>& A,
+                              const std::vector<lie::Se3d>& B, const SolveOptions& options) {
+  Result<HandEyeSolution> r = detail::solve_method(method, A, B, options);
+  if (!r.ok() || (!options.run_verdict && !options.compute_covariance)) return r;
+  HandEyeSolution s = std::move(r).value();
+  // The motion model: these motions are all solve() knows (solve_poses uses the pose model).
+  // Sigmas always estimated: they are the noise floor of the verdict's checks (ml keeps the
+  // covariance of the sigmas a caller gave it).
+  const ResidualCovariance noise = motion_residual_covariance(A, B, s.X);
+  detail::attach_noise(noise, &s);
+  if (!options.run_verdict) return s;
+  s.verdict = solve_verdict(A, B, s, noise, options);
+  return detail::judged(std::move(s), options);
 }
 
 }  // namespace axxb::solvers

@@ -1,8 +1,9 @@
 find_package(Ceres 2.1 REQUIRED)
 axxb_add_test(solvers_test
   SOURCES exact_test.cc degeneracy_test.cc property_test.cc ml_test.cc gradient_test.cc
-          daniilidis_noise_test.cc poses_test.cc
-  LIBS axxb::solvers Ceres::ceres)
+          daniilidis_noise_test.cc poses_test.cc verdict_test.cc
+  LIBS axxb::solvers axxb::io Ceres::ceres)
+target_compile_definitions(solvers_test PRIVATE AXXB_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 # ml_test.cc checks the internal SE(3) manifold (solvers/src/se3_manifold.h) with Ceres' own
 # manifold invariants.
 target_include_directories(solvers_test PRIVATE ${PROJECT_SOURCE_DIR}/solvers/src)

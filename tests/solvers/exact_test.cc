@@ -151,7 +151,7 @@ TEST(Solvers, CallerErrorsThrow) {
   B = eye_motions(A, random_x(rng), rng);
   EXPECT_THROW((void)ml(A, B, o), InvalidArgument);
   o = SolveOptions{};
-  o.sigma_rotation = 0;
+  o.sigma_rotation = -1;  // 0 means "estimate from the residuals" (solvers.h)
   EXPECT_THROW((void)ml(A, B, o), InvalidArgument);
 }
 
@@ -243,8 +243,10 @@ TEST(Solvers, SmallMotionsAreSkippedForAxesButStillWork) {
     ASSERT_TRUE(s.ok()) << m;
     EXPECT_LE(rotation_error(X, s->X), kExact) << m;
     EXPECT_LE(translation_error(X, s->X), kExact) << m;
-    ASSERT_FALSE(s->notes.empty()) << m;
-    EXPECT_NE(s->notes.back().find("skipped 1 of 5"), std::string::npos) << m;
+    bool skipped = false;  // solve() appends the covariance's note after the method's
+    for (const std::string& n : s->notes)
+      skipped = skipped || n.find("skipped 1 of 5") != std::string::npos;
+    EXPECT_TRUE(skipped) << m;
   }
 }
 

@@ -39,6 +39,8 @@
 
 #include "axxb/lie/core.h"
 #include "axxb/lie/se3.h"
+#include "axxb/lie/verdict.h"
+#include "axxb/solvers/verdict_options.h"
 
 namespace axxb::solvers {
 
@@ -51,9 +53,17 @@ struct HandEyeSolution {
   /// documented by each method.
   std::map<std::string, double> diagnostics;
   std::vector<std::string> notes;  ///< human-readable remarks (skipped pairs, choices made)
-  /// Covariance of xi in X_true = X exp(xi), (omega, v) order, when the method estimates one
-  /// (ml only).
+  /// Covariance of xi in X_true = X exp(xi), (omega, v) order. solve() and solve_poses() give
+  /// every method one: ml's own (ceres::Covariance) when the caller gave both sigmas, else the
+  /// residual-noise covariance of axxb/solvers/verdict.h (docs/math.md 14) at the answer, in
+  /// the noise the residuals show ("estimated_sigma_rotation", "estimated_sigma_translation",
+  /// "covariance_model": 0 motion model, 1 pose model). Empty when the information matrix is
+  /// singular, and from the per-method functions (park_martin() etc.), which give none.
   std::optional<Matrix6d> covariance;
+  /// The checks solve() / solve_poses() held the answer to (axxb/solvers/verdict.h). A returned
+  /// answer has verdict.ok() unless SolveOptions::force; empty from the per-method functions
+  /// and with SolveOptions::run_verdict false.
+  Verdict verdict;
 };
 
 /// Robust loss for the Ceres-based methods, applied to the squared whitened residual norm.
@@ -79,14 +89,32 @@ struct SolveOptions {
   std::string seed_method = "park-martin";
   /// ml noise model: B_i = X^-1 A_i X exp(eta_i), eta_i ~ N(0, diag(sigma_r^2 I3, sigma_t^2 I3))
   /// (all noise referred to the eye side). The residual log^v(B_i^-1 X^-1 A_i X) is whitened
-  /// by these; the returned covariance is in the same units.
-  double sigma_rotation = 1e-3;     ///< rad
-  double sigma_translation = 1e-3;  ///< input units
+  /// by these; the returned covariance is in the same units. 0 (the default): not given, so
+  /// estimated from the residuals (RMS per component with the degrees-of-freedom correction
+  /// n_res / (n_res - p), p = 6, or 12 for the pose model with W): first at the seed, then again
+  /// at the answer, re-solving once when the ratio sigma_t / sigma_r moved by more than
+  /// kSigmaRatioResolve; reported as "estimated_sigma_rotation" / "estimated_sigma_translation".
+  /// A fixed default would be wrong in any other unit or noise level (1e-3 gave a whitened RMS
+  /// of 6.05 on data/usda_ds1, a covariance 36 x too small).
+  double sigma_rotation = 0;     ///< rad; 0 = estimate
+  double sigma_translation = 0;  ///< input units; 0 = estimate
   Loss loss = Loss::kNone;
   /// Scale of the robust loss in whitened units (residual norm at which it departs from L2).
   double loss_scale = 3.0;
-  /// ml: estimate the covariance of X with ceres::Covariance.
+  /// Estimate the covariance of X (ml: ceres::Covariance with given sigmas; every method: the
+  /// residual-noise covariance, which the identifiability checks of the verdict need).
   bool compute_covariance = true;
+
+  // --- The verdict of solve() / solve_poses() (axxb/solvers/verdict.h, docs/trust.md) ---
+  /// Return the answer although a check failed (verdict.ok() false) instead of
+  /// Error{kNotDetermined, ...}.
+  bool force = false;
+  /// false: no verdict at all (HandEyeSolution::verdict empty, nothing refused). Only for
+  /// callers that judge the answer themselves and never hand it to a user as is: seeds of the
+  /// iterative methods, the fits of the convention hypotheses (one of which is wrong by
+  /// design), calibrate's initial estimate (calibrate has its own verdict).
+  bool run_verdict = true;
+  SolveVerdictOptions verdict;
   /// horaud-nonlinear (Eq. 34): weights of the translation and rotation-axis terms. The
   /// translation term is divided by the mean |t_A|^2 so that the default 1:1 is unit-free.
   double lambda_translation = 1.0;
@@ -126,8 +154,13 @@ struct MethodInfo {
 /// The methods solve() accepts, in the order of the review. Each is implemented and tested.
 const std::vector<MethodInfo>& methods();
 
-/// Runs the named method (a name from methods()). Throws InvalidArgument for an unknown name or
-/// A.size() != B.size().
+/// Runs the named method (a name from methods()), then (unless options.run_verdict is false)
+/// gives the answer the residual-noise covariance (motion model: the motions are taken as
+/// independent, which motions formed from overlapping poses are not: use solve_poses for pose
+/// logs) and the verdict of solve_verdict() (axxb/solvers/verdict.h). Returns the method's own
+/// errors, or Error{kNotDetermined, "X is not determined by the data: <failed checks with
+/// advice>"} when a check fails and options.force is false. Throws InvalidArgument for an
+/// unknown name or A.size() != B.size().
 [[nodiscard]] Result<HandEyeSolution> solve(const std::string& method,
                                             const std::vector<lie::Se3d>& A,
                                             const std::vector<lie::Se3d>& B,
@@ -160,6 +193,10 @@ MotionPairs relative_motions(const std::vector<lie::Se3d>& P, const std::vector<
 ///    motion model of solve("ml") (independent noise per motion) only approximates.
 /// Diagnostics "rotation_residual_rms" / "translation_residual_rms" are over the pairs of mode;
 /// ml adds "pose_rotation_residual_rms" (rad) and "pose_translation_residual_rms".
+/// The covariance is always that of the pose model (W estimated at X and marginalized;
+/// "covariance_model" = 1): the n(n-1)/2 pairs of PairMode::kAll, and even consecutive pairs,
+/// share pose noise, so a motion-model covariance would pretend they are independent. The
+/// verdict is solve_poses_verdict() (the motion checks plus the conventions check).
 /// Throws and returns as solve().
 [[nodiscard]] Result<HandEyeSolution> solve_poses(const std::string& method,
                                                   const std::vector<lie::Se3d>& P,

@@ -8,13 +8,13 @@
 //    SVD, so the unit weights one against the other. On data/usda_ds1 the same poses give X
 //    0.5 deg / 51 mm from the reference in metres and 27 deg / 2.3 m in millimetres (cv2's
 //    DANIILIDIS does the same: 27 deg in mm).
-//  * ml whitens by sigma_rotation (rad) and sigma_translation (length units), 1e-3 each by
-//    default: right for metres and millimetre-level noise, 1000x off for millimetres.
-// Both get the weighting of the noise the data show: a unit-equivariant first fit (park-martin
-// on the same pairs) gives the per-pose residuals of Q_k = W P_k X, whose RMS per axis are
-// sigma_r (rad) and sigma_t (length). ml uses them as its sigmas (unless the caller gave them);
-// daniilidis solves in the length unit sigma_t / sigma_r (one unit of translation noise weighs
-// as one radian of rotation noise), and X's translation is scaled back. Exact data (residuals at
+//  * ml whitens by sigma_rotation (rad) and sigma_translation (length units); it estimates
+//    them from its own residuals unless given (solvers.h), so it needs nothing from here.
+// daniilidis gets the weighting of the noise the data show: a unit-equivariant first fit
+// (park-martin on the same pairs) gives the per-pose residuals of Q_k = W P_k X, whose RMS per
+// axis are sigma_r (rad) and sigma_t (length); daniilidis solves in the length unit
+// sigma_t / sigma_r (one unit of translation noise weighs as one radian of rotation noise), and
+// X's translation (and covariance) is scaled back. Exact data (residuals at
 // rounding level) keep the defaults: there is no noise to weigh.
 #pragma once
 
@@ -62,7 +62,6 @@ inline PoseNoise pose_noise(const std::vector<lie::Se3d>& P, const std::vector<l
 /// What solve_poses_in_data_units did: the length unit it solved in (1: the input's) and notes.
 struct DataUnits {
   double length_scale = 1;  ///< translations were divided by this for the solve
-  bool sigmas_from_data = false;
   PoseNoise noise;
 };
 
@@ -70,7 +69,10 @@ struct DataUnits {
 /// refused fit: the method's own run then reports the problem).
 inline bool data_noise(const std::vector<lie::Se3d>& P, const std::vector<lie::Se3d>& Q,
                        PairMode mode, const SolveOptions& options, PoseNoise* out) {
-  const Result<HandEyeSolution> seed = solve_poses("park-martin", P, Q, mode, options);
+  SolveOptions unjudged = options;  // a first fit for the noise level, judged by the real one
+  unjudged.run_verdict = false;
+  unjudged.compute_covariance = false;
+  const Result<HandEyeSolution> seed = solve_poses("park-martin", P, Q, mode, unjudged);
   if (!seed.ok()) return false;
   *out = pose_noise(P, Q, seed->X);
   double scale = 0;
@@ -89,16 +91,12 @@ inline bool data_noise(const std::vector<lie::Se3d>& P, const std::vector<lie::S
     const std::string& method, const std::vector<lie::Se3d>& P, const std::vector<lie::Se3d>& Q,
     PairMode mode, SolveOptions options, bool sigmas_given, DataUnits* units = nullptr) {
   DataUnits u;
-  const bool ml = method == "ml" && !sigmas_given;
-  if ((ml || method == "daniilidis") && P.size() == Q.size() && !P.empty() &&
+  // ml estimates its sigmas from its own residuals (SolveOptions::sigma_rotation = 0 means
+  // "not given"), so only daniilidis needs the first fit here; sigmas_given is kept for callers.
+  (void)sigmas_given;
+  if (method == "daniilidis" && P.size() == Q.size() && !P.empty() &&
       data_noise(P, Q, mode, options, &u.noise)) {
-    if (ml) {
-      options.sigma_rotation = u.noise.rotation;
-      options.sigma_translation = u.noise.translation;
-      u.sigmas_from_data = true;
-    } else {
-      u.length_scale = u.noise.translation / u.noise.rotation;
-    }
+    u.length_scale = u.noise.translation / u.noise.rotation;
   }
   std::vector<lie::Se3d> Ps = P, Qs = Q;
   if (u.length_scale != 1) {
@@ -110,19 +108,20 @@ inline bool data_noise(const std::vector<lie::Se3d>& P, const std::vector<lie::S
   HandEyeSolution s = std::move(r).value();
   if (u.length_scale != 1) {
     s.X = lie::Se3d(s.X.so3(), s.X.translation() * u.length_scale);
-    auto it = s.diagnostics.find("translation_residual_rms");  // back in the input's units
-    if (it != s.diagnostics.end()) it->second *= u.length_scale;
+    for (const char* key : {"translation_residual_rms", "estimated_sigma_translation"}) {
+      auto it = s.diagnostics.find(key);  // back in the input's units
+      if (it != s.diagnostics.end()) it->second *= u.length_scale;
+    }
+    if (s.covariance) {  // xi = (omega, v): v in the solve's length unit
+      s.covariance->bottomRows<3>() *= u.length_scale;
+      s.covariance->rightCols<3>() *= u.length_scale;
+    }
     s.notes.push_back(
         "solved in the length unit sigma_t / sigma_r = " + std::to_string(u.length_scale) +
         " input units (the data's noise ratio; daniilidis weighs rotation against "
         "translation by the unit)");
   }
-  if (u.sigmas_from_data) {
-    s.notes.push_back("ml sigmas from the data (park-martin residual RMS per axis): " +
-                      std::to_string(u.noise.rotation) + " rad, " +
-                      std::to_string(u.noise.translation) + " length units");
-  }
-  if (u.length_scale != 1 || u.sigmas_from_data) {
+  if (u.length_scale != 1) {
     s.diagnostics["length_scale"] = u.length_scale;
     s.diagnostics["noise_rotation"] = u.noise.rotation;
     s.diagnostics["noise_translation"] = u.noise.translation;
