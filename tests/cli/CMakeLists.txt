@@ -42,6 +42,9 @@ axxb_add_cli_test(cli_guard_test guard_test.cc)
 # problem, --force answers with "ok": false, --report shows a refusal.
 axxb_add_cli_test(cli_verdict_test verdict_cli_test.cc)
 target_link_libraries(cli_verdict_test PRIVATE axxb::io)
+# The verdict of `axxb solve` (degenerate corpus, usda_ds1, --force).
+axxb_add_cli_test(cli_solve_verdict_test solve_verdict_test.cc)
+target_link_libraries(cli_solve_verdict_test PRIVATE axxb::io)
 
 # The OpenCV / ROS user's path: result formats for ROS tools, --setup, --pairs auto on usda_ds1.
 axxb_add_cli_test(cli_ros_test ros_test.cc)

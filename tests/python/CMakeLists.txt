@@ -12,7 +12,7 @@ if(TARGET axxb)
   list(APPEND env "AXXB_EXE=$<TARGET_FILE:axxb>")
 endif()
 foreach(cls ImportTest SolveTest ErrorTest SameValidationAsFilesTest MeanCovTest QuaternionHelperTest CalibrateTest
-            CliKeysTest InstallTest)
+            CliKeysTest InstallTest SolveVerdictTest)
   add_test(NAME python.${cls}
            COMMAND ${AXXB_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_axxb.py ${cls})
   set_tests_properties(python.${cls} PROPERTIES

@@ -529,5 +529,66 @@ class InstallTest(unittest.TestCase):
             self.assertIn("park-martin", out)
 
 
+def solve_verdict_poses(kind, noise, seed=3, n=30):
+    """Paired poses P_k (hand), Q_k = W P_k X exp(eta_k) (eye), noise on both logs; kind:
+    general, still (the hand never moves), single_axis (rotation about z only)."""
+    rng = np.random.default_rng(seed)
+    W = se3_exp([0.3, -0.2, 0.5, 1.0, -2.0, 0.5])
+    P0 = se3_exp([0.4, 0.1, -0.3, 0.3, 0.2, 0.6])
+    P, Q = [], []
+    for _ in range(n):
+        if kind == "general":
+            xi = np.concatenate([0.5 * rng.standard_normal(3), 0.3 * rng.standard_normal(3)])
+        elif kind == "single_axis":
+            xi = np.concatenate([[0, 0, 1.5 * rng.standard_normal()], 0.3 * rng.standard_normal(3)])
+        else:
+            xi = np.zeros(6)
+        p = P0 @ se3_exp(xi)
+        P.append(p @ se3_exp(noise * rng.standard_normal(6)))
+        Q.append(W @ p @ TRUE_X @ se3_exp(noise * rng.standard_normal(6)))
+    return np.stack(P), np.stack(Q)
+
+
+class SolveVerdictTest(unittest.TestCase):
+    """axxb.solve_poses holds X to the verdict of `axxb solve` (docs/trust.md): degenerate data
+    at pose noise 0, 1e-5 and 1e-3 raise DataError naming the problem; force=True answers with
+    verdict ok False; good data pass."""
+
+    def refused(self, P, Q, reasons):
+        with self.assertRaises(axxb.DataError) as cm:
+            axxb.solve_poses(P, Q)
+        msg = str(cm.exception)
+        self.assertTrue(any(r in msg for r in reasons), msg)
+        self.assertTrue(msg.startswith("not_determined") or msg.startswith("degenerate"), msg)
+
+    def test_degenerate_corpus_refused(self):
+        for noise in (0.0, 1e-5, 1e-3):
+            P, Q = solve_verdict_poses("still", noise)
+            self.refused(P, Q, ["excitation", "pure translations", "too little rotation"])
+            P, Q = solve_verdict_poses("single_axis", noise)
+            self.refused(P, Q, ["rotation_axes", "parallel"])
+            P, Q = solve_verdict_poses("general", noise)
+            mm = P.copy()
+            mm[:, :3, 3] *= 1000
+            self.refused(mm, Q, ["hand in mm, eye in m"])
+            self.refused(P, np.stack([inv(q) for q in Q]), ["conventions: ", "fit_rotation"])
+
+    def test_good_data_pass_and_force(self):
+        P, Q = solve_verdict_poses("general", 1e-3)
+        for method in ("park-martin", "andreff", "daniilidis", "ml"):
+            r = axxb.solve_poses(P, Q, method=method, return_result=True)
+            self.assertTrue(r["verdict"]["ok"], (method, r["verdict"]))
+            self.assertEqual(r["covariance"].shape, (6, 6))
+            self.assertIn("estimated_sigma_rotation", r["diagnostics"])
+        P, Q = solve_verdict_poses("single_axis", 1e-3)
+        r = axxb.solve_poses(P, Q, force=True, return_result=True)
+        self.assertFalse(r["verdict"]["ok"])
+        names = [c["name"] for c in r["verdict"]["checks"] if not c["ok"]]
+        self.assertIn("rotation_axes", names)
+        A, B = exact_motions(20, 1)
+        r = axxb.solve(A, B, return_result=True)
+        self.assertTrue(r["verdict"]["ok"], r["verdict"])
+
+
 if __name__ == "__main__":
     unittest.main(argv=sys.argv, verbosity=2)

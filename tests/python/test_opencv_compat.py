@@ -126,7 +126,8 @@ class ExactTest(unittest.TestCase):
         self.assertEqual(r["setup"], "eye-in-hand")
         self.assertEqual(len(r["residuals"]["rotation"]), 12 * 11 // 2)
         self.assertLess(np.max(r["residuals"]["translation"]), EXACT_TOL)
-        self.assertNotIn("verdict", r)
+        # The solvers now judge their answer too (the checks of `axxb solve`, docs/trust.md).
+        self.assertTrue(r["verdict"]["ok"], r["verdict"])
 
     def test_robot_world_hand_eye(self):
         X, W, P, Q = exact_scene(np.random.default_rng(4))

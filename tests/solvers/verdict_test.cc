@@ -1,4 +1,4 @@
-// The residual-noise covariance (axxb/solvers/verdict.h, docs/math.md 14) and the verdict of
+// The residual-noise covariance (axxb/solvers/verdict.h, docs/math.md 15) and the verdict of
 // solve() / solve_poses() (docs/trust.md): the covariance covers the error on data of known
 // noise; degenerate data (motionless, one rotation axis, mm against m, an inverted log) are
 // refused at pose noise 0, 1e-5 and 1e-3 naming the problem; good data pass.
@@ -53,7 +53,7 @@ TEST(ResidualCovariance, MotionModelCovers) {
       // Unequal sigmas for ml. A closed-form method's covariance is the ml (Cramer-Rao) bound
       // at its answer: it covers the method's error while the method is near-efficient (equal
       // sigmas here: 1.06); with sigma_r = 4 sigma_t park-martin's error is 1.75 x the bound
-      // (mean d2 per dof 3.08), which docs/math.md 14 states.
+      // (mean d2 per dof 3.08), which docs/math.md 15 states.
       const bool unequal = method == "ml";
       const auto B = testing::eye_motions(A, X, rng, unequal ? 2e-3 : 1e-3, unequal ? 5e-4 : 1e-3);
       const Result<HandEyeSolution> s = solve(method, A, B);
