@@ -330,7 +330,7 @@ void attach_noise(const ResidualCovariance& c, HandEyeSolution* s) {
   if (s->covariance) return;  // ml's own, in the sigmas the caller gave
   s->covariance = c.covariance;
   s->notes.push_back(
-      std::string("covariance from the residual noise (docs/math.md 14), ") +
+      std::string("covariance from the residual noise (docs/math.md 15), ") +
       (c.pose_model ? "pose model Q_k = W P_k X exp(eta_k), W marginalized (pairs of one pose "
                       "log share noise, so the motions are not taken as independent)"
                     : "motion model: the motions taken as independent") +

@@ -55,7 +55,7 @@ struct HandEyeSolution {
   std::vector<std::string> notes;  ///< human-readable remarks (skipped pairs, choices made)
   /// Covariance of xi in X_true = X exp(xi), (omega, v) order. solve() and solve_poses() give
   /// every method one: ml's own (ceres::Covariance) when the caller gave both sigmas, else the
-  /// residual-noise covariance of axxb/solvers/verdict.h (docs/math.md 14) at the answer, in
+  /// residual-noise covariance of axxb/solvers/verdict.h (docs/math.md 15) at the answer, in
   /// the noise the residuals show ("estimated_sigma_rotation", "estimated_sigma_translation",
   /// "covariance_model": 0 motion model, 1 pose model). Empty when the information matrix is
   /// singular, and from the per-method functions (park_martin() etc.), which give none.

@@ -1,8 +1,8 @@
 // axxb/solvers/verdict.h: the residual-noise covariance every solver's answer gets, and the
 // verdict solve() and solve_poses() hold it to (axxb/lie/verdict.h; docs/trust.md, "The checks
-// of axxb solve"; docs/math.md 14).
+// of axxb solve"; docs/math.md 15).
 //
-// Covariance from the noise the residuals show (docs/math.md 14). Motion model (solve()):
+// Covariance from the noise the residuals show (docs/math.md 15). Motion model (solve()):
 // r_i(X) = log^v(B_i^-1 X^-1 A_i X), whose Jacobian for X exp(xi) is
 //   J_i = J_r^-1(r_i) (I - Ad(C_i^-1)),  C_i = X^-1 A_i X,
 // Pose model (solve_poses()): r_k = log^v(Q_k^-1 W P_k X) with Jacobians J_r^-1(r_k) for X and
@@ -37,7 +37,7 @@
 
 namespace axxb::solvers {
 
-/// The noise the residuals show and the covariance of X in it (docs/math.md 14).
+/// The noise the residuals show and the covariance of X in it (docs/math.md 15).
 struct ResidualCovariance {
   double sigma_rotation = 0;     ///< rad per component (dof-corrected; the given one if any)
   double sigma_translation = 0;  ///< input units per component
