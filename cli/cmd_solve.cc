@@ -426,10 +426,10 @@ void setup_solve(CLI::App& app) {
   sub->add_option("--hand-scale", o->hand_scale,
                   "Multiply every hand translation by this (length unit conversion, e.g. 0.001 "
                   "for a hand log in mm when the eye log is in m)")
-      ->check(CLI::PositiveNumber);
+      ->check(in_range(1 / limits::kMaxUnitScale, limits::kMaxUnitScale));
   sub->add_option("--eye-scale", o->eye_scale,
                   "Multiply every eye translation by this (e.g. 0.001 for an eye log in mm)")
-      ->check(CLI::PositiveNumber);
+      ->check(in_range(1 / limits::kMaxUnitScale, limits::kMaxUnitScale));
   sub->add_flag("--refine", o->refine, "Batch: refine X with Ceres and report its covariance");
   sub->add_flag("--smooth-weights", o->smooth_weights,
                 "Batch: smooth angle weights in the group means, for widely spread motions");

@@ -73,6 +73,11 @@ inline constexpr double kMaxTolerance = 1;
 // is a 4x4 pose pair (~300 bytes), so 1e7 of them are 3 GB before any solver starts.
 inline constexpr double kMaxMotionPairs = 1e7;
 
+// `solve --hand-scale / --eye-scale`: a length unit conversion; km to nm is 1e12, and a scale
+// beyond 1e12 either way turns metre-scale translations into values near the readers' 1e150 cap
+// after a few products.
+inline constexpr double kMaxUnitScale = 1e12;
+
 // Clusters of `solve --pairs vq`: each is a motion kept; more than 1e6 is no selection.
 inline constexpr double kMaxClusters = 1e6;
 

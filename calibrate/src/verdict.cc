@@ -355,6 +355,25 @@ Check plausibility(const Calibration& cal, double hand_spread, const VerdictOpti
   return c;
 }
 
+// The two halves' X's against their summed covariances: a second recording, as near as one
+// recording gets to one (CalibrateOptions::split_halves).
+Check halves(const HalvesAgreement& h, const VerdictOptions& v) {
+  Check c;
+  c.name = "halves";
+  c.warning = true;
+  c.value = h.d2;
+  c.limit = v.max_halves_d2;
+  c.ok = !(h.d2 > c.limit);  // NaN (no covariances) is no evidence either way
+  c.message = "the recording's two halves give X's " + fmt(h.rotation_deg) + " deg and " +
+              fmt(h.translation) + " (length unit) apart, d2 = " + fmt(h.d2) +
+              " under their summed covariances (a warning above " + fmt(c.limit) + ")";
+  c.advice = "the reported sigmas are too small for this recording, by about x" +
+             fmt(std::sqrt(std::max(h.d2, 0.0) / 6.0), 2) +
+             ": take the halves' difference as the error scale, or record longer and more varied "
+             "motion";
+  return c;
+}
+
 }  // namespace
 
 Verdict calibration_verdict(const PoseStream& hand, const PoseStream& eye, const Calibration& cal,
@@ -375,6 +394,7 @@ Verdict calibration_verdict(const PoseStream& hand, const PoseStream& eye, const
   out.add(units(A, B, v));
   out.add(conventions(cal.conventions));
   out.add(plausibility(cal, hs.rms_distance(), v));
+  if (cal.halves) out.add(halves(*cal.halves, v));
   return out;
 }
 

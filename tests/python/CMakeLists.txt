@@ -11,19 +11,21 @@ set(env "PYTHONPATH=$<TARGET_FILE_DIR:axxb_python>" "AXXB_BUILD_DIR=${PROJECT_BI
 if(TARGET axxb)
   list(APPEND env "AXXB_EXE=$<TARGET_FILE:axxb>")
 endif()
-foreach(cls ImportTest SolveTest ErrorTest SameValidationAsFilesTest MeanCovTest QuaternionHelperTest CalibrateTest
-            CliKeysTest InstallTest SolveVerdictTest)
-  add_test(NAME python.${cls}
-           COMMAND ${AXXB_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_axxb.py ${cls})
-  set_tests_properties(python.${cls} PROPERTIES
-                       ENVIRONMENT "${env}" TIMEOUT 120)
-endforeach()
+# One ctest per unittest class of FILE, read from the file itself so that a new class is never
+# left out of the suite.
+function(axxb_python_tests file prefix)
+  set(path ${CMAKE_CURRENT_SOURCE_DIR}/${file})
+  file(STRINGS ${path} lines REGEX "^class [A-Za-z0-9_]+\\(unittest\\.TestCase\\)")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${path})
+  foreach(line IN LISTS lines)
+    string(REGEX REPLACE "^class ([A-Za-z0-9_]+).*" "\\1" cls "${line}")
+    add_test(NAME ${prefix}${cls} COMMAND ${AXXB_PYTHON_EXECUTABLE} ${path} ${cls})
+    set_tests_properties(${prefix}${cls} PROPERTIES ENVIRONMENT "${env}" TIMEOUT 120)
+  endforeach()
+endfunction()
+axxb_python_tests(test_axxb.py python.)
 # The OpenCV-compatible front end (calibrate_hand_eye, calibrate_robot_world_hand_eye); needs
 # the calibrate module (the convention check). CompareWithOpenCvTest skips without python3-opencv.
 if(TARGET axxb::calibrate)
-  foreach(cls ExactTest SetupTest ConventionTest UsdaTest CompareWithOpenCvTest)
-    add_test(NAME python.opencv.${cls}
-             COMMAND ${AXXB_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_opencv_compat.py ${cls})
-    set_tests_properties(python.opencv.${cls} PROPERTIES ENVIRONMENT "${env}" TIMEOUT 120)
-  endforeach()
+  axxb_python_tests(test_opencv_compat.py python.opencv.)
 endif()

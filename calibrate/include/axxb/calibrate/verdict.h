@@ -15,7 +15,9 @@
 //  * units: the screw slides of paired hand and eye motions (equal under A X = X B, whatever X
 //    is) in one length unit;
 //  * plausibility (warning): |t_X| against the hand's lever arm; names the dual solution of two
-//    logs both stored inverted.
+//    logs both stored inverted;
+//  * halves (warning): the two halves of the recording against each other, under the reported
+//    covariances (only when split_halves ran).
 #pragma once
 
 namespace axxb::calibrate {
@@ -54,6 +56,12 @@ struct VerdictOptions {
   double max_unit_ratio = 2.0;
   /// Plausibility warning when |t_X| exceeds this many times the hand's RMS position spread.
   double max_translation_to_lever = 10.0;
+  /// halves (warning): the Mahalanobis distance d2 of the two halves' X's under their summed
+  /// covariances (Calibration::halves) above the 99 % point of a 6-dof chi-square (16.81) says
+  /// the reported sigmas are too small for this recording. A warning, not a refusal: one split
+  /// is one draw of the statistic, and X itself may still be right within the halves' spread,
+  /// which the message gives.
+  double max_halves_d2 = 16.81;
 };
 
 }  // namespace axxb::calibrate
