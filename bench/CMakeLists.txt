@@ -4,6 +4,11 @@ add_executable(batch_accuracy batch_accuracy.cc)
 target_include_directories(batch_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(batch_accuracy PRIVATE axxb::batch axxb_warnings)
 
+# Calibration of the Batch method's predicted rotation error over a sweep of spreads.
+add_executable(batch_prediction batch_prediction.cc)
+target_include_directories(batch_prediction PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(batch_prediction PRIVATE axxb::batch axxb_warnings)
+
 # End-to-end speed of the Batch method on 1e6 motions per side: parse (axxb::io) vs solve.
 if(TARGET axxb::io)
   add_executable(batch_speed batch_speed.cc)

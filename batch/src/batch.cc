@@ -259,44 +259,66 @@ std::vector<BatchCandidate> solve_mean_axis(TranslationFrame frame, double L, co
   return out;
 }
 
-/// First-order rotation error of (c) (BatchDiagnostics::predicted_error_c).
-double predict_eigen(const Vector3d& lam, double nu, double min_gap) {
+/// Mismatch between the two sides' rotation covariances that the prediction holds the routes
+/// to (docs/math.md 6, "calibrated prediction"): entry (i, j) of S1_B - R^T S1_A R in the
+/// eigenbasis has variance nu (lambda_i + lambda_j) (sensor noise) + w lambda_i lambda_j
+/// (sampling: the Wishart fluctuation of a sample covariance that the two sets do not share).
+struct Mismatch {
+  double nu = 0;  // per-axis noise variance of the means, s_A^2/n_A + s_B^2/n_B (rad^2)
+  double w = 0;   // relative sampling variance of the covariances (1/n)
+  double pair(double li, double lj) const {
+    return nu * (std::abs(li) + std::abs(lj)) + w * std::abs(li * lj);
+  }
+};
+
+// A 2x2 eigenvector angle is theta = atan(2 e / g) / 2, bounded by pi/4, while the first-order
+// sigma^2 = var(e)/g^2 is not: E[theta^2] ~ sigma^2 / (1 + sigma^2 / kSaturation), with
+// kSaturation = (pi/4)^2, the mean square of theta when the gap is lost in the noise.
+constexpr double kSaturation = kPi * kPi / 16;
+double saturate(double var) {
+  return std::isfinite(var) ? var / (1 + var / kSaturation) : kSaturation;
+}
+
+/// Calibrated rotation error of (c) (BatchDiagnostics::predicted_error_c, docs/math.md 6):
+/// sqrt(sum_{i<j} sat(v_ij / (lambda_i - lambda_j)^2)), v_ij = Mismatch::pair.
+double predict_eigen(const Vector3d& lam, const Mismatch& mm, double min_gap) {
   if (relative_gaps(lam).minCoeff() < min_gap) return kInf;
   double sum = 0;
   for (int i = 0; i < 3; ++i) {
     for (int j = i + 1; j < 3; ++j) {
       const double gap = lam(j) - lam(i);
-      sum += nu * (std::abs(lam(i)) + std::abs(lam(j))) / (gap * gap);
+      sum += saturate(mm.pair(lam(i), lam(j)) / (gap * gap));
     }
   }
   return std::sqrt(sum);
 }
 
-/// First-order rotation error of (d): the phi error of the covariance fit,
-/// sqrt(sum dG_ij^2 v_ij) / sum dG_ij^2 with dG_ij = (lambda_i - lambda_j) N_ij, N = hat(n_B) in
-/// the eigenbasis of S1_B and v_ij = nu (lambda_i + lambda_j), combined with the direction
-/// noise of both mean axes, 2 nu / th^2.
-double predict_mean_axis(const Side& a, const Side& b, double nu, double min_angle,
-                         double min_gap) {
+/// Calibrated rotation error of (d): the phi error of the covariance fit,
+/// sat(sum dG_ij^2 v_ij / (sum dG_ij^2)^2) with dG_ij = (lambda_i - lambda_j) N_ij, N = hat(n_B)
+/// in the eigenbasis of S1 of the less noisy side and v_ij = Mismatch::pair, combined with the
+/// direction noise of both mean axes, 2 (nu + w lambda_mean) / th^2.
+double predict_mean_axis(const Side& a, const Side& b, const Side& clean, const Mismatch& mm,
+                         double min_angle, double min_gap) {
   if (!(a.angle > min_angle && a.angle < kPi - min_angle && b.angle > min_angle &&
         b.angle < kPi - min_angle)) {
     return kInf;
   }
-  const Vector3d n = b.Q.transpose() * b.axis;
-  const Vector3d& lam = b.lam;
+  const Vector3d n = clean.Q.transpose() * clean.axis;
+  const Vector3d& lam = clean.lam;
   double num = 0, den = 0;
   for (int i = 0; i < 3; ++i) {
     for (int j = i + 1; j < 3; ++j) {
       const int k = 3 - i - j;
       const double dg = (lam(j) - lam(i)) * n(k);
-      num += dg * dg * nu * (std::abs(lam(i)) + std::abs(lam(j)));
+      num += dg * dg * mm.pair(lam(i), lam(j));
       den += dg * dg;
     }
   }
   const double scale = std::max(std::abs(lam(2)), std::numeric_limits<double>::min());
   if (!(den > min_gap * min_gap * scale * scale)) return kInf;
-  const double phi_var = num / (den * den);
-  return std::sqrt(phi_var + 2 * nu / (a.angle * a.angle));
+  const double phi_var = saturate(num / (den * den));
+  const double mean_var = mm.nu + mm.w * lam.cwiseAbs().mean();
+  return std::sqrt(phi_var + 2 * mean_var / (a.angle * a.angle));
 }
 
 double rotation_noise_variance(const std::optional<Matrix6d>& noise) {
@@ -322,6 +344,65 @@ std::string fmt(const Vector3d& v) {
   return s.str();
 }
 
+/// The checks of a Batch answer (BatchSolution::verdict, docs/trust.md "Batch").
+Verdict batch_verdict(const BatchDiagnostics& dg, const Side& clean, double mean_angle, bool d_ok,
+                      double predicted, const BatchOptions& options) {
+  Verdict v;
+  Check p;
+  p.name = "predicted_rotation_error";
+  p.value = predicted;
+  p.limit = options.max_predicted_error;
+  p.ok = std::isfinite(predicted) && predicted <= options.max_predicted_error;
+  std::ostringstream m;
+  m << "predicted rotation error " << predicted << " rad of route "
+    << (dg.method_used == BatchMethod::kEigen ? "(c)" : "(d)") << " ((c) " << dg.predicted_error_c
+    << ", (d) " << dg.predicted_error_d << ") must be at most " << options.max_predicted_error
+    << "; rotation-covariance eigenvalues " << fmt(clean.lam) << " rad^2, relative gaps "
+    << fmt(relative_gaps(clean.lam)) << " are too close for the noise and the unmatched motions";
+  if (!d_ok) {
+    m << "; the mean-axis method (d) cannot help because the mean rotation angle " << mean_angle
+      << " rad is near 0 or pi (or the spread is symmetric about the mean axis)";
+  }
+  p.message = m.str();
+  p.advice =
+      "record motion with clearly different rotation spreads about different axes (excite "
+      "rotation about more than one axis with clearly different amplitudes), more motions, or "
+      "less sensor noise";
+  v.add(p);
+  Check c;
+  c.name = "candidate_margin";
+  c.value = dg.candidate_margin;
+  c.limit = options.min_margin;
+  c.ok = dg.candidate_margin >= options.min_margin;
+  c.message =
+      "runner-up margin of the candidates (must be at least the limit): ambiguous when "
+      "the data are (nearly) symmetric, e.g. every motion's inverse is present or the "
+      "mean screw lies along a principal axis of the spread";
+  c.advice =
+      "add motions that break the symmetry (a mean rotation about an axis that is not a "
+      "principal axis of the spread)";
+  v.add(c);
+  if (dg.cross_check_angle >= 0) {
+    // Informative: the two routes' errors are independent to first order, so their difference
+    // has RMS sqrt(pc^2 + pd^2); kCrossCheckSigmas of it is a clear disagreement.
+    constexpr double kCrossCheckSigmas = 4;
+    Check x;
+    x.name = "route_cross_check";
+    x.warning = true;
+    x.value = dg.cross_check_angle;
+    x.limit = kCrossCheckSigmas * std::hypot(dg.predicted_error_c, dg.predicted_error_d);
+    x.ok = !(x.value > x.limit);
+    x.message =
+        "rotation angle (rad) between the answers of routes (c) and (d), at most the "
+        "limit when both predictions hold";
+    x.advice =
+        "the predicted errors understate the mismatch of the two sets: check that both "
+        "sets describe the same motions";
+    v.add(x);
+  }
+  return v;
+}
+
 }  // namespace
 
 Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
@@ -331,7 +412,8 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   check_noise(options.noise_B, "noise_B");
   if (!(options.min_margin >= 1) || !std::isfinite(options.max_predicted_error) ||
       !(options.switch_ratio > 0) || !(options.min_mean_angle >= 0) ||
-      !(options.min_relative_gap >= 0) || !std::isfinite(options.length_scale)) {
+      !(options.min_relative_gap >= 0) || !std::isfinite(options.length_scale) ||
+      !(options.unmatched_fraction >= 0 && options.unmatched_fraction <= 1)) {
     throw InvalidArgument("solve_batch: invalid options (thresholds must be finite and >= 0)");
   }
   for (const std::vector<Se3d>* set : {&A, &B}) {
@@ -446,7 +528,25 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
     const double nu_hat = (3 * nu_eig + dth * dth) / 4;
     nu = std::max(nu, nu_hat);
   }
+  // Sampling mismatch (docs/math.md 6): sets of different sizes cannot hold the same motions,
+  // and even equal sizes are assumed to differ in options.unmatched_fraction of them, so each
+  // side's sample covariance carries a Wishart fluctuation of relative variance
+  // w = max(|1/n_A - 1/n_B|, f / n) that the other does not share. The eigenvalue estimate above
+  // already contains its share, E[nu_hat] ~ w (3 <lambda^2> / (8 <lambda>) + <lambda> / 4)
+  // (eigenvalue variance 2 w lambda^2, angle variance w lambda): that share is taken out.
+  const double n_min = static_cast<double>(std::min(A.size(), B.size()));
+  Mismatch mm;
+  mm.w =
+      std::max(std::abs(1.0 / static_cast<double>(A.size()) - 1.0 / static_cast<double>(B.size())),
+               options.unmatched_fraction / n_min);
+  const double lam_mean = 0.5 * (a.lam.cwiseAbs().mean() + b.lam.cwiseAbs().mean());
+  const double lam_sq = 0.5 * (a.lam.squaredNorm() + b.lam.squaredNorm()) / 3;
+  const double w_share = 3 * lam_sq / (8 * lam_mean) + lam_mean / 4;
+  const double nu_data = nu;
+  mm.nu = std::max(nu_known, nu_data - mm.w * w_share);
+  nu = mm.nu + mm.w * lam_mean;
   dg.mean_noise_variance = nu;
+  dg.sampling_variance = mm.w;
 
   // 4. Translation frame: S1 of the less noisy side (docs/math.md 6, translation-equation bias).
   TranslationFrame frame = options.translation_frame;
@@ -458,18 +558,25 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   const Side& clean = frame == TranslationFrame::kA ? a : b;
 
   // 5. Conditioning of both routes and the choice.
-  dg.predicted_error_c = predict_eigen(clean.lam, nu, options.min_relative_gap);
+  dg.predicted_error_c = predict_eigen(clean.lam, mm, options.min_relative_gap);
   dg.predicted_error_d =
-      predict_mean_axis(a, b, nu, options.min_mean_angle, options.min_relative_gap);
+      predict_mean_axis(a, b, clean, mm, options.min_mean_angle, options.min_relative_gap);
   const bool c_ok = std::isfinite(dg.predicted_error_c);
   const bool d_ok = std::isfinite(dg.predicted_error_d);
   BatchMethod method = options.method;
   if (method == BatchMethod::kAuto) {
-    // Below kNegligibleError (rad) both routes are exact to rounding: keep (c), the route
-    // that needs no mean axis.
+    // The route is chosen on the mismatch the data show (the assumed unmatched fraction is a
+    // margin for the refusal, not evidence about which route fits these data better). Below
+    // kNegligibleError (rad) both routes are exact to rounding: keep (c), the route that
+    // needs no mean axis.
     constexpr double kNegligibleError = 1e-9;
-    const bool prefer_c = dg.predicted_error_c <= kNegligibleError ||
-                          dg.predicted_error_c <= options.switch_ratio * dg.predicted_error_d;
+    Mismatch seen = mm;
+    seen.w = std::abs(1.0 / static_cast<double>(A.size()) - 1.0 / static_cast<double>(B.size()));
+    seen.nu = std::max(nu_known, nu_data - seen.w * w_share);
+    const double pc = predict_eigen(clean.lam, seen, options.min_relative_gap);
+    const double pd =
+        predict_mean_axis(a, b, clean, seen, options.min_mean_angle, options.min_relative_gap);
+    const bool prefer_c = pc <= kNegligibleError || pc <= options.switch_ratio * pd;
     method = (!d_ok || (c_ok && prefer_c)) ? BatchMethod::kEigen : BatchMethod::kMeanAxis;
   }
 
@@ -521,34 +628,17 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
                                              : kInf;
   }
 
-  // 7. Refusals (docs/math.md 4 and 6), in order of how fundamental they are.
-  if (!std::isfinite(predicted) || predicted > options.max_predicted_error) {
-    std::ostringstream msg;
-    msg << "rotation-covariance eigenvalues too close for the noise: eigenvalues " << fmt(clean.lam)
-        << " rad^2, relative gaps " << fmt(relative_gaps(clean.lam))
-        << ", predicted rotation error " << dg.predicted_error_c << " rad for (c) and "
-        << dg.predicted_error_d << " rad for (d), limit " << options.max_predicted_error;
-    if (!d_ok) {
-      msg << "; the mean-axis method (d) cannot help because the mean rotation angle " << a.angle
-          << " rad is near 0 or pi (or the spread is symmetric about the mean axis)";
-    }
-    msg << "; excite rotation about more than one axis with clearly different amplitudes, use "
-           "more motions, or less sensor noise";
-    refuse(ErrorCode::kDegenerateMotion, msg.str());
-  }
-  if (dg.candidate_margin < options.min_margin) {
-    std::ostringstream msg;
-    msg << "ambiguous: the best two candidates fit the Batch equations almost equally well "
-        << "(margin " << dg.candidate_margin << " < " << options.min_margin
-        << "); the data are (nearly) symmetric, e.g. every motion's inverse is present or the "
-           "mean screw lies along a principal axis of the spread; add motions that break the "
-           "symmetry (a mean rotation about an axis that is not a principal axis of the spread)";
-    refuse(ErrorCode::kAmbiguous, msg.str());
-  }
-  if (!refusal.empty()) {
-    if (!options.force) return Error{refusal_code, refusal};
+  // 7. The verdict (docs/trust.md, "Batch"): what in the evidence would make X a wrong answer.
+  sol.verdict = batch_verdict(dg, clean, a.angle, d_ok, predicted, options);
+  if (!refusal.empty() || !sol.verdict.ok()) {
+    // Symmetric data keep their own code (kAmbiguous): the candidates are known, only which
+    // one is not; every other failed check is kNotDetermined.
+    Error why =
+        refusal.empty() ? sol.verdict.refusal("X (Batch method)") : Error{refusal_code, refusal};
+    if (refusal.empty() && sol.verdict.checks[0].ok) why.code = ErrorCode::kAmbiguous;
+    if (!options.force) return why;
     dg.forced = true;
-    dg.forced_reason = refusal;
+    dg.forced_reason = why.message;
   }
 
   sol.X = dg.candidates[0].X;

@@ -57,7 +57,8 @@ TEST(NoisyData, RotationErrorFollowsTheScalingLaw) {
   }
 }
 
-// The first-order predicted error in the diagnostics tracks the actual error.
+// The predicted error in the diagnostics tracks the actual error when it is told that both sets
+// hold the same motions (unmatched_fraction = 0: noise is then the only mismatch).
 TEST(NoisyData, PredictedErrorMatchesActual) {
   std::vector<double> actual, predicted;
   for (int t = 0; t < 40; ++t) {
@@ -69,6 +70,7 @@ TEST(NoisyData, PredictedErrorMatchesActual) {
     BatchOptions o;
     o.method = BatchMethod::kEigen;
     o.noise_B = testing::noise_covariance(0.01);
+    o.unmatched_fraction = 0;  // both sets hold exactly the same motions
     const auto r = solve_batch(d.A, d.B, o);
     ASSERT_TRUE(r.ok()) << r.error().message;
     actual.push_back(rot_err(d.X, r->X));
@@ -170,7 +172,7 @@ TEST(NoisyData, IsotropicDataRefused) {
     const auto r = solve_batch(d.A, d.B);
     ASSERT_FALSE(r.ok()) << "trial " << t << ": error " << rot_err(d.X, r->X) << " predicted "
                          << r->diagnostics.predicted_error_c;
-    EXPECT_EQ(r.error().code, ErrorCode::kDegenerateMotion);
+    EXPECT_EQ(r.error().code, ErrorCode::kNotDetermined);
     EXPECT_NE(r.error().message.find("excite rotation about more than one axis"),
               std::string::npos);
   }
@@ -214,7 +216,7 @@ TEST(NoisyData, NearRepeatedEigenvaluesAtZeroMeanAngleRefused) {
   const auto d = make_batch_data(spec, 900);
   const auto r = solve_batch(d.A, d.B);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code, ErrorCode::kDegenerateMotion);
+  EXPECT_EQ(r.error().code, ErrorCode::kNotDetermined);
   EXPECT_NE(r.error().message.find("near 0 or pi"), std::string::npos) << r.error().message;
 }
 

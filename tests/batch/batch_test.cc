@@ -68,7 +68,11 @@ TEST_P(ExactData, RecoversXToRounding) {
     spec.n = c.n;
     spec.k = c.spread / 3;  // stds k (1, 2, 3)
     const auto d = make_batch_data(spec, seed);
-    const auto r = solve_batch(d.A, d.B);
+    // Exactly the same motions on both sides: with the default 1% assumed unmatched, 10 motions
+    // predict 0.064 rad (a tenth of an unmatched motion in 10) and are refused.
+    BatchOptions o;
+    o.unmatched_fraction = 0;
+    const auto r = solve_batch(d.A, d.B, o);
     ASSERT_TRUE(r.ok()) << r.error().message;
     EXPECT_LT(rot_err(d.X, r->X), kExact) << "spread " << c.spread << " n " << c.n;
     EXPECT_LT(tra_err(d.X, r->X), kExact) << "spread " << c.spread << " n " << c.n;
@@ -294,7 +298,7 @@ TEST(Refusals, IsotropicExactDataRefused) {
   }
   const auto r = solve_batch(A, B);
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code, ErrorCode::kDegenerateMotion);
+  EXPECT_EQ(r.error().code, ErrorCode::kNotDetermined);
   EXPECT_NE(r.error().message.find("more than one axis"), std::string::npos) << r.error().message;
   BatchOptions o;
   o.force = true;

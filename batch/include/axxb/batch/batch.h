@@ -19,6 +19,7 @@
 
 #include "axxb/lie/core.h"
 #include "axxb/lie/se3.h"
+#include "axxb/lie/verdict.h"
 #include "axxb/stats/mean.h"
 
 namespace axxb::batch {
@@ -92,6 +93,13 @@ struct BatchOptions {
   /// (first-order perturbation of the eigenvectors by the noise, see BatchDiagnostics) is above
   /// this (rad).
   double max_predicted_error = 0.05;
+  /// Fraction of motions assumed unmatched between the two sets even when they are equally
+  /// large (dropped frames, tracking losses, different sampling of the two logs): each side's
+  /// sample covariance then has a Wishart fluctuation of relative variance f/n that the other
+  /// does not share, which moves the eigenvectors by ~ sqrt(f/n) lambda/gap whatever the sensor
+  /// noise (docs/math.md 6). 0.01: one motion in a hundred; 0 trusts that both sets hold exactly
+  /// the same motions (then a nearly isotropic spread is solved through its sampling gaps).
+  double unmatched_fraction = 0.01;
   /// kAuto chooses (d) when predicted_error_c > switch_ratio * predicted_error_d.
   double switch_ratio = 2.0;
   /// (d) needs the mean screw axis: mean angle in (min_mean_angle, pi - min_mean_angle) rad.
@@ -145,6 +153,9 @@ struct BatchDiagnostics {
   /// known noise covariances, or (estimate_noise) the data-based estimate when that is larger
   /// (it also captures mismatch the noise model lacks, e.g. motions missing from one set).
   double mean_noise_variance = 0;
+  /// Relative sampling variance w of the covariances (1/n): max(|1/n_A - 1/n_B|,
+  /// unmatched_fraction / min(n_A, n_B)) (docs/math.md 6).
+  double sampling_variance = 0;
   /// Estimated s_B^2 - s_A^2 (rad^2) from the eigenvalue shift (0 when not estimated).
   double noise_variance_difference = 0;
   /// First-order predicted rotation errors (rad) of (c) and (d): for (c),
@@ -173,6 +184,10 @@ struct BatchSolution {
   /// options.refine (first-order, a-posteriori variance factor from the refinement residual).
   std::optional<Matrix6d> covariance;
   BatchDiagnostics diagnostics;
+  /// The checks of this answer (docs/trust.md, "Batch"): predicted_rotation_error,
+  /// candidate_margin, and (warning) route_cross_check when both routes ran. A failed check
+  /// refuses with Verdict::refusal (kNotDetermined) unless options.force.
+  Verdict verdict;
 };
 
 /// Solves AX = XB from UNORDERED sets (docs/math.md 4, algorithms (c) and (d)):

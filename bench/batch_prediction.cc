@@ -1,0 +1,117 @@
+// batch_prediction: is the predicted rotation error of axxb::batch::solve_batch calibrated?
+// Sweeps the rotation spread from clearly anisotropic to isotropic and prints, per cell and
+// route ((c) eigenvectors, (d) mean axis), the RMS predicted error, the RMS observed error and
+// their ratio (docs/benchmarks.md, "Calibration of the predicted error"; docs/math.md 6).
+//
+// Usage: batch_prediction [--trials N] [--quick]
+// Every trial is solved with force = true (a refused answer is still measured) and the route
+// fixed by BatchOptions::method, so that each route's prediction is held to its own error.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "axxb/batch/batch.h"
+#include "axxb/lie/metrics.h"
+#include "batch/batch_data.h"
+
+namespace {
+
+using axxb::batch::BatchMethod;
+using axxb::batch::BatchOptions;
+using axxb::testing::BatchDataSpec;
+
+struct Shape {
+  const char* name;
+  Eigen::Vector3d stds;  // rotation stds relative to k
+};
+
+struct Row {
+  std::vector<double> predicted, observed;
+  Eigen::Vector3d eigenvalues = Eigen::Vector3d::Zero();  // mean over trials
+};
+
+Row run(const BatchDataSpec& spec, BatchMethod method, bool known_noise, int trials,
+        std::uint64_t seed0) {
+  Row row;
+  for (int t = 0; t < trials; ++t) {
+    const auto d = axxb::testing::make_batch_data(spec, seed0 + static_cast<std::uint64_t>(t));
+    BatchOptions o;
+    o.method = method;
+    o.force = true;
+    if (known_noise) o.noise_B = axxb::testing::noise_covariance(spec.noise_B);
+    const auto r = axxb::batch::solve_batch(d.A, d.B, o);
+    if (!r) continue;
+    const auto& dg = r->diagnostics;
+    row.predicted.push_back(method == BatchMethod::kEigen ? dg.predicted_error_c
+                                                          : dg.predicted_error_d);
+    row.observed.push_back(axxb::lie::rotation_error(d.X.so3(), r->X.so3()));
+    row.eigenvalues += dg.eigenvalues_A / trials;
+  }
+  return row;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int trials = 60;
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--trials") && i + 1 < argc) {
+      trials = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--quick")) {
+      quick = true;
+    } else {
+      std::fprintf(stderr, "usage: batch_prediction [--trials N] [--quick]\n");
+      return 2;
+    }
+  }
+  if (quick) trials = 10;
+  // From clearly anisotropic to isotropic; k = 0.195 gives the eigenvalues ~0.038 rad^2 of
+  // the isotropic case.
+  const std::vector<Shape> shapes = {{"(1, 2, 3)", {1, 2, 3}},
+                                     {"(1, 1.5, 2)", {1, 1.5, 2}},
+                                     {"(1, 1.2, 1.4)", {1, 1.2, 1.4}},
+                                     {"(1, 1.1, 1.2)", {1, 1.1, 1.2}},
+                                     {"(1, 1.03, 1.06)", {1, 1.03, 1.06}},
+                                     {"(1, 1, 1)", {1, 1, 1}}};
+  // drop: fraction of B removed at random (motions of A without a partner in B). 0.01 is the
+  // default BatchOptions::unmatched_fraction; 0 (exactly the same motions) shows how
+  // conservative the assumption is there.
+  struct Setting {
+    std::size_t n;
+    double s;
+    double k;
+    double drop;
+  };
+  const std::vector<Setting> settings = {{3000, 0.01, 0.195, 0.01},
+                                         {1000, 0.003, 0.1, 0.01},
+                                         {3000, 0.01, 0.195, 0.1},
+                                         {3000, 0.01, 0.195, 0}};
+  std::printf(
+      "| stds / k | k | eigenvalues (rad^2) | n | s | B dropped | route | predicted RMS | "
+      "observed RMS | observed / predicted |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  std::uint64_t seed = 5000;
+  for (const Setting& st : settings) {
+    for (const Shape& sh : shapes) {
+      BatchDataSpec spec;
+      spec.n = st.n;
+      spec.k = st.k;
+      spec.stds_shape = sh.stds;
+      spec.noise_B = st.s;
+      spec.drop_B = st.drop;
+      for (BatchMethod m : {BatchMethod::kEigen, BatchMethod::kMeanAxis}) {
+        const Row r = run(spec, m, false, trials, seed);
+        const double p = axxb::lie::rms(r.predicted), e = axxb::lie::rms(r.observed);
+        std::printf(
+            "| %s | %.3g | (%.4f, %.4f, %.4f) | %zu | %.3g | %.2f | %s | %.3e | %.3e | %.2f |\n",
+            sh.name, st.k, r.eigenvalues(0), r.eigenvalues(1), r.eigenvalues(2), st.n, st.s,
+            st.drop, m == BatchMethod::kEigen ? "(c)" : "(d)", p, e, e / p);
+        std::fflush(stdout);
+      }
+      seed += 1000;
+    }
+  }
+  return 0;
+}
