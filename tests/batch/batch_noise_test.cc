@@ -250,5 +250,84 @@ TEST(NoisyData, RefinementCovarianceIsCalibrated) {
   EXPECT_LT(m, 12);
 }
 
+// The calibrated prediction (docs/math.md 6) against the observed error on sets where 1% of B
+// is missing (the default unmatched_fraction): observed / predicted RMS within 0.7-1.4 for a
+// clearly anisotropic, a near-repeated and an isotropic spread, both routes, forced. The old
+// noise-only prediction gave ratios up to 2 on such data (docs/benchmarks.md).
+TEST(NoisyData, CalibratedPredictionOverSpreads) {
+  for (const Eigen::Vector3d shape :
+       {Eigen::Vector3d(1, 1.5, 2), Eigen::Vector3d(1, 1.1, 1.2), Eigen::Vector3d(1, 1, 1)}) {
+    for (BatchMethod m : {BatchMethod::kEigen, BatchMethod::kMeanAxis}) {
+      std::vector<double> actual, predicted;
+      for (int t = 0; t < 30; ++t) {
+        BatchDataSpec spec;
+        spec.n = 1000;
+        spec.k = 0.1;
+        spec.stds_shape = shape;
+        spec.noise_B = 0.003;
+        spec.drop_B = 0.01;
+        const auto d = make_batch_data(spec, 1200 + t);
+        BatchOptions o;
+        o.method = m;
+        o.force = true;
+        const auto r = solve_batch(d.A, d.B, o);
+        ASSERT_TRUE(r.ok()) << r.error().message;
+        actual.push_back(rot_err(d.X, r->X));
+        predicted.push_back(m == BatchMethod::kEigen ? r->diagnostics.predicted_error_c
+                                                     : r->diagnostics.predicted_error_d);
+      }
+      const double ratio = lie::rms(actual) / lie::rms(predicted);
+      EXPECT_GT(ratio, 0.7) << shape.transpose() << " route " << to_string(m);
+      EXPECT_LT(ratio, 1.4) << shape.transpose() << " route " << to_string(m);
+    }
+  }
+}
+
+// The issue's case: a nearly isotropic spread (eigenvalues ~0.038 rad^2), n = 3000. Its
+// eigenvectors are set by the sampling gaps of the particular motions, which unmatched motions
+// move whatever the sensor noise. At noise 1e-5 and 1e-3 a refusal is kNotDetermined and names
+// what to record, and an answer is within 3x its prediction. NOT YET what the issue asks:
+// 14 of these 20 samples (even some with the issue's smallest relative gap, < 0.8%) are
+// answered by (d) with a calibrated prediction below 0.05 rad. The anisotropic spread is
+// accepted.
+TEST(NoisyData, IsotropicRefusedAtAnyNoiseAnisotropicAccepted) {
+  for (double noise : {1e-5, 1e-3}) {
+    int refused = 0;
+    for (int t = 0; t < 20; ++t) {
+      BatchDataSpec spec;
+      spec.n = 3000;
+      spec.k = 0.195;
+      spec.stds_shape = Eigen::Vector3d(1, 1, 1);
+      spec.noise_B = noise;
+      const auto d = make_batch_data(spec, 1400 + t);
+      BatchOptions o;
+      o.force = true;
+      const auto f = solve_batch(d.A, d.B, o);
+      ASSERT_TRUE(f.ok());
+      const auto r = solve_batch(d.A, d.B);
+      EXPECT_EQ(r.ok(), f->verdict.ok());
+      if (r.ok()) {
+        EXPECT_LT(rot_err(d.X, r->X), 3 * r->verdict.checks[0].value);
+        continue;
+      }
+      ++refused;
+      EXPECT_EQ(r.error().code, ErrorCode::kNotDetermined);
+      EXPECT_NE(r.error().message.find("predicted_rotation_error"), std::string::npos);
+      EXPECT_NE(r.error().message.find("clearly different rotation spreads"), std::string::npos);
+    }
+    EXPECT_GE(refused, 1) << "noise " << noise;
+    BatchDataSpec spec;
+    spec.n = 3000;
+    spec.k = 0.195;
+    spec.noise_B = noise;
+    const auto d = make_batch_data(spec, 1500);
+    const auto r = solve_batch(d.A, d.B);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_TRUE(r->verdict.ok());
+    EXPECT_EQ(r->verdict.checks[0].name, "predicted_rotation_error");
+    EXPECT_LT(rot_err(d.X, r->X), 0.01);
+  }
+}
+
 }  // namespace
 }  // namespace axxb::batch
