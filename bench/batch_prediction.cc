@@ -1,7 +1,8 @@
 // batch_prediction: is the predicted rotation error of axxb::batch::solve_batch calibrated?
 // Sweeps the rotation spread from clearly anisotropic to isotropic and prints, per cell and
 // route ((c) eigenvectors, (d) mean axis), the RMS predicted error, the RMS observed error and
-// their ratio (docs/benchmarks.md, "Calibration of the predicted error"; docs/math.md 6).
+// their ratio, the RMS 95% bound the refusal is held to and how many trials the route's verdict
+// refuses (docs/benchmarks.md, "Calibration of the predicted error"; docs/math.md 6).
 //
 // Usage: batch_prediction [--trials N] [--quick]
 // Every trial is solved with force = true (a refused answer is still measured) and the route
@@ -28,7 +29,8 @@ struct Shape {
 };
 
 struct Row {
-  std::vector<double> predicted, observed;
+  std::vector<double> predicted, bound, observed;
+  int refused = 0;  // trials whose verdict (for this route) fails: the unforced solve refuses
   Eigen::Vector3d eigenvalues = Eigen::Vector3d::Zero();  // mean over trials
 };
 
@@ -46,6 +48,9 @@ Row run(const BatchDataSpec& spec, BatchMethod method, bool known_noise, int tri
     const auto& dg = r->diagnostics;
     row.predicted.push_back(method == BatchMethod::kEigen ? dg.predicted_error_c
                                                           : dg.predicted_error_d);
+    row.bound.push_back(method == BatchMethod::kEigen ? dg.predicted_error_bound_c
+                                                      : dg.predicted_error_bound_d);
+    row.refused += r->verdict.ok() ? 0 : 1;
     row.observed.push_back(axxb::lie::rotation_error(d.X.so3(), r->X.so3()));
     row.eigenvalues += dg.eigenvalues_A / trials;
   }
@@ -91,7 +96,8 @@ int main(int argc, char** argv) {
                                          {3000, 0.01, 0.195, 0}};
   std::printf(
       "| stds / k | k | eigenvalues (rad^2) | n | s | B dropped | route | predicted RMS | "
-      "observed RMS | observed / predicted |\n|---|---|---|---|---|---|---|---|---|---|\n");
+      "observed RMS | observed / predicted | 95%% bound RMS | refused |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::uint64_t seed = 5000;
   for (const Setting& st : settings) {
     for (const Shape& sh : shapes) {
@@ -105,9 +111,11 @@ int main(int argc, char** argv) {
         const Row r = run(spec, m, false, trials, seed);
         const double p = axxb::lie::rms(r.predicted), e = axxb::lie::rms(r.observed);
         std::printf(
-            "| %s | %.3g | (%.4f, %.4f, %.4f) | %zu | %.3g | %.2f | %s | %.3e | %.3e | %.2f |\n",
+            "| %s | %.3g | (%.4f, %.4f, %.4f) | %zu | %.3g | %.2f | %s | %.3e | %.3e | %.2f | "
+            "%.3e | %d/%zu |\n",
             sh.name, st.k, r.eigenvalues(0), r.eigenvalues(1), r.eigenvalues(2), st.n, st.s,
-            st.drop, m == BatchMethod::kEigen ? "(c)" : "(d)", p, e, e / p);
+            st.drop, m == BatchMethod::kEigen ? "(c)" : "(d)", p, e, e / p, axxb::lie::rms(r.bound),
+            r.refused, r.observed.size());
         std::fflush(stdout);
       }
       seed += 1000;

@@ -147,6 +147,13 @@ Json batch_diagnostics_json(const batch::BatchDiagnostics& d) {
   j["candidate_costs"] = costs;
   j["predicted_rotation_error_c"] = d.predicted_error_c;
   j["predicted_rotation_error_d"] = d.predicted_error_d;
+  j["predicted_rotation_error_bound_c"] = d.predicted_error_bound_c;
+  j["predicted_rotation_error_bound_d"] = d.predicted_error_bound_d;
+  j["anisotropy_c"] = d.anisotropy_c;
+  j["anisotropy_d"] = d.anisotropy_d;
+  j["mean_noise_variance"] = d.mean_noise_variance;
+  j["mean_noise_variance_bound"] = d.mean_noise_variance_bound;
+  j["sampling_variance"] = d.sampling_variance;
   if (d.cross_check_angle >= 0) j["cross_check_angle"] = d.cross_check_angle;
   j["mean_residual_rotation"] = d.mean_residual_rotation;
   j["mean_residual_translation"] = d.mean_residual_translation;
@@ -311,8 +318,13 @@ int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
     if (s.diagnostics.forced)
       warn("--force: returning the best candidate although " + s.diagnostics.forced_reason);
     for (const std::string& w : s.diagnostics.warnings) warn(w);
+    for (const Check& k : s.verdict.checks) {
+      if (k.warning && !k.ok) warn(k.name + ": " + k.message + " (" + k.advice + ")");
+    }
     j["X"] = pose_json(s.X);
     j["method"] = "batch";
+    // The checks of the answer (docs/trust.md, "Batch"); ok false only under --force.
+    j["verdict"] = report::verdict_json(s.verdict);
     j["n_A"] = A.size();
     j["n_B"] = B.size();
     if (s.covariance) j["covariance"] = matrix_json(*s.covariance);

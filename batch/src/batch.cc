@@ -321,6 +321,38 @@ double predict_mean_axis(const Side& a, const Side& b, const Side& clean, const 
   return std::sqrt(phi_var + 2 * mean_var / (a.angle * a.angle));
 }
 
+// Shown anisotropy (docs/math.md 6, "refusal rule"). If two principal rotation variances of the
+// spread were equal, a sample of n Gaussian motions would still split them, by a gap g with
+// n g^2 / (4 lambda^2) ~ chi2_2 (the 2x2 block of the sample covariance is lambda (I + E), with
+// var(E11 - E22) = var(2 E12) = 4/n). These are the statistics n g^2 / (4 lambda_i lambda_j)
+// that the data must show to be larger than sampling alone gives.
+
+/// (c): the smaller of the two adjacent-pair statistics (both gaps set an eigenvector).
+double anisotropy_eigen(const Vector3d& lam, double n) {
+  double z = kInf;
+  for (int i = 0; i < 2; ++i) {
+    const double g = lam(i + 1) - lam(i);
+    const double den = 4 * std::abs(lam(i) * lam(i + 1));
+    z = std::min(z, den > 0 ? n * g * g / den : kInf);
+  }
+  return z;
+}
+
+/// (d): phi is set by [S, hat(n)], whose squared norm over 2 is sum_{i<j} (l_j - l_i)^2 n_k^2
+/// (the den of predict_mean_axis). For a spread symmetric about n (S = a (I - n n^T) + b n n^T),
+/// sampling alone gives (4 a^2 / n) chi2_2 + (a b / n) chi2_2 <= (max(4 a^2, a b) / n) chi2_4:
+/// the statistic is n |[S, hat(n)]|^2 / (2 max(4 a^2, a b)).
+double anisotropy_mean_axis(const Side& clean, double n) {
+  if (!(clean.angle > 0)) return 0;
+  const Matrix3d S = block1(clean.Sigma);
+  const Matrix3d N = lie::hat<double>(clean.axis);
+  const double b = clean.axis.dot(S * clean.axis);
+  const double a = 0.5 * (S.trace() - b);
+  const double scale = std::max(4 * a * a, std::abs(a * b));
+  if (!(scale > 0)) return 0;
+  return n * (S * N - N * S).squaredNorm() / (2 * scale);
+}
+
 double rotation_noise_variance(const std::optional<Matrix6d>& noise) {
   return noise ? noise->topLeftCorner<3, 3>().trace() / 3 : 0.0;
 }
@@ -344,21 +376,39 @@ std::string fmt(const Vector3d& v) {
   return s.str();
 }
 
+// The refusal rule (docs/math.md 6, "refusal rule"): the data must SHOW that the error is below
+// the limit, not merely predict it.
+// kNoiseBoundFactor: the data-based mismatch estimate nu_hat = (3 nu_eig + dth^2) / 4 rests on
+// three numbers (two eigenvalue deviations after the mean shift, one angle difference), i.e.
+// ~3 degrees of freedom (Satterthwaite: 2 / 0.6875 = 2.9): nu_hat / nu ~ chi2_3 / 3. Its
+// one-sided 95% upper bound is 3 / chi2_3(0.05) = 3 / 0.3518 = 8.53 nu_hat; the case
+// (predicted 0.029 rad, error 0.061 rad) had nu_hat 2-5x low.
+constexpr double kNoiseBoundFactor = 3 / 0.3518;
+// The anisotropy a route relies on must be outside what sampling alone gives for equal
+// variances at 1% false alarm: chi2_2(0.99) = -2 ln(0.01) = 9.21 for a gap of (c), chi2_4(0.99)
+// = 13.28 for the spread about the mean axis of (d) (a bound, see anisotropy_mean_axis).
+constexpr double kAnisotropyLimitEigen = 9.21;
+constexpr double kAnisotropyLimitMeanAxis = 13.28;
+
 /// The checks of a Batch answer (BatchSolution::verdict, docs/trust.md "Batch").
 Verdict batch_verdict(const BatchDiagnostics& dg, const Side& clean, double mean_angle, bool d_ok,
-                      double predicted, const BatchOptions& options) {
+                      const BatchOptions& options) {
+  const bool c_used = dg.method_used == BatchMethod::kEigen;
+  const double predicted = c_used ? dg.predicted_error_c : dg.predicted_error_d;
+  const double bound = c_used ? dg.predicted_error_bound_c : dg.predicted_error_bound_d;
   Verdict v;
   Check p;
   p.name = "predicted_rotation_error";
-  p.value = predicted;
+  p.value = bound;
   p.limit = options.max_predicted_error;
-  p.ok = std::isfinite(predicted) && predicted <= options.max_predicted_error;
+  p.ok = std::isfinite(bound) && bound <= options.max_predicted_error;
   std::ostringstream m;
-  m << "predicted rotation error " << predicted << " rad of route "
-    << (dg.method_used == BatchMethod::kEigen ? "(c)" : "(d)") << " ((c) " << dg.predicted_error_c
-    << ", (d) " << dg.predicted_error_d << ") must be at most " << options.max_predicted_error
-    << "; rotation-covariance eigenvalues " << fmt(clean.lam) << " rad^2, relative gaps "
-    << fmt(relative_gaps(clean.lam)) << " are too close for the noise and the unmatched motions";
+  m << "95% upper bound " << bound << " rad of the predicted rotation error of route "
+    << (c_used ? "(c)" : "(d)") << " (predicted " << predicted << " rad; bounds (c) "
+    << dg.predicted_error_bound_c << ", (d) " << dg.predicted_error_bound_d
+    << ") must be at most the limit; rotation-covariance eigenvalues " << fmt(clean.lam)
+    << " rad^2, relative gaps " << fmt(relative_gaps(clean.lam))
+    << " are too close for the noise and the unmatched motions";
   if (!d_ok) {
     m << "; the mean-axis method (d) cannot help because the mean rotation angle " << mean_angle
       << " rad is near 0 or pi (or the spread is symmetric about the mean axis)";
@@ -369,6 +419,29 @@ Verdict batch_verdict(const BatchDiagnostics& dg, const Side& clean, double mean
       "rotation about more than one axis with clearly different amplitudes), more motions, or "
       "less sensor noise";
   v.add(p);
+  Check z;
+  z.name = "spread_anisotropy";
+  z.value = c_used ? dg.anisotropy_c : dg.anisotropy_d;
+  // unmatched_fraction = 0 asserts that both sets hold the same motions: the sample's own axes
+  // are then shared by both sides and need not be axes of the spread.
+  z.limit = options.unmatched_fraction > 0
+                ? (c_used ? kAnisotropyLimitEigen : kAnisotropyLimitMeanAxis)
+                : 0.0;
+  z.ok = z.value >= z.limit;
+  std::ostringstream zm;
+  zm << "anisotropy statistic " << z.value << " of route " << (c_used ? "(c)" : "(d)") << " ((c) "
+     << dg.anisotropy_c << ", (d) " << dg.anisotropy_d << ") must be at least the limit: "
+     << (c_used ? "n g^2 / (4 lambda_i lambda_j) of the closer eigenvalue pair"
+                : "n |[S1, hat(n)]|^2 / (2 max(4 a^2, a b)) about the mean axis n")
+     << ", chi-square distributed if the spread had equal variances there; below the limit the "
+        "principal axes are those of this sample, not of the motion, and an unmatched motion "
+        "moves them";
+  z.message = zm.str();
+  z.advice =
+      "record motion with clearly different rotation spreads about different axes (excite "
+      "rotation about more than one axis with clearly different amplitudes), or more motions; "
+      "if both sets hold exactly the same motions, say so (unmatched_fraction 0)";
+  v.add(z);
   Check c;
   c.name = "candidate_margin";
   c.value = dg.candidate_margin;
@@ -547,6 +620,16 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   nu = mm.nu + mm.w * lam_mean;
   dg.mean_noise_variance = nu;
   dg.sampling_variance = mm.w;
+  // The refusal's bound (docs/math.md 6, "refusal rule"): the noise part that only the data
+  // estimate supports (nu_data less the share of the sampling mismatch w, which is known from
+  // the set sizes or assumed) at its one-sided 95% upper bound. Noise covariances given for
+  // both sides are taken as given (the data estimate then only detects excess mismatch, at its
+  // point value as in the prediction).
+  Mismatch mm_bound = mm;
+  if (options.estimate_noise && !(options.noise_A && options.noise_B)) {
+    mm_bound.nu = std::max(nu_known, kNoiseBoundFactor * (nu_data - mm.w * w_share));
+  }
+  dg.mean_noise_variance_bound = mm_bound.nu + mm.w * lam_mean;
 
   // 4. Translation frame: S1 of the less noisy side (docs/math.md 6, translation-equation bias).
   TranslationFrame frame = options.translation_frame;
@@ -561,6 +644,12 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   dg.predicted_error_c = predict_eigen(clean.lam, mm, options.min_relative_gap);
   dg.predicted_error_d =
       predict_mean_axis(a, b, clean, mm, options.min_mean_angle, options.min_relative_gap);
+  dg.predicted_error_bound_c = predict_eigen(clean.lam, mm_bound, options.min_relative_gap);
+  dg.predicted_error_bound_d =
+      predict_mean_axis(a, b, clean, mm_bound, options.min_mean_angle, options.min_relative_gap);
+  const double n_clean = static_cast<double>(frame == TranslationFrame::kA ? A.size() : B.size());
+  dg.anisotropy_c = anisotropy_eigen(clean.lam, n_clean);
+  dg.anisotropy_d = anisotropy_mean_axis(clean, n_clean);
   const bool c_ok = std::isfinite(dg.predicted_error_c);
   const bool d_ok = std::isfinite(dg.predicted_error_d);
   BatchMethod method = options.method;
@@ -576,7 +665,15 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
     const double pc = predict_eigen(clean.lam, seen, options.min_relative_gap);
     const double pd =
         predict_mean_axis(a, b, clean, seen, options.min_mean_angle, options.min_relative_gap);
-    const bool prefer_c = pc <= kNegligibleError || pc <= options.switch_ratio * pd;
+    bool prefer_c = pc <= kNegligibleError || pc <= options.switch_ratio * pd;
+    // A route that the verdict would refuse (bound above the limit, or its anisotropy not
+    // shown) gives way to the other when the other passes both.
+    const bool strict = options.unmatched_fraction > 0;
+    const bool pass_c = c_ok && dg.predicted_error_bound_c <= options.max_predicted_error &&
+                        (!strict || dg.anisotropy_c >= kAnisotropyLimitEigen);
+    const bool pass_d = d_ok && dg.predicted_error_bound_d <= options.max_predicted_error &&
+                        (!strict || dg.anisotropy_d >= kAnisotropyLimitMeanAxis);
+    if (pass_c != pass_d) prefer_c = pass_c;
     method = (!d_ok || (c_ok && prefer_c)) ? BatchMethod::kEigen : BatchMethod::kMeanAxis;
   }
 
@@ -608,8 +705,6 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   if (method == BatchMethod::kMeanAxis && cands_d.empty()) method = BatchMethod::kEigen;
   if (method == BatchMethod::kEigen && cands_c.empty()) cands_c = solve_eigen(frame, L, a, b);
   dg.method_used = method;
-  const double predicted =
-      method == BatchMethod::kEigen ? dg.predicted_error_c : dg.predicted_error_d;
 
   if (method == BatchMethod::kEigen) {
     dg.candidates = cands_c;
@@ -629,13 +724,17 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   }
 
   // 7. The verdict (docs/trust.md, "Batch"): what in the evidence would make X a wrong answer.
-  sol.verdict = batch_verdict(dg, clean, a.angle, d_ok, predicted, options);
+  sol.verdict = batch_verdict(dg, clean, a.angle, d_ok, options);
   if (!refusal.empty() || !sol.verdict.ok()) {
     // Symmetric data keep their own code (kAmbiguous): the candidates are known, only which
     // one is not; every other failed check is kNotDetermined.
     Error why =
         refusal.empty() ? sol.verdict.refusal("X (Batch method)") : Error{refusal_code, refusal};
-    if (refusal.empty() && sol.verdict.checks[0].ok) why.code = ErrorCode::kAmbiguous;
+    bool only_margin = refusal.empty();
+    for (const Check& c : sol.verdict.checks) {
+      if (!c.ok && !c.warning && c.name != "candidate_margin") only_margin = false;
+    }
+    if (only_margin) why.code = ErrorCode::kAmbiguous;
     if (!options.force) return why;
     dg.forced = true;
     dg.forced_reason = why.message;

@@ -1,6 +1,7 @@
 // Statistical tests of axxb::batch::solve_batch on noisy data (docs/math.md 6 setup, seeded).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -96,6 +97,9 @@ TEST(NoisyData, TranslationUnbiasedWhenNoiseCovariancesGiven) {
     const auto d = make_batch_data(spec, 400 + t);
     BatchOptions o;
     o.method = BatchMethod::kEigen;
+    // Noise as large as the spread (s = k): the 95% bound of the rotation error (~0.1 rad) is
+    // above the default limit; this test is about the translation bias.
+    o.max_predicted_error = 0.2;
     const auto rp = solve_batch(d.A, d.B, o);
     ASSERT_TRUE(rp.ok()) << rp.error().message;
     plain.push_back(parallel_error(d.X, rp->X));
@@ -129,6 +133,7 @@ TEST(NoisyData, AutomaticTranslationFrameAvoidsTheNoisySide) {
     const auto d = make_batch_data(spec, 500 + t);
     BatchOptions o;
     o.method = BatchMethod::kEigen;
+    o.max_predicted_error = 0.2;  // s = k, as above: the test is about the translation frame
     const auto ra = solve_batch(d.A, d.B, o);
     ASSERT_TRUE(ra.ok()) << ra.error().message;
     EXPECT_EQ(ra->diagnostics.translation_frame_used, TranslationFrame::kB);
@@ -255,7 +260,7 @@ TEST(NoisyData, RefinementCovarianceIsCalibrated) {
 // clearly anisotropic, a near-repeated and an isotropic spread, both routes, forced. The old
 // noise-only prediction gave ratios up to 2 on such data (docs/benchmarks.md).
 TEST(NoisyData, CalibratedPredictionOverSpreads) {
-  for (const Eigen::Vector3d shape :
+  for (const Eigen::Vector3d& shape :
        {Eigen::Vector3d(1, 1.5, 2), Eigen::Vector3d(1, 1.1, 1.2), Eigen::Vector3d(1, 1, 1)}) {
     for (BatchMethod m : {BatchMethod::kEigen, BatchMethod::kMeanAxis}) {
       std::vector<double> actual, predicted;
@@ -283,49 +288,72 @@ TEST(NoisyData, CalibratedPredictionOverSpreads) {
   }
 }
 
-// The issue's case: a nearly isotropic spread (eigenvalues ~0.038 rad^2), n = 3000. Its
-// eigenvectors are set by the sampling gaps of the particular motions, which unmatched motions
-// move whatever the sensor noise. At noise 1e-5 and 1e-3 a refusal is kNotDetermined and names
-// what to record, and an answer is within 3x its prediction. NOT YET what the issue asks:
-// 14 of these 20 samples (even some with the issue's smallest relative gap, < 0.8%) are
-// answered by (d) with a calibrated prediction below 0.05 rad. The anisotropic spread is
-// accepted.
+// The issue's case ("Honest uncertainty" 4): a nearly isotropic spread (eigenvalues ~0.038
+// rad^2, k = 0.195), n = 3000, at noise 1e-5, 1e-3 and 1e-2, with B exactly the shuffled A and
+// with 10% of B dropped. The sample's axes are not axes of the spread (spread_anisotropy far
+// below its limit on every seed), so every sample is refused with kNotDetermined naming the
+// check and what to record, at any noise; the previous rule (calibrated prediction < 0.05)
+// answered 14 of 20 at noise 1e-5 and 1e-3, and forced answers with 10% dropped err by up to
+// 0.27 rad. The clearly anisotropic spread (1, 2, 3) is accepted in both settings.
 TEST(NoisyData, IsotropicRefusedAtAnyNoiseAnisotropicAccepted) {
-  for (double noise : {1e-5, 1e-3}) {
-    int refused = 0;
-    for (int t = 0; t < 20; ++t) {
+  for (double drop : {0.0, 0.1}) {
+    for (double noise : {1e-5, 1e-3, 1e-2}) {
+      for (int t = 0; t < 20; ++t) {
+        BatchDataSpec spec;
+        spec.n = 3000;
+        spec.k = 0.195;
+        spec.stds_shape = Eigen::Vector3d(1, 1, 1);
+        spec.noise_B = noise;
+        spec.drop_B = drop;
+        const auto d = make_batch_data(spec, 1400 + t);
+        const auto r = solve_batch(d.A, d.B);
+        ASSERT_FALSE(r.ok()) << "drop " << drop << " noise " << noise << " seed " << 1400 + t
+                             << ": error " << rot_err(d.X, r->X) << ", predicted "
+                             << r->verdict.checks[0].value;
+        EXPECT_EQ(r.error().code, ErrorCode::kNotDetermined);
+        EXPECT_NE(r.error().message.find("spread_anisotropy"), std::string::npos)
+            << r.error().message;
+        EXPECT_NE(r.error().message.find("clearly different rotation spreads"), std::string::npos);
+        BatchOptions o;
+        o.force = true;
+        const auto f = solve_batch(d.A, d.B, o);
+        ASSERT_TRUE(f.ok());
+        EXPECT_FALSE(f->verdict.ok());
+        EXPECT_TRUE(f->diagnostics.forced);
+      }
       BatchDataSpec spec;
       spec.n = 3000;
       spec.k = 0.195;
-      spec.stds_shape = Eigen::Vector3d(1, 1, 1);
       spec.noise_B = noise;
-      const auto d = make_batch_data(spec, 1400 + t);
-      BatchOptions o;
-      o.force = true;
-      const auto f = solve_batch(d.A, d.B, o);
-      ASSERT_TRUE(f.ok());
+      spec.drop_B = drop;
+      const auto d = make_batch_data(spec, 1500);
       const auto r = solve_batch(d.A, d.B);
-      EXPECT_EQ(r.ok(), f->verdict.ok());
-      if (r.ok()) {
-        EXPECT_LT(rot_err(d.X, r->X), 3 * r->verdict.checks[0].value);
-        continue;
-      }
-      ++refused;
-      EXPECT_EQ(r.error().code, ErrorCode::kNotDetermined);
-      EXPECT_NE(r.error().message.find("predicted_rotation_error"), std::string::npos);
-      EXPECT_NE(r.error().message.find("clearly different rotation spreads"), std::string::npos);
+      ASSERT_TRUE(r.ok()) << r.error().message;
+      EXPECT_TRUE(r->verdict.ok());
+      EXPECT_EQ(r->verdict.checks[0].name, "predicted_rotation_error");
+      EXPECT_EQ(r->verdict.checks[1].name, "spread_anisotropy");
+      // 10% dropped: the subset sampling alone gives ~0.017 rad here, within its prediction.
+      EXPECT_LT(rot_err(d.X, r->X), std::min(0.03, 3 * r->verdict.checks[0].value));
     }
-    EXPECT_GE(refused, 1) << "noise " << noise;
+  }
+}
+
+// unmatched_fraction = 0 says both sets hold exactly the same motions: the isotropic sample's
+// own axes are then shared by both sides, spread_anisotropy is not required, and the exactly
+// shuffled set at noise 1e-5 is answered to within its (noise-only) bound.
+TEST(NoisyData, IsotropicExactlyMatchedAnsweredWhenSaid) {
+  for (int t = 0; t < 5; ++t) {
     BatchDataSpec spec;
     spec.n = 3000;
     spec.k = 0.195;
-    spec.noise_B = noise;
-    const auto d = make_batch_data(spec, 1500);
-    const auto r = solve_batch(d.A, d.B);
+    spec.stds_shape = Eigen::Vector3d(1, 1, 1);
+    spec.noise_B = 1e-5;
+    const auto d = make_batch_data(spec, 1400 + t);
+    BatchOptions o;
+    o.unmatched_fraction = 0;
+    const auto r = solve_batch(d.A, d.B, o);
     ASSERT_TRUE(r.ok()) << r.error().message;
-    EXPECT_TRUE(r->verdict.ok());
-    EXPECT_EQ(r->verdict.checks[0].name, "predicted_rotation_error");
-    EXPECT_LT(rot_err(d.X, r->X), 0.01);
+    EXPECT_LT(rot_err(d.X, r->X), 3 * r->verdict.checks[0].value + 1e-9);
   }
 }
 

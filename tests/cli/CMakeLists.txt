@@ -30,6 +30,12 @@ add_dependencies(cli_sample_test axxb_make_stats_sample)
 axxb_add_cli_test(cli_solve_test solve_test.cc)
 target_link_libraries(cli_solve_test PRIVATE axxb::lie)
 
+# The Batch verdict end to end (refusal of nearly isotropic sets, --force, acceptance); makes
+# its data with the batch tests' header-only generator.
+axxb_add_cli_test(cli_batch_verdict_test batch_verdict_test.cc)
+target_link_libraries(cli_batch_verdict_test PRIVATE axxb::lie)
+target_include_directories(cli_batch_verdict_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+
 # Robustness end to end: the convention check and degenerate motion (calibrate and solve).
 axxb_add_cli_test(cli_robustness_test robustness_test.cc)
 target_link_libraries(cli_robustness_test PRIVATE axxb::lie)

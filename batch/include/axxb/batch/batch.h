@@ -89,16 +89,20 @@ struct BatchOptions {
   /// 1e-7 rad make t_X depend on the rounding of the inputs (a log with such motions gave
   /// |t_X| ~ 150 m). The solvers' min_rotation_angle has the same default.
   double min_rotation_spread = 1e-6;
-  /// Refuse (kDegenerateMotion) when the predicted rotation error of the chosen method
-  /// (first-order perturbation of the eigenvectors by the noise, see BatchDiagnostics) is above
-  /// this (rad).
+  /// Refuse (kNotDetermined, check predicted_rotation_error) when the 95% upper bound of the
+  /// calibrated predicted rotation error of the chosen route (BatchDiagnostics::
+  /// predicted_error_bound_c/d: the data-based noise estimate at 8.53x, its one-sided bound with
+  /// ~3 degrees of freedom) is above this (rad). The data must show the error is below it.
   double max_predicted_error = 0.05;
   /// Fraction of motions assumed unmatched between the two sets even when they are equally
   /// large (dropped frames, tracking losses, different sampling of the two logs): each side's
   /// sample covariance then has a Wishart fluctuation of relative variance f/n that the other
   /// does not share, which moves the eigenvectors by ~ sqrt(f/n) lambda/gap whatever the sensor
-  /// noise (docs/math.md 6). 0.01: one motion in a hundred; 0 trusts that both sets hold exactly
-  /// the same motions (then a nearly isotropic spread is solved through its sampling gaps).
+  /// noise (docs/math.md 6). 0.01: one motion in a hundred. Above 0 the route's axes must also
+  /// be shown to be axes of the spread (check spread_anisotropy: not within sampling of equal
+  /// variances), since an unmatched motion moves the axes of a nearly isotropic sample by any
+  /// angle. 0 trusts that both sets hold exactly the same motions (then a nearly isotropic
+  /// spread is solved through its sampling gaps and spread_anisotropy is not required).
   double unmatched_fraction = 0.01;
   /// kAuto chooses (d) when predicted_error_c > switch_ratio * predicted_error_d.
   double switch_ratio = 2.0;
@@ -156,13 +160,35 @@ struct BatchDiagnostics {
   /// Relative sampling variance w of the covariances (1/n): max(|1/n_A - 1/n_B|,
   /// unmatched_fraction / min(n_A, n_B)) (docs/math.md 6).
   double sampling_variance = 0;
+  /// The same with the data-based part at its one-sided 95% upper bound (kNoiseBoundFactor
+  /// 8.53 = 3 / chi2_3(0.05): the estimate rests on ~3 numbers); what the refusal is held to.
+  double mean_noise_variance_bound = 0;
   /// Estimated s_B^2 - s_A^2 (rad^2) from the eigenvalue shift (0 when not estimated).
   double noise_variance_difference = 0;
-  /// First-order predicted rotation errors (rad) of (c) and (d): for (c),
-  /// sqrt(sum_{i<j} nu (lambda_i + lambda_j) / (lambda_i - lambda_j)^2), nu the per-sample noise
-  /// variance divided by n (this gives 1.1 s / (k sqrt n) for the docs/math.md 6 spectrum);
-  /// infinite for a gap below min_relative_gap, or for (d) where it is unavailable.
+  /// Calibrated predicted RMS rotation errors (rad) of (c) and (d) (docs/math.md 6, "calibrated
+  /// prediction"), from the mismatch of the two sides' rotation covariances: entry (i, j) in
+  /// the eigenbasis of S1 of the less noisy side has variance
+  ///   v_ij = nu (lambda_i + lambda_j) + w lambda_i lambda_j
+  /// (nu: noise of the means, mean_noise_variance less the sampling share; w:
+  /// sampling_variance, the Wishart fluctuation of unmatched motions). (c):
+  ///   sqrt(sum_{i<j} sat(v_ij / (lambda_j - lambda_i)^2)),  sat(x) = x / (1 + x / (pi/4)^2)
+  /// (an eigenvector angle of a 2x2 block is at most pi/4; this gives 1.1 s / (k sqrt n) for the
+  /// docs/math.md 6 spectrum when w = 0). (d):
+  ///   sqrt(sat(sum dG_ij^2 v_ij / (sum dG_ij^2)^2) + 2 (nu + w <lambda>) / th^2),
+  ///   dG_ij = (lambda_j - lambda_i) n_k (n the mean axis in that eigenbasis).
+  /// Infinite for a gap below min_relative_gap, or for (d) where it is unavailable (mean angle
+  /// near 0 or pi). Observed / predicted RMS over the docs/benchmarks.md sweep: see there.
   double predicted_error_c = 0, predicted_error_d = 0;
+  /// The same formulas with nu from mean_noise_variance_bound: the 95% upper bound of the
+  /// prediction that the predicted_rotation_error check holds to max_predicted_error.
+  double predicted_error_bound_c = 0, predicted_error_bound_d = 0;
+  /// Shown anisotropy of the spread each route relies on (docs/math.md 6, "refusal rule";
+  /// clean side's S1 and size n). (c): min over adjacent eigenvalue pairs of
+  /// n (lambda_{i+1} - lambda_i)^2 / (4 lambda_i lambda_{i+1}) (chi2_2 for equal variances).
+  /// (d): n |[S1, hat(n)]|_F^2 / (2 max(4 a^2, a b)), b = n^T S1 n, a = (tr S1 - b) / 2 (at most
+  /// chi2_4 for a spread symmetric about the mean axis n). The spread_anisotropy check holds
+  /// them to 9.21 and 13.28 (1% false alarm).
+  double anisotropy_c = 0, anisotropy_d = 0;
   /// Rotation angle between the (c) and (d) answers when both were computed (cross-check), else
   /// a negative value.
   double cross_check_angle = -1;
@@ -185,8 +211,9 @@ struct BatchSolution {
   std::optional<Matrix6d> covariance;
   BatchDiagnostics diagnostics;
   /// The checks of this answer (docs/trust.md, "Batch"): predicted_rotation_error,
-  /// candidate_margin, and (warning) route_cross_check when both routes ran. A failed check
-  /// refuses with Verdict::refusal (kNotDetermined) unless options.force.
+  /// spread_anisotropy, candidate_margin, and (warning) route_cross_check when both routes
+  /// ran. A failed check refuses with Verdict::refusal (kNotDetermined; kAmbiguous when only
+  /// candidate_margin failed) unless options.force.
   Verdict verdict;
 };
 
@@ -207,8 +234,9 @@ struct BatchSolution {
 /// Preconditions (throws InvalidArgument): both sets non-empty; no NaN/inf motion; finite
 /// options; noise covariances symmetric PSD.
 /// Returns (Error): kTooFewSamples (n < min_motions), the means' kTooSpread / kNotConverged,
-/// kDegenerateMotion (no rotation, or rotation about one axis only; eigenvalues repeated or too
-/// close for the noise; mean angle near 0 or pi where (d) would be needed), kAmbiguous
+/// kDegenerateMotion (no rotation, or rotation about one axis only; mean angle near 0 or pi
+/// where (d) was asked for), kNotDetermined (a failed verdict check: the bound of the predicted
+/// error above max_predicted_error, or the route's anisotropy not shown), kAmbiguous
 /// (margin < min_margin: symmetric data), kSolverFailure (refinement). With options.force the
 /// eigenvalue and ambiguity refusals return the best candidate with diagnostics.forced set. The
 /// answer does not depend on the order of either set (up to rounding).
