@@ -259,44 +259,98 @@ std::vector<BatchCandidate> solve_mean_axis(TranslationFrame frame, double L, co
   return out;
 }
 
-/// First-order rotation error of (c) (BatchDiagnostics::predicted_error_c).
-double predict_eigen(const Vector3d& lam, double nu, double min_gap) {
+/// Mismatch between the two sides' rotation covariances that the prediction holds the routes
+/// to (docs/math.md 6, "calibrated prediction"): entry (i, j) of S1_B - R^T S1_A R in the
+/// eigenbasis has variance nu (lambda_i + lambda_j) (sensor noise) + w lambda_i lambda_j
+/// (sampling: the Wishart fluctuation of a sample covariance that the two sets do not share).
+struct Mismatch {
+  double nu = 0;  // per-axis noise variance of the means, s_A^2/n_A + s_B^2/n_B (rad^2)
+  double w = 0;   // relative sampling variance of the covariances (1/n)
+  double pair(double li, double lj) const {
+    return nu * (std::abs(li) + std::abs(lj)) + w * std::abs(li * lj);
+  }
+};
+
+// A 2x2 eigenvector angle is theta = atan(2 e / g) / 2, bounded by pi/4, while the first-order
+// sigma^2 = var(e)/g^2 is not: E[theta^2] ~ sigma^2 / (1 + sigma^2 / kSaturation), with
+// kSaturation = (pi/4)^2, the mean square of theta when the gap is lost in the noise.
+constexpr double kSaturation = kPi * kPi / 16;
+double saturate(double var) {
+  return std::isfinite(var) ? var / (1 + var / kSaturation) : kSaturation;
+}
+
+/// Calibrated rotation error of (c) (BatchDiagnostics::predicted_error_c, docs/math.md 6):
+/// sqrt(sum_{i<j} sat(v_ij / (lambda_i - lambda_j)^2)), v_ij = Mismatch::pair.
+double predict_eigen(const Vector3d& lam, const Mismatch& mm, double min_gap) {
   if (relative_gaps(lam).minCoeff() < min_gap) return kInf;
   double sum = 0;
   for (int i = 0; i < 3; ++i) {
     for (int j = i + 1; j < 3; ++j) {
       const double gap = lam(j) - lam(i);
-      sum += nu * (std::abs(lam(i)) + std::abs(lam(j))) / (gap * gap);
+      sum += saturate(mm.pair(lam(i), lam(j)) / (gap * gap));
     }
   }
   return std::sqrt(sum);
 }
 
-/// First-order rotation error of (d): the phi error of the covariance fit,
-/// sqrt(sum dG_ij^2 v_ij) / sum dG_ij^2 with dG_ij = (lambda_i - lambda_j) N_ij, N = hat(n_B) in
-/// the eigenbasis of S1_B and v_ij = nu (lambda_i + lambda_j), combined with the direction
-/// noise of both mean axes, 2 nu / th^2.
-double predict_mean_axis(const Side& a, const Side& b, double nu, double min_angle,
-                         double min_gap) {
+/// Calibrated rotation error of (d): the phi error of the covariance fit,
+/// sat(sum dG_ij^2 v_ij / (sum dG_ij^2)^2) with dG_ij = (lambda_i - lambda_j) N_ij, N = hat(n_B)
+/// in the eigenbasis of S1 of the less noisy side and v_ij = Mismatch::pair, combined with the
+/// direction noise of both mean axes, 2 (nu + w lambda_mean) / th^2.
+double predict_mean_axis(const Side& a, const Side& b, const Side& clean, const Mismatch& mm,
+                         double min_angle, double min_gap) {
   if (!(a.angle > min_angle && a.angle < kPi - min_angle && b.angle > min_angle &&
         b.angle < kPi - min_angle)) {
     return kInf;
   }
-  const Vector3d n = b.Q.transpose() * b.axis;
-  const Vector3d& lam = b.lam;
+  const Vector3d n = clean.Q.transpose() * clean.axis;
+  const Vector3d& lam = clean.lam;
   double num = 0, den = 0;
   for (int i = 0; i < 3; ++i) {
     for (int j = i + 1; j < 3; ++j) {
       const int k = 3 - i - j;
       const double dg = (lam(j) - lam(i)) * n(k);
-      num += dg * dg * nu * (std::abs(lam(i)) + std::abs(lam(j)));
+      num += dg * dg * mm.pair(lam(i), lam(j));
       den += dg * dg;
     }
   }
   const double scale = std::max(std::abs(lam(2)), std::numeric_limits<double>::min());
   if (!(den > min_gap * min_gap * scale * scale)) return kInf;
-  const double phi_var = num / (den * den);
-  return std::sqrt(phi_var + 2 * nu / (a.angle * a.angle));
+  const double phi_var = saturate(num / (den * den));
+  const double mean_var = mm.nu + mm.w * lam.cwiseAbs().mean();
+  return std::sqrt(phi_var + 2 * mean_var / (a.angle * a.angle));
+}
+
+// Shown anisotropy (docs/math.md 6, "refusal rule"). If two principal rotation variances of the
+// spread were equal, a sample of n Gaussian motions would still split them, by a gap g with
+// n g^2 / (4 lambda^2) ~ chi2_2 (the 2x2 block of the sample covariance is lambda (I + E), with
+// var(E11 - E22) = var(2 E12) = 4/n). These are the statistics n g^2 / (4 lambda_i lambda_j)
+// that the data must show to be larger than sampling alone gives.
+
+/// (c): the smaller of the two adjacent-pair statistics (both gaps set an eigenvector).
+double anisotropy_eigen(const Vector3d& lam, double n) {
+  double z = kInf;
+  for (int i = 0; i < 2; ++i) {
+    const double g = lam(i + 1) - lam(i);
+    const double den = 4 * std::abs(lam(i) * lam(i + 1));
+    z = std::min(z, den > 0 ? n * g * g / den : kInf);
+  }
+  return z;
+}
+
+/// (d): phi is set by [S, hat(n)], whose squared norm over 2 is sum_{i<j} (l_j - l_i)^2 n_k^2
+/// (the den of predict_mean_axis). For a spread symmetric about n (S = a (I - n n^T) + b n n^T),
+/// sampling alone gives (4 a^2 / n) chi2_2 + (a b / n) chi2_2 <= (max(4 a^2, a b) / n) chi2_4:
+/// the statistic is n |[S, hat(n)]|^2 / (2 max(4 a^2, a b)).
+double anisotropy_mean_axis(const Side& clean, double n) {
+  if (!(clean.angle > 0)) return 0;
+  const Matrix3d S = block1(clean.Sigma);
+  const Matrix3d N = lie::hat<double>(clean.axis);
+  const double b = clean.axis.dot(S * clean.axis);
+  const double a = 0.5 * (S.trace() - b);
+  const double scale = std::max(4 * a * a, std::abs(a * b));
+  if (!(scale > 0)) return 0;
+  return n * (S * N - N * S).squaredNorm() / (2 * scale);
 }
 
 double rotation_noise_variance(const std::optional<Matrix6d>& noise) {
@@ -322,6 +376,106 @@ std::string fmt(const Vector3d& v) {
   return s.str();
 }
 
+// The refusal rule (docs/math.md 6, "refusal rule"): the data must SHOW that the error is below
+// the limit, not merely predict it.
+// kNoiseBoundFactor: the data-based mismatch estimate nu_hat = (3 nu_eig + dth^2) / 4 rests on
+// three numbers (two eigenvalue deviations after the mean shift, one angle difference), i.e.
+// ~3 degrees of freedom (Satterthwaite: 2 / 0.6875 = 2.9): nu_hat / nu ~ chi2_3 / 3. Its
+// one-sided 95% upper bound is 3 / chi2_3(0.05) = 3 / 0.3518 = 8.53 nu_hat; the case
+// (predicted 0.029 rad, error 0.061 rad) had nu_hat 2-5x low.
+constexpr double kNoiseBoundFactor = 3 / 0.3518;
+// The anisotropy a route relies on must be outside what sampling alone gives for equal
+// variances at 1% false alarm: chi2_2(0.99) = -2 ln(0.01) = 9.21 for a gap of (c), chi2_4(0.99)
+// = 13.28 for the spread about the mean axis of (d) (a bound, see anisotropy_mean_axis).
+constexpr double kAnisotropyLimitEigen = 9.21;
+constexpr double kAnisotropyLimitMeanAxis = 13.28;
+
+/// The checks of a Batch answer (BatchSolution::verdict, docs/trust.md "Batch").
+Verdict batch_verdict(const BatchDiagnostics& dg, const Side& clean, double mean_angle, bool d_ok,
+                      const BatchOptions& options) {
+  const bool c_used = dg.method_used == BatchMethod::kEigen;
+  const double predicted = c_used ? dg.predicted_error_c : dg.predicted_error_d;
+  const double bound = c_used ? dg.predicted_error_bound_c : dg.predicted_error_bound_d;
+  Verdict v;
+  Check p;
+  p.name = "predicted_rotation_error";
+  p.value = bound;
+  p.limit = options.max_predicted_error;
+  p.ok = std::isfinite(bound) && bound <= options.max_predicted_error;
+  std::ostringstream m;
+  m << "95% upper bound " << bound << " rad of the predicted rotation error of route "
+    << (c_used ? "(c)" : "(d)") << " (predicted " << predicted << " rad; bounds (c) "
+    << dg.predicted_error_bound_c << ", (d) " << dg.predicted_error_bound_d
+    << ") must be at most the limit; rotation-covariance eigenvalues " << fmt(clean.lam)
+    << " rad^2, relative gaps " << fmt(relative_gaps(clean.lam))
+    << " are too close for the noise and the unmatched motions";
+  if (!d_ok) {
+    m << "; the mean-axis method (d) cannot help because the mean rotation angle " << mean_angle
+      << " rad is near 0 or pi (or the spread is symmetric about the mean axis)";
+  }
+  p.message = m.str();
+  p.advice =
+      "record motion with clearly different rotation spreads about different axes (excite "
+      "rotation about more than one axis with clearly different amplitudes), more motions, or "
+      "less sensor noise";
+  v.add(p);
+  Check z;
+  z.name = "spread_anisotropy";
+  z.value = c_used ? dg.anisotropy_c : dg.anisotropy_d;
+  // unmatched_fraction = 0 asserts that both sets hold the same motions: the sample's own axes
+  // are then shared by both sides and need not be axes of the spread.
+  z.limit = options.unmatched_fraction > 0
+                ? (c_used ? kAnisotropyLimitEigen : kAnisotropyLimitMeanAxis)
+                : 0.0;
+  z.ok = z.value >= z.limit;
+  std::ostringstream zm;
+  zm << "anisotropy statistic " << z.value << " of route " << (c_used ? "(c)" : "(d)") << " ((c) "
+     << dg.anisotropy_c << ", (d) " << dg.anisotropy_d << ") must be at least the limit: "
+     << (c_used ? "n g^2 / (4 lambda_i lambda_j) of the closer eigenvalue pair"
+                : "n |[S1, hat(n)]|^2 / (2 max(4 a^2, a b)) about the mean axis n")
+     << ", chi-square distributed if the spread had equal variances there; below the limit the "
+        "principal axes are those of this sample, not of the motion, and an unmatched motion "
+        "moves them";
+  z.message = zm.str();
+  z.advice =
+      "record motion with clearly different rotation spreads about different axes (excite "
+      "rotation about more than one axis with clearly different amplitudes), or more motions; "
+      "if both sets hold exactly the same motions, say so (unmatched_fraction 0)";
+  v.add(z);
+  Check c;
+  c.name = "candidate_margin";
+  c.value = dg.candidate_margin;
+  c.limit = options.min_margin;
+  c.ok = dg.candidate_margin >= options.min_margin;
+  c.message =
+      "runner-up margin of the candidates (must be at least the limit): ambiguous when "
+      "the data are (nearly) symmetric, e.g. every motion's inverse is present or the "
+      "mean screw lies along a principal axis of the spread";
+  c.advice =
+      "add motions that break the symmetry (a mean rotation about an axis that is not a "
+      "principal axis of the spread)";
+  v.add(c);
+  if (dg.cross_check_angle >= 0) {
+    // Informative: the two routes' errors are independent to first order, so their difference
+    // has RMS sqrt(pc^2 + pd^2); kCrossCheckSigmas of it is a clear disagreement.
+    constexpr double kCrossCheckSigmas = 4;
+    Check x;
+    x.name = "route_cross_check";
+    x.warning = true;
+    x.value = dg.cross_check_angle;
+    x.limit = kCrossCheckSigmas * std::hypot(dg.predicted_error_c, dg.predicted_error_d);
+    x.ok = !(x.value > x.limit);
+    x.message =
+        "rotation angle (rad) between the answers of routes (c) and (d), at most the "
+        "limit when both predictions hold";
+    x.advice =
+        "the predicted errors understate the mismatch of the two sets: check that both "
+        "sets describe the same motions";
+    v.add(x);
+  }
+  return v;
+}
+
 }  // namespace
 
 Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
@@ -331,7 +485,8 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   check_noise(options.noise_B, "noise_B");
   if (!(options.min_margin >= 1) || !std::isfinite(options.max_predicted_error) ||
       !(options.switch_ratio > 0) || !(options.min_mean_angle >= 0) ||
-      !(options.min_relative_gap >= 0) || !std::isfinite(options.length_scale)) {
+      !(options.min_relative_gap >= 0) || !std::isfinite(options.length_scale) ||
+      !(options.unmatched_fraction >= 0 && options.unmatched_fraction <= 1)) {
     throw InvalidArgument("solve_batch: invalid options (thresholds must be finite and >= 0)");
   }
   for (const std::vector<Se3d>* set : {&A, &B}) {
@@ -446,7 +601,35 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
     const double nu_hat = (3 * nu_eig + dth * dth) / 4;
     nu = std::max(nu, nu_hat);
   }
+  // Sampling mismatch (docs/math.md 6): sets of different sizes cannot hold the same motions,
+  // and even equal sizes are assumed to differ in options.unmatched_fraction of them, so each
+  // side's sample covariance carries a Wishart fluctuation of relative variance
+  // w = max(|1/n_A - 1/n_B|, f / n) that the other does not share. The eigenvalue estimate above
+  // already contains its share, E[nu_hat] ~ w (3 <lambda^2> / (8 <lambda>) + <lambda> / 4)
+  // (eigenvalue variance 2 w lambda^2, angle variance w lambda): that share is taken out.
+  const double n_min = static_cast<double>(std::min(A.size(), B.size()));
+  Mismatch mm;
+  mm.w =
+      std::max(std::abs(1.0 / static_cast<double>(A.size()) - 1.0 / static_cast<double>(B.size())),
+               options.unmatched_fraction / n_min);
+  const double lam_mean = 0.5 * (a.lam.cwiseAbs().mean() + b.lam.cwiseAbs().mean());
+  const double lam_sq = 0.5 * (a.lam.squaredNorm() + b.lam.squaredNorm()) / 3;
+  const double w_share = 3 * lam_sq / (8 * lam_mean) + lam_mean / 4;
+  const double nu_data = nu;
+  mm.nu = std::max(nu_known, nu_data - mm.w * w_share);
+  nu = mm.nu + mm.w * lam_mean;
   dg.mean_noise_variance = nu;
+  dg.sampling_variance = mm.w;
+  // The refusal's bound (docs/math.md 6, "refusal rule"): the noise part that only the data
+  // estimate supports (nu_data less the share of the sampling mismatch w, which is known from
+  // the set sizes or assumed) at its one-sided 95% upper bound. Noise covariances given for
+  // both sides are taken as given (the data estimate then only detects excess mismatch, at its
+  // point value as in the prediction).
+  Mismatch mm_bound = mm;
+  if (options.estimate_noise && !(options.noise_A && options.noise_B)) {
+    mm_bound.nu = std::max(nu_known, kNoiseBoundFactor * (nu_data - mm.w * w_share));
+  }
+  dg.mean_noise_variance_bound = mm_bound.nu + mm.w * lam_mean;
 
   // 4. Translation frame: S1 of the less noisy side (docs/math.md 6, translation-equation bias).
   TranslationFrame frame = options.translation_frame;
@@ -458,18 +641,39 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   const Side& clean = frame == TranslationFrame::kA ? a : b;
 
   // 5. Conditioning of both routes and the choice.
-  dg.predicted_error_c = predict_eigen(clean.lam, nu, options.min_relative_gap);
+  dg.predicted_error_c = predict_eigen(clean.lam, mm, options.min_relative_gap);
   dg.predicted_error_d =
-      predict_mean_axis(a, b, nu, options.min_mean_angle, options.min_relative_gap);
+      predict_mean_axis(a, b, clean, mm, options.min_mean_angle, options.min_relative_gap);
+  dg.predicted_error_bound_c = predict_eigen(clean.lam, mm_bound, options.min_relative_gap);
+  dg.predicted_error_bound_d =
+      predict_mean_axis(a, b, clean, mm_bound, options.min_mean_angle, options.min_relative_gap);
+  const double n_clean = static_cast<double>(frame == TranslationFrame::kA ? A.size() : B.size());
+  dg.anisotropy_c = anisotropy_eigen(clean.lam, n_clean);
+  dg.anisotropy_d = anisotropy_mean_axis(clean, n_clean);
   const bool c_ok = std::isfinite(dg.predicted_error_c);
   const bool d_ok = std::isfinite(dg.predicted_error_d);
   BatchMethod method = options.method;
   if (method == BatchMethod::kAuto) {
-    // Below kNegligibleError (rad) both routes are exact to rounding: keep (c), the route
-    // that needs no mean axis.
+    // The route is chosen on the mismatch the data show (the assumed unmatched fraction is a
+    // margin for the refusal, not evidence about which route fits these data better). Below
+    // kNegligibleError (rad) both routes are exact to rounding: keep (c), the route that
+    // needs no mean axis.
     constexpr double kNegligibleError = 1e-9;
-    const bool prefer_c = dg.predicted_error_c <= kNegligibleError ||
-                          dg.predicted_error_c <= options.switch_ratio * dg.predicted_error_d;
+    Mismatch seen = mm;
+    seen.w = std::abs(1.0 / static_cast<double>(A.size()) - 1.0 / static_cast<double>(B.size()));
+    seen.nu = std::max(nu_known, nu_data - seen.w * w_share);
+    const double pc = predict_eigen(clean.lam, seen, options.min_relative_gap);
+    const double pd =
+        predict_mean_axis(a, b, clean, seen, options.min_mean_angle, options.min_relative_gap);
+    bool prefer_c = pc <= kNegligibleError || pc <= options.switch_ratio * pd;
+    // A route that the verdict would refuse (bound above the limit, or its anisotropy not
+    // shown) gives way to the other when the other passes both.
+    const bool strict = options.unmatched_fraction > 0;
+    const bool pass_c = c_ok && dg.predicted_error_bound_c <= options.max_predicted_error &&
+                        (!strict || dg.anisotropy_c >= kAnisotropyLimitEigen);
+    const bool pass_d = d_ok && dg.predicted_error_bound_d <= options.max_predicted_error &&
+                        (!strict || dg.anisotropy_d >= kAnisotropyLimitMeanAxis);
+    if (pass_c != pass_d) prefer_c = pass_c;
     method = (!d_ok || (c_ok && prefer_c)) ? BatchMethod::kEigen : BatchMethod::kMeanAxis;
   }
 
@@ -501,8 +705,6 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   if (method == BatchMethod::kMeanAxis && cands_d.empty()) method = BatchMethod::kEigen;
   if (method == BatchMethod::kEigen && cands_c.empty()) cands_c = solve_eigen(frame, L, a, b);
   dg.method_used = method;
-  const double predicted =
-      method == BatchMethod::kEigen ? dg.predicted_error_c : dg.predicted_error_d;
 
   if (method == BatchMethod::kEigen) {
     dg.candidates = cands_c;
@@ -521,34 +723,21 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
                                              : kInf;
   }
 
-  // 7. Refusals (docs/math.md 4 and 6), in order of how fundamental they are.
-  if (!std::isfinite(predicted) || predicted > options.max_predicted_error) {
-    std::ostringstream msg;
-    msg << "rotation-covariance eigenvalues too close for the noise: eigenvalues " << fmt(clean.lam)
-        << " rad^2, relative gaps " << fmt(relative_gaps(clean.lam))
-        << ", predicted rotation error " << dg.predicted_error_c << " rad for (c) and "
-        << dg.predicted_error_d << " rad for (d), limit " << options.max_predicted_error;
-    if (!d_ok) {
-      msg << "; the mean-axis method (d) cannot help because the mean rotation angle " << a.angle
-          << " rad is near 0 or pi (or the spread is symmetric about the mean axis)";
+  // 7. The verdict (docs/trust.md, "Batch"): what in the evidence would make X a wrong answer.
+  sol.verdict = batch_verdict(dg, clean, a.angle, d_ok, options);
+  if (!refusal.empty() || !sol.verdict.ok()) {
+    // Symmetric data keep their own code (kAmbiguous): the candidates are known, only which
+    // one is not; every other failed check is kNotDetermined.
+    Error why =
+        refusal.empty() ? sol.verdict.refusal("X (Batch method)") : Error{refusal_code, refusal};
+    bool only_margin = refusal.empty();
+    for (const Check& c : sol.verdict.checks) {
+      if (!c.ok && !c.warning && c.name != "candidate_margin") only_margin = false;
     }
-    msg << "; excite rotation about more than one axis with clearly different amplitudes, use "
-           "more motions, or less sensor noise";
-    refuse(ErrorCode::kDegenerateMotion, msg.str());
-  }
-  if (dg.candidate_margin < options.min_margin) {
-    std::ostringstream msg;
-    msg << "ambiguous: the best two candidates fit the Batch equations almost equally well "
-        << "(margin " << dg.candidate_margin << " < " << options.min_margin
-        << "); the data are (nearly) symmetric, e.g. every motion's inverse is present or the "
-           "mean screw lies along a principal axis of the spread; add motions that break the "
-           "symmetry (a mean rotation about an axis that is not a principal axis of the spread)";
-    refuse(ErrorCode::kAmbiguous, msg.str());
-  }
-  if (!refusal.empty()) {
-    if (!options.force) return Error{refusal_code, refusal};
+    if (only_margin) why.code = ErrorCode::kAmbiguous;
+    if (!options.force) return why;
     dg.forced = true;
-    dg.forced_reason = refusal;
+    dg.forced_reason = why.message;
   }
 
   sol.X = dg.candidates[0].X;
