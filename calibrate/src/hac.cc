@@ -36,9 +36,14 @@ constexpr double kMinBandwidthPeriods = 3.0;
 // At most a quarter of the span: beyond it the estimate rests on fewer than ~4 independent
 // stretches and the fixed-b correction (1 - b + b^2/3) is large.
 constexpr double kMaxBandwidthFraction = 0.25;
-// Equivalent degrees of freedom of a Bartlett-window spectral estimate: 3 N / M (Priestley
-// 1981, 6.2.3), N / M = span / B.
-constexpr double kBartlettDofPerWindow = 3.0;
+// Equivalent degrees of freedom of the Bartlett (Newey-West) estimate of the long-run variance:
+// 1.5 N / M, N / M = span / B (nu = 2 / (b int k^2), int k^2 = 2/3 for the triangle, b = B /
+// span; Sun 2013, Lazarus, Lewis, Stock and Watson 2018). Priestley's 3 N / M (1981, 6.2.3),
+// used before, holds at frequencies away from zero: at zero the periodogram of a real series
+// has twice the relative variance. Measured (bench/uncertainty_coverage, 200 trials, 60 s
+// logs): mean d2 / dof at AR(1) 1 s fell from 2.19 to 1.19 (63 % -> 84 % inside the 95 %
+// ellipsoid), the robot-arm split-half d2 from 49 to 17 (docs/uncertainty.md).
+constexpr double kBartlettDofPerWindow = 1.5;
 
 // Sokal's window (above) on the pooled autocorrelation of the scores z (in time order; pooled:
 // sum_k z_k . z_{k+l} / sum_k |z_k|^2, the scores whitened by H so that every direction of the
@@ -132,7 +137,9 @@ HacCovariance hac_covariance(const HandModel& hand, const PoseStream& eye,
 
 double small_sample_factor(double dof, int p) {
   // Hotelling: E[d^T S^-1 d] = p nu / (nu - p - 1) for S Wishart with nu dof. The bandwidth
-  // ceiling (span / 4) keeps nu >= 12 > p + 1 for p <= 6.
+  // ceiling (span / 4) keeps nu >= 6; below p + 2 the mean is infinite (fewer independent
+  // stretches than dimensions), so nu is floored there and the factor capped at p + 2 (8 for
+  // X; the robot-arm halves, refitted at the full log's bandwidth, reach it).
   const double nu = std::max(dof, static_cast<double>(p) + 2);
   return nu / (nu - p - 1);
 }

@@ -165,7 +165,7 @@ struct HacCovariance {
   bool ok = false;
   Eigen::Matrix<double, 13, 13> cov = Eigen::Matrix<double, 13, 13>::Zero();
   double autocorrelation_time = 0, bandwidth = 0, fixed_b_factor = 1;  // s, s, 1
-  double dof = 0;  // equivalent degrees of freedom of G: 3 span / B (Bartlett window)
+  double dof = 0;  // equivalent degrees of freedom of G: 1.5 span / B (Bartlett, at frequency 0)
 };
 HacCovariance hac_covariance(const HandModel& hand, const PoseStream& eye,
                              const std::vector<std::size_t>& idx, const NoiseModel& noise,

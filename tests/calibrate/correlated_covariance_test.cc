@@ -50,9 +50,11 @@ TEST(CorrelatedCovariance, RobotArmHalvesDisagreeFarLessUnderTheHonestCovariance
   EXPECT_EQ(r->diagnostics.covariance_estimator.name, "bartlett_hac");
   // The halves are 0.5 deg / 12 mm apart: far outside the i.i.d. covariance.
   EXPECT_GT(h.d2_iid, 10 * kChi2_6_99);
-  // The correlation model brings d2 from ~400 to ~90 (docs/uncertainty.md): better by more than
-  // 3x, but not below kChi2_6_99; the rest is not stationary noise (see there).
+  // The correlation model brings d2 from ~400 to ~17 (docs/uncertainty.md), near kChi2_6_99;
+  // the bound leaves room for small changes of the pipeline. It was ~49 with the equivalent dof
+  // of the sandwich taken away from frequency zero (3 span / B), so it guards that too.
   EXPECT_LT(h.d2, h.d2_iid / 3);
+  EXPECT_LT(h.d2, 1.6 * kChi2_6_99);
   EXPECT_LT(std::abs(h.tau_z), 3.0);
   EXPECT_GT(loewner_margin(*r->covariance, *r->covariance_iid), -1e-9);
   EXPECT_GT(loewner_margin(*r->covariance_W, *r->covariance_W_iid), -1e-9);
@@ -69,9 +71,10 @@ TEST(CorrelatedCovariance, HalvesCanBeSwitchedOff) {
 
 // AR(1) pose noise of 0.5 s on both streams (15 eye samples per correlation time): the i.i.d.
 // covariance is ~20x too small. 16 trials of 30 s logs (about 15 correlation times each, so
-// the honest covariance itself rests on ~10 equivalent dof): measured mean d2 / dof 24.7 (i.i.d.)
-// and 2.0 (honest) at these seeds; a right covariance gives 1 +- 0.2. The bounds leave room for
-// small changes of the pipeline and fail when the correlation model is off (both 24.7).
+// the honest covariance itself rests on few equivalent dof): measured mean d2 / dof 24.7
+// (i.i.d.) and 0.81 (honest) at these seeds; a right covariance gives 1 +- 0.2. The bounds leave
+// room for small changes of the pipeline and fail when the correlation model is off (both 24.7)
+// or its small-sample factor uses the dof away from frequency zero (3 span / B: 2.0).
 TEST(CorrelatedCovariance, CoverageUnderAr1NoiseIsMuchBetterThanIid) {
   constexpr int kTrials = 16;
   double sum_iid = 0, sum_hac = 0;
@@ -96,7 +99,7 @@ TEST(CorrelatedCovariance, CoverageUnderAr1NoiseIsMuchBetterThanIid) {
   const double iid = sum_iid / (6.0 * n), hac = sum_hac / (6.0 * n);
   std::cout << "mean d2/dof: iid " << iid << ", honest " << hac << "\n";
   EXPECT_GT(iid, 5.0);
-  EXPECT_LT(hac, 2.6);
+  EXPECT_LT(hac, 1.67);
   EXPECT_LT(4 * hac, iid);
   EXPECT_GT(hac, 0.4);
 }

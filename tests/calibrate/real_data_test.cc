@@ -61,9 +61,9 @@ TEST(CalibrateRealData, RobotArmMatchesTheReferenceAndBeatsItsResidual) {
   ASSERT_TRUE(r.ok()) << r.error().message;
   const Calibration& c = *r;
   // Real logs that determine X pass every check of the verdict, warnings included, but the
-  // halves warning: the two halves of this recording disagree by d2 ~ 48 under the
-  // correlation-robust covariances (docs/uncertainty.md), so the reported sigmas are still ~2.8x
-  // low here and the warning says so. When they are honest this expectation must flip.
+  // halves warning: the two halves of this recording disagree by d2 ~ 17 under the
+  // correlation-robust covariances (docs/uncertainty.md), just above its limit 16.8 (the 99 %
+  // point), so the warning still fires here. When the sigmas are honest it must flip.
   ASSERT_TRUE(c.halves.has_value());
   for (const Check& k : c.verdict.checks)
     EXPECT_EQ(k.ok, k.name != "halves") << k.name << ": " << k.message;

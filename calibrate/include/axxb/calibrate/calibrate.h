@@ -221,8 +221,9 @@ struct CovarianceEstimator {
   double autocorrelation_time_s = 0;
   double bandwidth_s = 0;     ///< Bartlett bandwidth B (weights 1 - |dt| / B)
   double fixed_b_factor = 1;  ///< 1 / (1 - b + b^2/3), b = B / span
-  /// Equivalent degrees of freedom nu = 3 span / B of the sandwich's middle, and the factor
-  /// nu / (nu - 7) applied to X's and W's sandwich (nu / (nu - 2) to tau's) so that the
+  /// Equivalent degrees of freedom nu = 1.5 span / B of the sandwich's middle (the Bartlett
+  /// estimate at frequency zero), and the factor nu / (nu - 7) applied to X's and W's sandwich
+  /// (nu / (nu - 2) to tau's; nu floored at 8 and 3) so that the
   /// Mahalanobis distance of the error has the right mean (Hotelling's T^2).
   double equivalent_dof = 0;
   double small_sample_factor_X = 1;
