@@ -177,9 +177,11 @@ TEST(CliRos, EasyHandeyeYamlKeysAndFrames) {
   }
   EXPECT_NEAR(numbers_after(r.out, "  x: ", 1)[0], X.translation().x(), kExactTol);
   EXPECT_NEAR(numbers_after(r.out, "  z: ", 1)[0], X.translation().z(), kExactTol);
-  // Eye on base: the transformation's parent is the robot base (--parent-frame).
+  // Eye on base: the transformation's parent is the robot base (--parent-frame). These logs are
+  // eye-in-hand ones, which as eye-to-hand fit nothing (the verdict refuses them): --force, since
+  // only the YAML's frames are checked here.
   const CliRun b =
-      s.run(solve + " --setup eye-to-hand --robot-effector-frame ee --conventions off");
+      s.run(solve + " --setup eye-to-hand --robot-effector-frame ee --conventions off --force");
   ASSERT_EQ(b.code, 0) << b.err;
   EXPECT_THAT(b.out, HasSubstr("  eye_on_hand: false\n"));
   EXPECT_THAT(b.out, HasSubstr("  robot_base_frame: \"tool0\"\n"));

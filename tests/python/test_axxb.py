@@ -495,6 +495,9 @@ class CliKeysTest(unittest.TestCase):
                 capture_output=True, text=True).stdout)
             res = axxb.calibrate(paths[0], paths[1])
         cli = {k: v for k, v in cli.items() if k not in CLI_ONLY_KEYS}
+        # The CLI also times its reading of the two files; axxb.calibrate reads them the same
+        # way but reports the library's stages only.
+        self.assertGreaterEqual(cli["diagnostics"]["stage_seconds"].pop("read"), 0)
         self.assertEqual(key_tree(res), key_tree(cli))
         self.assertEqual(set(res), set(cli))
         self.assertGreater(len(res["diagnostics"]["alignment"]), 5)
