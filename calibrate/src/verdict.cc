@@ -367,9 +367,10 @@ Check halves(const HalvesAgreement& h, const VerdictOptions& v) {
   c.message = "the recording's two halves give X's " + fmt(h.rotation_deg) + " deg and " +
               fmt(h.translation) + " (length unit) apart, d2 = " + fmt(h.d2) +
               " under their summed covariances (a warning above " + fmt(c.limit) + ")";
-  c.advice = "the reported sigmas are too small for this recording, by about x" +
+  c.advice = "the reported sigmas are likely too small for this recording (under them d2 exceeds " +
+             fmt(c.limit) + " 1 % of the time; scale estimate x" +
              fmt(std::sqrt(std::max(h.d2, 0.0) / 6.0), 2) +
-             ": take the halves' difference as the error scale, or record longer and more varied "
+             "): take the halves' difference as the error scale, or record longer and more varied "
              "motion";
   return c;
 }
