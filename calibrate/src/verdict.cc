@@ -1,5 +1,7 @@
 // The checks of a calibration (pipeline.h, axxb/calibrate/verdict.h; docs/trust.md): what in
 // the answer's evidence would make it a wrong answer, measured on the fitted samples.
+#include "axxb/solvers/verdict.h"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -18,12 +20,6 @@ using lie::So3d;
 // Window (s) of the paired motions of the axis and unit checks: the convention check's (long
 // windows give large motions and slides against the same noise).
 constexpr double kPairWindow = 2.0;
-// A pair's screw slide d = t . n needs a defined axis n: pairs rotating less than this (rad) are
-// left out of the unit check.
-constexpr double kMinSlideAngle = 0.05;
-// The unit check is conclusive only when the slides of the two logs correlate at least this
-// well (below, the slides are mostly noise and say nothing about units).
-constexpr double kMinSlideCorrelation = 0.5;
 // Smallest RMS rotation (deg) about the second axis of the hand's motions: with less, X's
 // rotation about the remaining axes and its translation along the main axis are set by noise.
 constexpr double kMinSecondAxisDeg = 2.0;
@@ -265,55 +261,11 @@ void fit(const Spread& eye, const Calibration& cal, const VerdictOptions& v, Ver
   out->add(t);
 }
 
-// The ratio (eye over hand) of the length units a mix-up would give, named.
-std::string unit_name(double ratio) {
-  struct Known {
-    double ratio;
-    const char* text;
-  };
-  static const Known known[] = {
-      {1000, "eye in mm, hand in m?"},      {1e-3, "hand in mm, eye in m?"},
-      {100, "eye in cm, hand in m?"},       {1e-2, "hand in cm, eye in m?"},
-      {10, "eye in mm, hand in cm?"},       {0.1, "hand in mm, eye in cm?"},
-      {39.37, "eye in inches, hand in m?"}, {1 / 39.37, "hand in inches, eye in m?"}};
-  for (const Known& k : known) {
-    if (std::abs(std::log(ratio / k.ratio)) < std::log(1.5)) return k.text;
-  }
-  return "different length units?";
-}
-
-// Screw slides d = t . n of paired motions are equal under A X = X B whatever X is (docs/math.md
-// 7): their ratio is the ratio of the two logs' length units.
+// The logs' length units from the screw slides (solvers::units_check). calibrate has no scale
+// option: the user converts one log.
 Check units(const std::vector<Se3d>& A, const std::vector<Se3d>& B, const VerdictOptions& v) {
-  double sab = 0, saa = 0, sbb = 0;
-  for (std::size_t k = 0; k < A.size(); ++k) {
-    const Eigen::Vector3d wa = A[k].so3().log(), wb = B[k].so3().log();
-    if (wa.norm() < kMinSlideAngle || wb.norm() < kMinSlideAngle) continue;
-    const double da = A[k].translation().dot(wa.normalized());
-    const double db = B[k].translation().dot(wb.normalized());
-    sab += da * db;
-    saa += da * da;
-    sbb += db * db;
-  }
-  Check c;
-  c.name = "units";
-  c.limit = v.max_unit_ratio;
-  const double corr = saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
-  if (!(std::abs(corr) >= kMinSlideCorrelation)) {
-    c.value = 1;
-    c.message =
-        "inconclusive: the screw slides of the paired motions are too small to compare "
-        "the logs' length units (correlation " +
-        fmt(corr) + ")";
-    return c;
-  }
-  const double ratio = sab / saa;  // eye slide per hand slide, least squares through 0
-  c.value = ratio;
-  c.ok = ratio >= 1 / c.limit && ratio <= c.limit;
-  c.message = "the eye's screw slides are " + fmt(ratio) +
-              " times the hand's (1 when both logs use one length unit; allowed " +
-              fmt(1 / c.limit) + " to " + fmt(c.limit) + ")";
-  c.advice = unit_name(ratio) + " Convert one log to the other's length unit";
+  Check c = solvers::units_check(A, B, v.max_unit_ratio);
+  c.advice += " Convert one log to the other's length unit";
   return c;
 }
 

@@ -17,11 +17,11 @@ using lie::Se3d;
 namespace {
 
 // A motion's screw slide d = t . n needs a defined axis n: motions rotating less than this
-// (rad) are left out of the unit check (calibrate's limit).
+// (rad) are left out of the unit check.
 constexpr double kMinSlideAngle = 0.05;
 constexpr double kRadToDeg = 180.0 / kPi;
 // The unit check is conclusive only when the slides of the two logs correlate at least this well
-// (below, the slides are mostly noise and say nothing about units; calibrate's limit).
+// (below, the slides are mostly noise and say nothing about units).
 constexpr double kMinSlideCorrelation = 0.5;
 // An axis within this cosine of a coordinate axis is named by it ("z"), as the advice reads.
 constexpr double kNamedAxisCosine = 0.95;
@@ -180,57 +180,11 @@ void fit(const std::vector<Se3d>& A, const std::vector<Se3d>& B, const Se3d& X,
   out->add(t);
 }
 
-// The ratio (eye over hand) of the length units a mix-up would give, named, with the CLI flag
-// that converts it.
-std::string unit_advice(double ratio) {
-  struct Known {
-    double ratio;
-    const char* text;
-  };
-  static const Known known[] = {
-      {1000, "eye in mm, hand in m?"},      {1e-3, "hand in mm, eye in m?"},
-      {100, "eye in cm, hand in m?"},       {1e-2, "hand in cm, eye in m?"},
-      {10, "eye in mm, hand in cm?"},       {0.1, "hand in mm, eye in cm?"},
-      {39.37, "eye in inches, hand in m?"}, {1 / 39.37, "hand in inches, eye in m?"}};
-  std::string name = "different length units?";
-  for (const Known& k : known) {
-    if (std::abs(std::log(ratio / k.ratio)) < std::log(1.5)) name = k.text;
-  }
-  return name + " Convert one log to the other's length unit (axxb solve: --eye-scale " +
-         fmt(1 / ratio) + " multiplies the eye translations by " + fmt(1 / ratio) +
-         ", or --hand-scale " + fmt(ratio) + " the hand's)";
-}
-
 Check units(const std::vector<Se3d>& A, const std::vector<Se3d>& B, const SolveOptions& o) {
-  double sab = 0, saa = 0, sbb = 0;
-  for (std::size_t k = 0; k < A.size(); ++k) {
-    const Eigen::Vector3d wa = A[k].so3().log(), wb = B[k].so3().log();
-    if (wa.norm() < kMinSlideAngle || wb.norm() < kMinSlideAngle) continue;
-    const double da = A[k].translation().dot(wa.normalized());
-    const double db = B[k].translation().dot(wb.normalized());
-    sab += da * db;
-    saa += da * da;
-    sbb += db * db;
-  }
-  Check c;
-  c.name = "units";
-  c.limit = o.verdict.max_unit_ratio;
-  const double corr = saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
-  if (!(std::abs(corr) >= kMinSlideCorrelation)) {
-    c.value = 1;
-    c.message =
-        "inconclusive: the screw slides of the paired motions are too small to compare the "
-        "logs' length units (correlation " +
-        fmt(corr) + ")";
-    return c;
-  }
-  const double ratio = sab / saa;  // eye slide per hand slide, least squares through 0
-  c.value = ratio;
-  c.ok = ratio >= 1 / c.limit && ratio <= c.limit;
-  c.message = "the eye's screw slides are " + fmt(ratio) +
-              " times the hand's (1 when both logs use one length unit; allowed " +
-              fmt(1 / c.limit) + " to " + fmt(c.limit) + ")";
-  c.advice = unit_advice(ratio);
+  Check c = units_check(A, B, o.verdict.max_unit_ratio);
+  c.advice += " Convert one log to the other's length unit (axxb solve: --eye-scale " +
+              fmt(1 / c.value) + " multiplies the eye translations by " + fmt(1 / c.value) +
+              ", or --hand-scale " + fmt(c.value) + " the hand's)";
   return c;
 }
 
@@ -343,5 +297,59 @@ Result<HandEyeSolution> judged(HandEyeSolution s, const SolveOptions& options) {
 }
 
 }  // namespace detail
+
+namespace {
+
+// The ratio (eye over hand) of the length units a mix-up would give, named.
+std::string unit_name(double ratio) {
+  struct Known {
+    double ratio;
+    const char* text;
+  };
+  static const Known known[] = {
+      {1000, "eye in mm, hand in m?"},      {1e-3, "hand in mm, eye in m?"},
+      {100, "eye in cm, hand in m?"},       {1e-2, "hand in cm, eye in m?"},
+      {10, "eye in mm, hand in cm?"},       {0.1, "hand in mm, eye in cm?"},
+      {39.37, "eye in inches, hand in m?"}, {1 / 39.37, "hand in inches, eye in m?"}};
+  for (const Known& k : known) {
+    if (std::abs(std::log(ratio / k.ratio)) < std::log(1.5)) return k.text;
+  }
+  return "different length units?";
+}
+
+}  // namespace
+
+Check units_check(const std::vector<Se3d>& A, const std::vector<Se3d>& B, double max_ratio) {
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t k = 0; k < A.size() && k < B.size(); ++k) {
+    const Eigen::Vector3d wa = A[k].so3().log(), wb = B[k].so3().log();
+    if (wa.norm() < kMinSlideAngle || wb.norm() < kMinSlideAngle) continue;
+    const double da = A[k].translation().dot(wa.normalized());
+    const double db = B[k].translation().dot(wb.normalized());
+    sab += da * db;
+    saa += da * da;
+    sbb += db * db;
+  }
+  Check c;
+  c.name = "units";
+  c.limit = max_ratio;
+  const double corr = saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
+  if (!(std::abs(corr) >= kMinSlideCorrelation)) {
+    c.value = 1;
+    c.message =
+        "inconclusive: the screw slides of the paired motions are too small to compare the "
+        "logs' length units (correlation " +
+        fmt(corr) + ")";
+    return c;
+  }
+  const double ratio = sab / saa;  // eye slide per hand slide, least squares through 0
+  c.value = ratio;
+  c.ok = ratio >= 1 / c.limit && ratio <= c.limit;
+  c.message = "the eye's screw slides are " + fmt(ratio) +
+              " times the hand's (1 when both logs use one length unit; allowed " +
+              fmt(1 / c.limit) + " to " + fmt(c.limit) + ")";
+  c.advice = unit_name(ratio);
+  return c;
+}
 
 }  // namespace axxb::solvers

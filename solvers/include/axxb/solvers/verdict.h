@@ -70,6 +70,16 @@ ResidualCovariance pose_residual_covariance(const std::vector<lie::Se3d>& P,
                                             double sigma_rotation = 0,
                                             double sigma_translation = 0);
 
+/// The "units" check: the screw slides d = t . n of paired motions (n the unit rotation axis) are
+/// equal under A X = X B whatever X is (docs/math.md 7), so their least-squares ratio, eye over
+/// hand, is the ratio of the two logs' length units (mm against m: 1000); ok within
+/// [1 / max_ratio, max_ratio]. Motions rotating less than 0.05 rad have no usable axis and are
+/// left out; when the slides of the two logs correlate below 0.5 they are mostly noise and the
+/// check is inconclusive (ok, value 1). The advice names the likely mix-up ("hand in mm, eye in
+/// m?"); callers append the option that converts it. Pairs A[k], B[k] up to the shorter set.
+Check units_check(const std::vector<lie::Se3d>& A, const std::vector<lie::Se3d>& B,
+                  double max_ratio);
+
 /// The checks of solve() on motions A, B for the answer s (whose covariance, if any, is that of
 /// the noise: motion_residual_covariance). noise: the residual covariance's sigmas (per
 /// component of a motion). See the file comment; never fails, never throws on sizes it was
