@@ -78,6 +78,7 @@ namespace {
 std::string with_cli_option_names(std::string text) {
   static const std::pair<const char*, const char*> kNames[] = {
       {"widen max_offset", "widen --max-offset"},
+      {"offset with max_offset", "offset with --max-offset"},
       {"widen max_drift", "widen --max-drift (ppm)"},
   };
   for (const auto& [library, cli] : kNames) {

@@ -155,15 +155,22 @@ py::object solve(const py::handle& A_obj, const py::handle& B_obj,
   const std::vector<lie::Se3d> B = poses_from_array(B_obj, "B");
   if (method == "batch") {
     if (A.empty() || B.empty()) throw InvalidArgument("A and B must each hold at least one motion");
-    if (return_result) throw InvalidArgument("return_result applies to the paired methods");
-    lie::Se3d X;
+    batch::BatchSolution sol;
     {
       py::gil_scoped_release release;  // numpy objects are created only after it is re-taken
       batch::BatchOptions bo;
       bo.force = force;
-      X = unwrap(batch::solve_batch(A, B, bo)).X;
+      sol = unwrap(batch::solve_batch(A, B, bo));
     }
-    return to_array(X.matrix());
+    if (!return_result) return to_array(sol.X.matrix());
+    py::dict d;
+    d["X"] = to_array(sol.X.matrix());
+    d["method"] = "batch";
+    d["algorithm"] = batch::to_string(sol.diagnostics.method_used);
+    d["predicted_error_c"] = sol.diagnostics.predicted_error_c;
+    d["predicted_error_d"] = sol.diagnostics.predicted_error_d;
+    d["verdict"] = verdict_dict(sol.verdict);
+    return std::move(d);
   }
   if (A.size() != B.size()) {
     throw InvalidArgument("paired methods need as many A as B motions: got " +
@@ -708,6 +715,9 @@ Paired methods hold the answer to the verdict of `axxb solve` (docs/trust.md): a
 ("not_determined: X is not determined by the data: <failed checks with advice>"); force=True
 returns the answer anyway. return_result=True: a dict with "X", "method", "covariance" (6x6,
 from the noise the residuals show), "diagnostics", "notes" and "verdict" ({"ok", "checks"}).
+The Batch method has its own checks (docs/trust.md, "Batch": predicted_rotation_error,
+spread_anisotropy, candidate_margin): a nearly isotropic rotation spread raises DataError;
+return_result=True gives "X", "method", "algorithm", "predicted_error_c"/"_d" and "verdict".
 Raises ValueError for bad shapes, non-rigid matrices, unknown methods or unequal paired sizes;
 axxb.DataError (RuntimeError) when the data cannot be answered (degenerate motion, ambiguity).)doc");
   m.def("solve_poses", &solve_poses, py::arg("P"), py::arg("Q"), py::arg("method") = "park-martin",

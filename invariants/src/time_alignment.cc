@@ -611,7 +611,9 @@ Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream
   const double misfit_peak = std::max(1.0 - pk.value, 1e-4), misfit_second = 1.0 - pk.second;
   if (peak_ratio > o.max_peak_ratio && misfit_second < o.distinct_misfit_factor * misfit_peak) {
     std::ostringstream msg;
-    msg << "several offsets fit (periodic motion?): second/peak above " << o.max_peak_ratio;
+    msg << "several offsets fit (periodic motion?): second/peak above " << o.max_peak_ratio
+        << "; record non-periodic motion, or bound the search around the expected offset with "
+           "max_offset";
     numbers(msg);
     return Error{ErrorCode::kAmbiguous, msg.str()};
   }

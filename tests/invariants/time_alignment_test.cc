@@ -161,6 +161,8 @@ TEST(TimeAlignment, PeriodicMotionIsAmbiguous) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().code, ErrorCode::kAmbiguous);
   EXPECT_NE(r.error().message.find("ratio"), std::string::npos) << r.error().message;
+  // ... and names the option that resolves it.
+  EXPECT_NE(r.error().message.find("max_offset"), std::string::npos) << r.error().message;
 }
 
 // Constant angular and linear velocity: every windowed relative motion is the same screw.

@@ -472,6 +472,45 @@ def key_tree(obj):
 CLI_ONLY_KEYS = set()
 
 
+def batch_sets(stds, noise, seed, n=3000):
+    """Unordered sets as tests/batch/batch_data.h builds them: A_i = M exp(xi_i) with rotation
+    stds 0.195 * stds (rad; (1, 1, 1) is the nearly isotropic case of docs/trust.md, "Batch"),
+    B the shuffled X^-1 A_i X, each times exp(eta), eta ~ N(0, diag(s^2 I3, (0.1 s)^2 I3))."""
+    rng = np.random.default_rng(seed)
+    sd = 0.195 * np.asarray(stds, float)
+    M = se3_exp([0.5, -0.4, 0.45, 0.2, 0.1, -0.15])
+    Xi = inv(TRUE_X)
+    A, B = [], []
+    for _ in range(n):
+        xi = np.concatenate([sd * rng.standard_normal(3), 0.3 * sd * rng.standard_normal(3)])
+        a = M @ se3_exp(xi)
+        eta = np.concatenate([noise * rng.standard_normal(3), 0.1 * noise * rng.standard_normal(3)])
+        A.append(a)
+        B.append(Xi @ a @ TRUE_X @ se3_exp(eta))
+    B = [B[k] for k in rng.permutation(n)]
+    return np.stack(A), np.stack(B)
+
+
+class BatchVerdictTest(unittest.TestCase):
+    """axxb.solve(unordered=True) holds the Batch answer to its checks as `axxb solve --unordered
+    --method batch` does: a nearly isotropic rotation spread is refused at noise 1e-5 and 1e-3
+    (its axes are sampling, not motion), a clearly anisotropic one answered with verdict ok."""
+
+    def test_isotropic_refused_anisotropic_answered(self):
+        for noise in (1e-5, 1e-3):
+            A, B = batch_sets((1, 1, 1), noise, seed=11)
+            with self.assertRaises(axxb.DataError) as cm:
+                axxb.solve(A, B, unordered=True)
+            self.assertIn("spread_anisotropy", str(cm.exception))
+            forced = axxb.solve(A, B, unordered=True, force=True, return_result=True)
+            self.assertFalse(forced["verdict"]["ok"])
+            A, B = batch_sets((1, 2, 3), noise, seed=12, n=1000)
+            r = axxb.solve(A, B, unordered=True, return_result=True)
+            self.assertTrue(r["verdict"]["ok"], r["verdict"])
+            self.assertEqual(r["method"], "batch")
+            self.assertLess(rotation_error(TRUE_X[:3, :3], r["X"][:3, :3]), 0.01)
+
+
 class CliKeysTest(unittest.TestCase):
     """axxb.calibrate returns the CLI's JSON (one builder, report::calibration_json): the same
     keys at every level and the same numbers as `axxb calibrate` on the same files."""
