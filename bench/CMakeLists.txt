@@ -45,3 +45,14 @@ endif()
 add_executable(uncertainty_coverage uncertainty_coverage.cc)
 target_compile_definitions(uncertainty_coverage PRIVATE AXXB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(uncertainty_coverage PRIVATE axxb::calibrate axxb::sim axxb::io axxb_warnings)
+
+# Calibration time and peak memory against a plain parse of the input and axxb's reader, for
+# long logs (docs/benchmarks.md "Scale"): runs the built `axxb calibrate` as a child process.
+if(TARGET axxb::io AND TARGET axxb)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_executable(scale scale.cc)
+  target_compile_definitions(scale PRIVATE AXXB_CLI_PATH="$<TARGET_FILE:axxb>")
+  target_link_libraries(scale PRIVATE axxb::sim axxb::io nlohmann_json::nlohmann_json
+                        axxb_warnings)
+  add_dependencies(scale axxb)
+endif()
