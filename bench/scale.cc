@@ -2,7 +2,7 @@
 // "Scale (bench/scale)"; issue "Calibrate at the speed of reading its input"). For each log
 // length it simulates a hand and an eye log (axxb::sim, general motion, 1 mrad / 1 mm noise),
 // writes them as TUM files (axxb::io) and measures side by side:
-//   (a) a plain parse of both files: read(2) of the whole file and std::from_chars of every
+//   (a) a plain parse of both files: read(2) in 1 MiB chunks and std::from_chars of every
 //       number, the floor any reader pays (best of 3);
 //   (b) axxb's reader, io::read_pose_file of both files (best of 3);
 //   (c) `axxb calibrate --hand H --eye E --out J` as the CLI runs it, in a child process: wall
@@ -58,48 +58,51 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// The whole file into memory with read(2).
-std::string read_all(const std::string& path) {
+// (a) The floor: read(2) the file in 1 MiB chunks (as axxb's reader does, so neither pays for
+// holding the whole file) and std::from_chars every number of the complete lines in each chunk
+// ('#' lines skipped). Returns the sum of the numbers (so nothing is optimized away); *count
+// gets how many were parsed.
+double plain_parse(const std::string& path, std::size_t* count) {
   const int fd = ::open(path.c_str(), O_RDONLY);
   if (fd < 0) throw std::runtime_error("cannot open " + path);
-  struct stat st {};
-  ::fstat(fd, &st);
-  std::string buf(static_cast<std::size_t>(st.st_size), '\0');
-  std::size_t got = 0;
-  while (got < buf.size()) {
-    const ssize_t r = ::read(fd, buf.data() + got, buf.size() - got);
-    if (r <= 0) break;
-    got += static_cast<std::size_t>(r);
-  }
-  ::close(fd);
-  buf.resize(got);
-  return buf;
-}
-
-// (a) The floor: read the file and std::from_chars every number ('#' lines skipped). Returns the
-// sum of the numbers (so nothing is optimized away); *count gets how many were parsed.
-double plain_parse(const std::string& path, std::size_t* count) {
-  const std::string text = read_all(path);
-  const char* p = text.data();
-  const char* const end = p + text.size();
+  std::vector<char> buf(1 << 20);
+  std::size_t held = 0;  // bytes of an incomplete line carried to the front
   double sum = 0;
   std::size_t n = 0;
-  while (p < end) {
-    if (*p == '#') {  // comment line
-      while (p < end && *p != '\n') ++p;
-      continue;
+  bool eof = false;
+  while (!eof) {
+    const ssize_t r = ::read(fd, buf.data() + held, buf.size() - held);
+    if (r < 0) throw std::runtime_error(path + ": read failed");
+    eof = r == 0;
+    const std::size_t size = held + static_cast<std::size_t>(r);
+    std::size_t last = size;  // parse [0, last): up to the last newline, all at the end
+    if (!eof) {
+      while (last > 0 && buf[last - 1] != '\n') --last;
+      if (last == 0) throw std::runtime_error(path + ": line longer than 1 MiB");
     }
-    if (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r' || *p == ',') {
-      ++p;
-      continue;
+    const char* p = buf.data();
+    const char* const end = p + last;
+    while (p < end) {
+      if (*p == '#') {  // comment line
+        while (p < end && *p != '\n') ++p;
+        continue;
+      }
+      if (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r' || *p == ',') {
+        ++p;
+        continue;
+      }
+      double x = 0;
+      const auto res = std::from_chars(p, end, x);
+      if (res.ec != std::errc()) throw std::runtime_error(path + ": not a number");
+      sum += x;
+      ++n;
+      p = res.ptr;
     }
-    double x = 0;
-    const auto r = std::from_chars(p, end, x);
-    if (r.ec != std::errc()) throw std::runtime_error(path + ": not a number");
-    sum += x;
-    ++n;
-    p = r.ptr;
+    held = size - last;
+    std::copy(buf.begin() + static_cast<std::ptrdiff_t>(last),
+              buf.begin() + static_cast<std::ptrdiff_t>(size), buf.begin());
   }
+  ::close(fd);
   *count = n;
   return sum;
 }
@@ -120,6 +123,7 @@ struct ChildRun {
   int exit_code = -1;
   double seconds = 0;
   double peak_mb = 0;  // ru_maxrss of the child
+  double cpu_s = 0;    // user + system CPU time of the child
 };
 
 // Runs argv as a child process (stdout to /dev/null; stderr passes through) and waits for it.
@@ -143,6 +147,8 @@ ChildRun run_child(const std::vector<std::string>& args) {
   run.seconds = seconds_since(t0);
   run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   run.peak_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // Linux: kilobytes
+  run.cpu_s = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+              1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
   return run;
 }
 
@@ -280,12 +286,13 @@ int main(int argc, char** argv) {
 
   std::printf(
       "| log | poses (hand + eye) | files MB | plain parse s | reader s | calibrate s | "
-      "calibrate / parse | peak MB | exit |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+      "calibrate CPU s | calibrate / parse | peak MB | exit |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
-    std::printf("| %s | %zu + %zu | %.1f | %.3f | %.3f | %.2f | %.1f | %.0f | %d |\n",
+    std::printf("| %s | %zu + %zu | %.1f | %.3f | %.3f | %.2f | %.2f | %.1f | %.0f | %d |\n",
                 r.name.c_str(), r.hand_poses, r.eye_poses, r.mb, r.parse_s, r.reader_s,
-                r.cal.seconds, r.cal.seconds / r.parse_s, r.cal.peak_mb, r.cal.exit_code);
+                r.cal.seconds, r.cal.cpu_s, r.cal.seconds / r.parse_s, r.cal.peak_mb,
+                r.cal.exit_code);
   }
 
   std::printf(
@@ -330,6 +337,12 @@ int main(int argc, char** argv) {
       }
     }
     std::printf(" %.2f | %s |\n", sum, largest_name.c_str());
+  }
+  // The machine's load while this ran (the figures are wall times).
+  std::ifstream load("/proc/loadavg");
+  std::string l1, l5, l15;
+  if (load >> l1 >> l5 >> l15) {
+    std::printf("\nload average at the end: %s %s %s\n", l1.c_str(), l5.c_str(), l15.c_str());
   }
   return 0;
 }
