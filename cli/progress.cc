@@ -78,6 +78,11 @@ bool Progress::drew() const {
   return drew_;
 }
 
+std::string Progress::drawn_stage() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return drawn_stage_;
+}
+
 void Progress::run() {
   std::unique_lock<std::mutex> lock(mutex_);
   // Nothing before the delay: runs shorter than that never show a line.
@@ -90,6 +95,7 @@ void Progress::run() {
       // "\033[K" erases what a longer previous line left to the right.
       out_ << '\r' << progress_line(command_, stage_, fraction_, t) << "\033[K" << std::flush;
       drew_ = visible_ = true;
+      drawn_stage_ = stage_;
     }
     wake_.wait_for(lock, std::chrono::milliseconds(100), [this] { return stop_; });
   }

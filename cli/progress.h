@@ -50,6 +50,9 @@ class Progress {
   void finish();
   /// Whether a line was drawn at least once.
   bool drew() const;
+  /// The stage of the last line drawn ("" before the first): a caller that must see a given
+  /// stage on screen waits for it (the first line may show the initial "starting").
+  std::string drawn_stage() const;
 
  private:
   void run();
@@ -64,7 +67,8 @@ class Progress {
   std::string stage_ = "starting";
   double fraction_ = -1;
   bool stop_ = false;
-  bool drew_ = false;     // a line was drawn at some point
+  bool drew_ = false;  // a line was drawn at some point
+  std::string drawn_stage_;
   bool visible_ = false;  // a line is on the terminal now
   std::thread thread_;
 };

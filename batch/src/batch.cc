@@ -515,8 +515,8 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   if (parallel) mb_future = std::async(std::launch::async, mean_of, std::cref(B));
   Result<stats::MeanResult> ma = mean_of(A);
   Result<stats::MeanResult> mb = parallel ? mb_future.get() : mean_of(B);
-  if (!ma) return Error{ma.error().code, "A: " + ma.error().message};
-  if (!mb) return Error{mb.error().code, "B: " + mb.error().message};
+  if (!ma) return with_context(ma.error(), "A");
+  if (!mb) return with_context(mb.error(), "B");
   const Side a = make_side(std::move(ma).value(), options.noise_A);
   const Side b = make_side(std::move(mb).value(), options.noise_B);
 

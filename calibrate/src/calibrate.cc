@@ -98,7 +98,7 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
   invariants::TimeAlignmentOptions ao = o.alignment;
   ao.estimate_drift = false;
   Result<invariants::TimeAlignment> al = invariants::estimate_time_offset(hand_in, eye_in, ao);
-  if (!al.ok()) return Error{al.error().code, "time alignment: " + al.error().message};
+  if (!al.ok()) return with_context(al.error(), "time alignment");
   const double tau0 = al->offset;
   clock.lap("align");
 

@@ -60,9 +60,9 @@ Result<HalvesAgreement> split_halves(const PoseStream& hand, const PoseStream& e
     return Error{ErrorCode::kTooFewSamples, "a half of the eye log has too few samples"};
   }
   Result<Calibration> a = refine(hand, first, start, ho);
-  if (!a.ok()) return Error{a.error().code, "first half: " + a.error().message};
+  if (!a.ok()) return with_context(a.error(), "first half");
   Result<Calibration> b = refine(hand, second, start, ho);
-  if (!b.ok()) return Error{b.error().code, "second half: " + b.error().message};
+  if (!b.ok()) return with_context(b.error(), "second half");
   h.inliers_first = a->inliers;
   h.inliers_second = b->inliers;
   const lie::Se3d D = a->X.inverse() * b->X;

@@ -154,7 +154,7 @@ Result<HandEyeSolution> andreff(const std::vector<Se3d>& A, const std::vector<Se
   detail::require_same_size(A, B, "andreff");
   if (A.size() < 2) {
     Result<MotionCheck> c = check_motions(A, B, options);
-    return Error{c.error().code, "andreff: " + c.error().message};
+    return with_context(c.error(), "andreff");
   }
   const Normal N = accumulate(A, B);
   const Observability o = analyse(N, A.size(), options);

@@ -32,7 +32,7 @@ Result<HandEyeSolution> chou_kamel(const std::vector<Se3d>& A, const std::vector
                                    const SolveOptions& options) {
   detail::require_same_size(A, B, "chou-kamel");
   Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return Error{check.error().code, "chou-kamel: " + check.error().message};
+  if (!check) return with_context(check.error(), "chou-kamel");
   Eigen::Matrix4d K = Eigen::Matrix4d::Zero();
   int skipped = 0;
   for (std::size_t i = 0; i < A.size(); ++i) {

@@ -53,7 +53,7 @@ Result<HandEyeSolution> finish_with_translation(const std::string& method, const
                                                 const std::vector<Se3d>& B,
                                                 const SolveOptions& options) {
   Result<Eigen::Vector3d> t = translation_least_squares(A, B, R_X.matrix(), options);
-  if (!t) return Error{t.error().code, method + ": " + t.error().message};
+  if (!t) return with_context(t.error(), method);
   HandEyeSolution out;
   out.X = Se3d(R_X, *t);
   out.method = method;
@@ -70,8 +70,8 @@ Result<HandEyeSolution> seed_solution(const char* method, const std::vector<Se3d
   }
   Result<HandEyeSolution> seed = solve_method(options.seed_method, A, B, options);
   if (!seed) {
-    return Error{seed.error().code, std::string(method) + ": seed " + options.seed_method +
-                                        " failed: " + seed.error().message};
+    return with_context(seed.error(),
+                        std::string(method) + ": seed " + options.seed_method + " failed");
   }
   return seed;
 }

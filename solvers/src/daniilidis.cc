@@ -71,7 +71,7 @@ Result<HandEyeSolution> daniilidis(const std::vector<Se3d>& A, const std::vector
                                    const SolveOptions& options) {
   detail::require_same_size(A, B, "daniilidis");
   Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return Error{check.error().code, "daniilidis: " + check.error().message};
+  if (!check) return with_context(check.error(), "daniilidis");
   const std::size_t n = A.size();
   Eigen::MatrixXd T(6 * n, 8);
   int realigned = 0;

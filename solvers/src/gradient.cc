@@ -210,7 +210,7 @@ Result<HandEyeSolution> gradient(const std::vector<Se3d>& A, const std::vector<S
                                  const SolveOptions& options) {
   detail::require_same_size(A, B, "gradient");
   Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return Error{check.error().code, "gradient: " + check.error().message};
+  if (!check) return with_context(check.error(), "gradient");
   OnlineCalibrator cal(options);
   for (std::size_t i = 0; i < A.size(); ++i) {
     Result<Se3d> x = cal.add(A[i], B[i]);

@@ -253,7 +253,7 @@ Result<HandEyeSolution> heller_global(const std::vector<Se3d>& A, const std::vec
                                       const SolveOptions& options) {
   detail::require_same_size(A, B, "heller-global");
   Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return Error{check.error().code, "heller-global: " + check.error().message};
+  if (!check) return with_context(check.error(), "heller-global");
   const double L = detail::global_length_scale(A, B);
   Result<Reduced> reduced = reduced_cost(A, B, L, options);
   if (!reduced) return reduced.error();
@@ -265,7 +265,7 @@ Result<HandEyeSolution> heller_global(const std::vector<Se3d>& A, const std::vec
     for (int j = i; j < 10; ++j) sdp.add_objective_entry(0, i, j, -M(i, j));
   add_rotation_constraints(&sdp);
   Result<detail::SdpSolution> sol = sdp.solve();
-  if (!sol) return Error{sol.error().code, "heller-global: " + sol.error().message};
+  if (!sol) return with_context(sol.error(), "heller-global");
 
   const Matrix10d Y = sol->X[0];
   Eigen::SelfAdjointEigenSolver<Matrix10d> es(Y);

@@ -23,7 +23,7 @@ Result<HandEyeSolution> horaud_dornaika(const std::vector<Se3d>& A, const std::v
                                         const SolveOptions& options) {
   detail::require_same_size(A, B, "horaud-dornaika");
   Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return Error{check.error().code, "horaud-dornaika: " + check.error().message};
+  if (!check) return with_context(check.error(), "horaud-dornaika");
   Eigen::Matrix4d K = Eigen::Matrix4d::Zero();
   int skipped = 0;
   for (std::size_t i = 0; i < A.size(); ++i) {

@@ -58,7 +58,7 @@ Result<HandEyeSolution> horaud_nonlinear(const std::vector<Se3d>& A, const std::
     throw InvalidArgument("horaud-nonlinear: the lambdas must be >= 0 and not both 0");
   }
   Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return Error{check.error().code, "horaud-nonlinear: " + check.error().message};
+  if (!check) return with_context(check.error(), "horaud-nonlinear");
   Result<HandEyeSolution> seed = detail::seed_solution("horaud-nonlinear", A, B, options);
   if (!seed) return seed.error();
 

@@ -106,7 +106,7 @@ Result<HandEyeSolution> ml(const std::vector<Se3d>& A, const std::vector<Se3d>& 
   detail::require_same_size(A, B, "ml");
   detail::check_ml_options(options);
   Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return Error{check.error().code, "ml: " + check.error().message};
+  if (!check) return with_context(check.error(), "ml");
   Result<HandEyeSolution> seed = detail::seed_solution("ml", A, B, options);
   if (!seed) return seed.error();
 

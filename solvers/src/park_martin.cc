@@ -27,7 +27,7 @@ Result<std::pair<So3d, double>> park_martin_rotation(const Eigen::Matrix3d& S,
                                                      int rotating, std::size_t n,
                                                      const SolveOptions& options) {
   Result<MotionCheck> check = check_statistics(S, max_angle, rotating, n, options);
-  if (!check) return Error{check.error().code, "park-martin: " + check.error().message};
+  if (!check) return with_context(check.error(), "park-martin");
   // check_statistics guarantees rank >= 2 of S; M inherits it for consistent data. For
   // inconsistent data (B unrelated to A) M can still be rank < 2: refuse rather than throw.
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(M);

@@ -170,7 +170,7 @@ Result<HandEyeSolution> park_martin_all_pairs(const std::vector<Se3d>& P,
   const Eigen::Matrix3d N =
       2.0 * static_cast<double>(pairs) * Eigen::Matrix3d::Identity() - sum_RA - sum_RA.transpose();
   Result<Eigen::Vector3d> t = detail::solve_translation_normal_equations(N, rhs, options);
-  if (!t) return Error{t.error().code, "park-martin: " + t.error().message};
+  if (!t) return with_context(t.error(), "park-martin");
 
   HandEyeSolution out;
   out.X = Se3d(R_X, *t);
@@ -235,8 +235,7 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   Result<HandEyeSolution> seed =
       detail::solve_poses_method(options.seed_method, P, Q, mode, options);
   if (!seed) {
-    return Error{seed.error().code,
-                 "ml: seed " + options.seed_method + " failed: " + seed.error().message};
+    return with_context(seed.error(), "ml: seed " + options.seed_method + " failed");
   }
   // W0: chordal mean of Q_i X^-1 P_i^-1 (rotation: SVD projection of the summed matrices).
   const Se3d Xi = seed->X.inverse();

@@ -76,7 +76,7 @@ Result<HandEyeSolution> shiu_ahmad(const std::vector<Se3d>& A, const std::vector
                                    const SolveOptions& options) {
   detail::require_same_size(A, B, "shiu-ahmad");
   Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return Error{check.error().code, "shiu-ahmad: " + check.error().message};
+  if (!check) return with_context(check.error(), "shiu-ahmad");
   using Vec9 = Eigen::Matrix<double, 9, 1>;
   using Mat9 = Eigen::Matrix<double, 9, 9>;
   Mat9 N = Mat9::Zero();

@@ -34,7 +34,7 @@ Result<HandEyeSolution> tsai_lenz(const std::vector<Se3d>& A, const std::vector<
                                   const SolveOptions& options) {
   detail::require_same_size(A, B, "tsai-lenz");
   Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return Error{check.error().code, "tsai-lenz: " + check.error().message};
+  if (!check) return with_context(check.error(), "tsai-lenz");
   std::vector<Eigen::Vector3d> Pa, Pb;  // modified Rodrigues vectors of the rotating motions
   Pa.reserve(A.size());
   Pb.reserve(A.size());

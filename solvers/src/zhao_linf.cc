@@ -117,7 +117,7 @@ Result<HandEyeSolution> zhao_linf(const std::vector<Se3d>& A, const std::vector<
                                   const SolveOptions& options) {
   detail::require_same_size(A, B, "zhao-linf");
   Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return Error{check.error().code, "zhao-linf: " + check.error().message};
+  if (!check) return with_context(check.error(), "zhao-linf");
   const double L = detail::global_length_scale(A, B);
   const std::size_t n = A.size();
 
@@ -135,7 +135,7 @@ Result<HandEyeSolution> zhao_linf(const std::vector<Se3d>& A, const std::vector<
     cones[i].c = sys[i].d;
   }
   Result<LinfSolution> full = solve_linf(cones, 12);
-  if (!full) return Error{full.error().code, "zhao-linf: Eq. 40: " + full.error().message};
+  if (!full) return with_context(full.error(), "zhao-linf: Eq. 40");
   const Eigen::Matrix<double, 9, 1> r = full->z.head<9>();
   const double scale = r.norm() / std::sqrt(3.0);
   const Eigen::Matrix3d Rraw = Eigen::Map<const Eigen::Matrix3d>(r.data());
@@ -169,7 +169,7 @@ Result<HandEyeSolution> zhao_linf(const std::vector<Se3d>& A, const std::vector<
     cones[i].c << c.head<9>().norm(), c.tail<3>();
   }
   Result<LinfSolution> tr = solve_linf(cones, 3);
-  if (!tr) return Error{tr.error().code, "zhao-linf: translation: " + tr.error().message};
+  if (!tr) return with_context(tr.error(), "zhao-linf: translation");
 
   HandEyeSolution out;
   out.method = "zhao-linf";

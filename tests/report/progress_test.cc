@@ -24,10 +24,11 @@ TEST(ProgressLine, Format) {
   EXPECT_EQ(progress_line("solve", "x", 0.999, 2), "axxb solve: x 99% 2.0 s");
 }
 
-// Waits (up to 10 s) until the progress has drawn a line.
-bool wait_drawn(const Progress& p) {
-  for (int i = 0; i < 1000 && !p.drew(); ++i) std::this_thread::sleep_for(10ms);
-  return p.drew();
+// Waits (up to 10 s) until the progress has drawn a line of the given stage (its first line can
+// be the initial "starting", drawn before the test's update() under load).
+bool wait_drawn(const Progress& p, const std::string& stage) {
+  for (int i = 0; i < 1000 && p.drawn_stage() != stage; ++i) std::this_thread::sleep_for(10ms);
+  return p.drawn_stage() == stage;
 }
 
 TEST(Progress, DisabledWritesNothing) {
@@ -54,12 +55,12 @@ TEST(Progress, RedrawsInPlaceAndErasesAtTheEnd) {
   std::ostringstream out;
   Progress p("calibrate", true, out, 0s);
   p.update("refinement (robust)", 0.35);
-  ASSERT_TRUE(wait_drawn(p));
+  ASSERT_TRUE(wait_drawn(p, "refinement (robust)"));
   p.finish();
   p.finish();  // idempotent: erases once
   const std::string s = out.str();
   EXPECT_EQ(s.rfind('\r', 0), 0u);  // starts with a carriage return: redrawn in place
-  EXPECT_NE(s.find("axxb calibrate: refinement (robust) 35% "), std::string::npos);
+  EXPECT_NE(s.find("axxb calibrate: refinement (robust) 35% "), std::string::npos) << s;
   EXPECT_EQ(s.find('\n'), std::string::npos);  // never a new line
   const std::string erase = "\r\033[K";
   ASSERT_GE(s.size(), erase.size());
@@ -71,7 +72,7 @@ TEST(Progress, CallbackForwards) {
   std::ostringstream out;
   Progress p("calibrate", true, out, 0s);
   p.callback()("initial X", 0.15);
-  ASSERT_TRUE(wait_drawn(p));
+  ASSERT_TRUE(wait_drawn(p, "initial X"));
   p.finish();
   EXPECT_NE(out.str().find("initial X 15%"), std::string::npos);
 }

@@ -82,6 +82,12 @@ struct Error {
   std::string message;
 };
 
+/// e with "context: " before its message: the stage or method that met it, as a caller passes
+/// an error on (the code is kept, so callers still switch on it).
+inline Error with_context(const Error& e, const std::string& context) {
+  return Error{e.code, context + ": " + e.message};
+}
+
 /// Thrown by Result<T>::value() when the Result holds an Error.
 class BadResultAccess : public std::runtime_error {
  public:
