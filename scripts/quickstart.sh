@@ -17,7 +17,7 @@ step() {
   fi
 }
 : >"$log"
-echo "axxb quickstart: building build/cli/axxb (about 5 minutes on 2 cores; log in $log)" >&2
+echo "axxb quickstart: building build/cli/axxb alone (the libraries and the CLI; log in $log)" >&2
 step cmake -S . -B build -DAXXB_BUILD_TESTS=OFF -DAXXB_BUILD_EXAMPLES=OFF
 step cmake --build build -j"${JOBS:-2}" --target axxb
 exec build/cli/axxb calibrate --hand data/robot_arm_real/hand.tum --eye data/robot_arm_real/eye.tum
