@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
   }
   if (quick) trials = 10;
   // From clearly anisotropic to isotropic; k = 0.195 gives the eigenvalues ~0.038 rad^2 of
-  // the isotropic case.
+  // the nearly isotropic case of docs/math.md 6 (eigenvalues ~0.038 rad^2, n = 3000).
   const std::vector<Shape> shapes = {{"(1, 2, 3)", {1, 2, 3}},
                                      {"(1, 1.5, 2)", {1, 1.5, 2}},
                                      {"(1, 1.2, 1.4)", {1, 1.2, 1.4}},

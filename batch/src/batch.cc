@@ -381,8 +381,8 @@ std::string fmt(const Vector3d& v) {
 // kNoiseBoundFactor: the data-based mismatch estimate nu_hat = (3 nu_eig + dth^2) / 4 rests on
 // three numbers (two eigenvalue deviations after the mean shift, one angle difference), i.e.
 // ~3 degrees of freedom (Satterthwaite: 2 / 0.6875 = 2.9): nu_hat / nu ~ chi2_3 / 3. Its
-// one-sided 95% upper bound is 3 / chi2_3(0.05) = 3 / 0.3518 = 8.53 nu_hat; the case
-// (predicted 0.029 rad, error 0.061 rad) had nu_hat 2-5x low.
+// one-sided 95% upper bound is 3 / chi2_3(0.05) = 3 / 0.3518 = 8.53 nu_hat; the nearly isotropic
+// case of docs/math.md 6 (predicted 0.029 rad, error 0.061 rad) had nu_hat 2-5x low.
 constexpr double kNoiseBoundFactor = 3 / 0.3518;
 // The anisotropy a route relies on must be outside what sampling alone gives for equal
 // variances at 1% false alarm: chi2_2(0.99) = -2 ln(0.01) = 9.21 for a gap of (c), chi2_4(0.99)

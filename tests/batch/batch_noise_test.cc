@@ -288,7 +288,7 @@ TEST(NoisyData, CalibratedPredictionOverSpreads) {
   }
 }
 
-// The case ("Honest uncertainty" 4): a nearly isotropic spread (eigenvalues ~0.038
+// The nearly isotropic case of docs/math.md 6: a nearly isotropic spread (eigenvalues ~0.038
 // rad^2, k = 0.195), n = 3000, at noise 1e-5, 1e-3 and 1e-2, with B exactly the shuffled A and
 // with 10% of B dropped. The sample's axes are not axes of the spread (spread_anisotropy far
 // below its limit on every seed), so every sample is refused with kNotDetermined naming the

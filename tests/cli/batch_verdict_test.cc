@@ -1,8 +1,8 @@
 // End-to-end tests of `axxb solve --unordered --method batch` and its verdict (docs/trust.md,
-// "Batch"): the nearly isotropic sets are refused (exit 1, naming the failed check and
-// what to record), --force answers with "verdict": {"ok": false}, and a clearly anisotropic
-// spread is accepted with every check in the output. The data are the batch tests' generator
-// (tests/batch/batch_data.h, header-only on axxb::lie).
+// "Batch"): the nearly isotropic sets of docs/math.md 6 are refused (exit 1, naming the failed
+// check and what to record), --force answers with "verdict": {"ok": false}, and a clearly
+// anisotropic spread is accepted with every check in the output. The data are the batch tests'
+// generator (tests/batch/batch_data.h, header-only on axxb::lie).
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -47,9 +47,10 @@ std::string write_sets(Scratch& s, const axxb::testing::BatchData& d, const std:
          " --unordered --method batch";
 }
 
-// The case: eigenvalues ~0.038 rad^2 (k = 0.195, stds (1, 1, 1)), n = 3000, B the
-// shuffled A with noise. The sample's axes are not the spread's (spread_anisotropy), whatever
-// the noise: exit 1 with the check and its advice; --force gives the answer with ok false.
+// The nearly isotropic case of docs/math.md 6: eigenvalues ~0.038 rad^2 (k = 0.195, stds (1, 1,
+// 1)), n = 3000, B the shuffled A with noise. The sample's axes are not the spread's
+// (spread_anisotropy), whatever the noise: exit 1 with the check and its advice; --force gives the
+// answer with ok false.
 TEST(CliBatchVerdict, NearlyIsotropicSetsRefusedAtAnyNoise) {
   Scratch s;
   for (double noise : {1e-5, 1e-3}) {
