@@ -12,7 +12,7 @@
 //    (translations and stamps bit-exact, rotations to 1e-12) and the same stamps; or
 //  * throw io::ParseError whose what() is "NAME:LINE: reason" or "NAME: reason", whose line is
 //    within the text's line count, and whose line is 0 only for the whole-file errors (no poses,
-//    too few poses). Any other exception type is a bug.
+//    too few poses, stamps of no plausible time unit). Any other exception type is a bug.
 #pragma once
 
 #include <Eigen/Core>
@@ -44,13 +44,18 @@ inline bool starts_with(const std::string& s, std::string_view p) {
   return s.size() >= p.size() && std::string_view(s).substr(0, p.size()) == p;
 }
 
-// Physical line count as the reader counts lines ('\n' separated; a final line without '\n'
-// counts; an empty text has 0 lines).
+// Physical line count as the reader counts lines: a line ends at '\n', at "\r\n" (one end) or at
+// a lone '\r' (old Mac files); a final line without an end counts; an empty text has 0 lines.
 inline int line_count(std::string_view text) {
-  if (text.empty()) return 0;
-  int n = static_cast<int>(std::count(text.begin(), text.end(), '\n'));
-  if (text.back() != '\n') ++n;
-  return n;
+  int n = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '\n' || text[i] == '\r') {
+      ++n;
+      if (text[i] == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+    }
+  }
+  const char last = text.empty() ? '\n' : text.back();
+  return last == '\n' || last == '\r' ? n : n + 1;
 }
 
 inline void check_pose(const axxb::lie::Se3d& H) {
@@ -100,7 +105,10 @@ inline void check_error(const axxb::io::ParseError& e, std::string_view text,
     check(what == name + ":" + std::to_string(e.line()) + ": " + e.reason(), "bad what()", what);
   } else {
     check(what == name + ": " + e.reason(), "bad what()", what);
-    check(starts_with(e.reason(), "no poses") || starts_with(e.reason(), "too few poses"),
+    // Whole-file errors: no poses, too few, and stamps of no plausible time unit (a property of
+    // all the stamps together, io's time-unit detection).
+    check(starts_with(e.reason(), "no poses") || starts_with(e.reason(), "too few poses") ||
+              starts_with(e.reason(), "cannot tell the time unit"),
           "a line-level error without a line number", what);
   }
 }
