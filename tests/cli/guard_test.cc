@@ -18,7 +18,6 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-
 const std::string kArm = std::string(AXXB_SOURCE_DIR) + "/data/robot_arm_real/";
 
 // Runs `axxb ARGS` where ARGS carries its own stdout redirection; stderr is captured.
