@@ -1,6 +1,8 @@
 // Internal helpers shared by the solvers (not installed).
 #pragma once
 
+#include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -76,6 +78,19 @@ inline bool estimates_sigmas(const SolveOptions& o) {
 /// Whether the noise at the answer changed sigma_t / sigma_r by more than kSigmaRatioResolve
 /// from the (sr, st) the answer was whitened with (then ml re-solves once).
 bool weighting_moved(double sr, double st, const ResidualCovariance& now);
+
+/// ml's weighting, for the motion and the pose model alike (SolveOptions::sigma_rotation): the
+/// given sigmas, or (estimates_sigmas) those of the seed's residuals and then of the answer's,
+/// re-solving once when weighting_moved. solve(sr, st, cov) runs one Ceres solve of the
+/// caller's model in place from its current estimate (its covariance into *cov when cov is not
+/// null: only with given sigmas, the estimated ones being a first-pass guess); noise_at(X) is
+/// the residual noise at X and current() the estimate solved so far. *sr, *st: the sigmas of
+/// the last solve. Returns the first solve's error.
+std::optional<Error> weighted_solve(
+    const SolveOptions& options, const lie::Se3d& seed,
+    const std::function<ResidualCovariance(const lie::Se3d&)>& noise_at,
+    const std::function<std::optional<Error>(double, double, HandEyeSolution*)>& solve,
+    const std::function<lie::Se3d()>& current, double* sr, double* st, HandEyeSolution* out);
 
 /// The ceres loss of options.loss (nullptr for kNone), owned by the problem it is given to.
 ceres::LossFunction* robust_loss(const SolveOptions& options);

@@ -93,6 +93,27 @@ bool weighting_moved(double sr, double st, const ResidualCovariance& now) {
   return std::abs(std::log(ratio)) > std::log(kSigmaRatioResolve);
 }
 
+std::optional<Error> weighted_solve(
+    const SolveOptions& options, const Se3d& seed,
+    const std::function<ResidualCovariance(const Se3d&)>& noise_at,
+    const std::function<std::optional<Error>(double, double, HandEyeSolution*)>& solve,
+    const std::function<Se3d()>& current, double* sr, double* st, HandEyeSolution* out) {
+  const bool estimate = estimates_sigmas(options);
+  const ResidualCovariance first = estimate ? noise_at(seed) : ResidualCovariance{};
+  *sr = estimate ? first.sigma_rotation : options.sigma_rotation;
+  *st = estimate ? first.sigma_translation : options.sigma_translation;
+  if (auto e = solve(*sr, *st, options.compute_covariance && !estimate ? out : nullptr)) return e;
+  if (!estimate) return std::nullopt;
+  const ResidualCovariance now = noise_at(current());
+  const bool resolve = weighting_moved(*sr, *st, now);
+  *sr = now.sigma_rotation;
+  *st = now.sigma_translation;
+  if (!resolve) return std::nullopt;
+  if (auto e = solve(*sr, *st, nullptr)) return e;
+  out->notes.push_back("re-solved with the sigmas of the first answer's residuals");
+  return std::nullopt;
+}
+
 ceres::LossFunction* robust_loss(const SolveOptions& options) {
   if (options.loss == Loss::kHuber) return new ceres::HuberLoss(options.loss_scale);
   if (options.loss == Loss::kCauchy) return new ceres::CauchyLoss(options.loss_scale);
@@ -115,35 +136,30 @@ Result<HandEyeSolution> ml(const std::vector<Se3d>& A, const std::vector<Se3d>& 
   // Sigmas not given: the seed's residual noise, then the answer's (re-solving once when the
   // weighting moved; SolveOptions::sigma_rotation).
   const bool estimate = detail::estimates_sigmas(options);
-  auto noise_at = [&](const Se3d& X) {
-    return motion_residual_covariance(A, B, X, options.sigma_rotation, options.sigma_translation);
-  };
-  ResidualCovariance noise = noise_at(seed->X);
-  double sr = noise.sigma_rotation, st = noise.sigma_translation;
-  if (!estimate) sr = options.sigma_rotation, st = options.sigma_translation;
   HandEyeSolution out;
-  const bool ceres_cov = options.compute_covariance && !estimate;
-  Result<ceres::Solver::Summary> summary =
-      solve_motion_model(A, B, options, sr, st, x, ceres_cov ? &out : nullptr);
-  if (!summary) return summary.error();
-  if (estimate) {
-    noise = noise_at(detail::from_parameters(x));
-    const bool resolve = detail::weighting_moved(sr, st, noise);
-    sr = noise.sigma_rotation;
-    st = noise.sigma_translation;
-    if (resolve) {
-      summary = solve_motion_model(A, B, options, sr, st, x, nullptr);
-      if (!summary) return summary.error();
-      out.notes.push_back("re-solved with the sigmas of the first answer's residuals");
-    }
-  }
+  ceres::Solver::Summary summary;
+  double sr = 0, st = 0;
+  const std::optional<Error> failed = detail::weighted_solve(
+      options, seed->X,
+      [&](const Se3d& X) {
+        return motion_residual_covariance(A, B, X, options.sigma_rotation,
+                                          options.sigma_translation);
+      },
+      [&](double r, double t, HandEyeSolution* cov) -> std::optional<Error> {
+        Result<ceres::Solver::Summary> s = solve_motion_model(A, B, options, r, t, x, cov);
+        if (!s) return s.error();
+        summary = *s;
+        return std::nullopt;
+      },
+      [&] { return detail::from_parameters(x); }, &sr, &st, &out);
+  if (failed) return *failed;
 
   out.X = detail::from_parameters(x);
   out.method = "ml";
   detail::add_residual_diagnostics(A, B, &out);
-  out.diagnostics["initial_cost"] = summary->initial_cost;
-  out.diagnostics["final_cost"] = summary->final_cost;
-  out.diagnostics["iterations"] = static_cast<double>(summary->iterations.size());
+  out.diagnostics["initial_cost"] = summary.initial_cost;
+  out.diagnostics["final_cost"] = summary.final_cost;
+  out.diagnostics["iterations"] = static_cast<double>(summary.iterations.size());
   double wss = 0;  // sum |D r|^2 in the sigmas used (~1 per component when they fit)
   const Se3d Xf = out.X, Xfi = Xf.inverse();
   for (std::size_t i = 0; i < A.size(); ++i) {

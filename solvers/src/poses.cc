@@ -254,28 +254,22 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   // Sigmas not given: the seed's residual noise, then the answer's (re-solving once when the
   // weighting moved; SolveOptions::sigma_rotation).
   const bool estimate = detail::estimates_sigmas(options);
-  auto noise_at = [&](const Se3d& X) {
-    return pose_residual_covariance(P, Q, X, options.sigma_rotation, options.sigma_translation);
-  };
-  ResidualCovariance noise = noise_at(seed->X);
-  double sr = noise.sigma_rotation, st = noise.sigma_translation;
-  if (!estimate) sr = options.sigma_rotation, st = options.sigma_translation;
   HandEyeSolution out;
-  const bool ceres_cov = options.compute_covariance && !estimate;
-  Result<ceres::Solver::Summary> summary =
-      solve_pose_model(P, Q, options, sr, st, x, w, ceres_cov ? &out : nullptr);
-  if (!summary) return summary.error();
-  if (estimate) {
-    noise = noise_at(detail::from_parameters(x));
-    const bool resolve = detail::weighting_moved(sr, st, noise);
-    sr = noise.sigma_rotation;
-    st = noise.sigma_translation;
-    if (resolve) {
-      summary = solve_pose_model(P, Q, options, sr, st, x, w, nullptr);
-      if (!summary) return summary.error();
-      out.notes.push_back("re-solved with the sigmas of the first answer's residuals");
-    }
-  }
+  ceres::Solver::Summary summary;
+  double sr = 0, st = 0;
+  const std::optional<Error> failed = detail::weighted_solve(
+      options, seed->X,
+      [&](const Se3d& X) {
+        return pose_residual_covariance(P, Q, X, options.sigma_rotation, options.sigma_translation);
+      },
+      [&](double r, double t, HandEyeSolution* cov) -> std::optional<Error> {
+        Result<ceres::Solver::Summary> s = solve_pose_model(P, Q, options, r, t, x, w, cov);
+        if (!s) return s.error();
+        summary = *s;
+        return std::nullopt;
+      },
+      [&] { return detail::from_parameters(x); }, &sr, &st, &out);
+  if (failed) return *failed;
 
   out.X = detail::from_parameters(x);
   out.method = "ml";
@@ -290,9 +284,9 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   const double np = static_cast<double>(P.size());
   out.diagnostics["pose_rotation_residual_rms"] = std::sqrt(pr / np);
   out.diagnostics["pose_translation_residual_rms"] = std::sqrt(pt / np);
-  out.diagnostics["initial_cost"] = summary->initial_cost;
-  out.diagnostics["final_cost"] = summary->final_cost;
-  out.diagnostics["iterations"] = static_cast<double>(summary->iterations.size());
+  out.diagnostics["initial_cost"] = summary.initial_cost;
+  out.diagnostics["final_cost"] = summary.final_cost;
+  out.diagnostics["iterations"] = static_cast<double>(summary.iterations.size());
   // sqrt(mean |D r|^2) in the sigmas used: ~1 when they fit the residuals.
   out.diagnostics["whitened_rms"] = std::sqrt((pr / (sr * sr) + pt / (st * st)) / (6.0 * np));
   out.diagnostics["sigma_rotation"] = sr;
