@@ -2,13 +2,13 @@
 // and capture its exit code, stdout and stderr; a per-test scratch directory.
 #pragma once
 
-#include <dirent.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -50,16 +50,10 @@ class Scratch {
     std::string t = ::testing::TempDir() + "/axxb_cli_XXXXXX";
     dir_ = ::mkdtemp(t.data());
   }
+  // Recursively: some commands write directories of their own (simulate --out DIR).
   ~Scratch() {
-    DIR* d = ::opendir(dir_.c_str());
-    if (d != nullptr) {
-      while (dirent* e = ::readdir(d)) {
-        const std::string n = e->d_name;
-        if (n != "." && n != "..") std::remove((dir_ + "/" + n).c_str());
-      }
-      ::closedir(d);
-    }
-    ::rmdir(dir_.c_str());
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
   }
   std::string path(const std::string& name) const { return dir_ + "/" + name; }
   const std::string& dir() const { return dir_; }
