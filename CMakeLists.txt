@@ -46,6 +46,17 @@ if(AXXB_CCACHE AND AXXB_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${AXXB_CCACHE_PROGRAM})
 endif()
 
+# lld, when installed, links: the sanitizer build's ~120 test executables are ~120 MB each, and
+# GNU ld takes 2.5x lld's CPU time on them (4.2 against 1.7 s for calibrate_test).
+option(AXXB_LLD "Link with lld when it is installed" ON)
+if(AXXB_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX -fuse-ld=lld AXXB_HAVE_LLD)
+  if(AXXB_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # Warnings apply to our own targets only (never to third-party headers, which we include as SYSTEM).

@@ -9,6 +9,7 @@ set -euo pipefail
 pkgs=(build-essential cmake pkg-config libeigen3-dev libceres-dev libsundials-dev libsdp-dev liblapack-dev libblas-dev
       libcli11-dev nlohmann-json3-dev libfftw3-dev)
 pkgs+=(ccache)  # compiler cache: cheap rebuilds of the build trees
+pkgs+=(lld)     # linker (CMakeLists.txt AXXB_LLD): the sanitizer build links in 40 % of GNU ld's time
 if [[ ${1:-} != --cli ]]; then
   pkgs+=(libgtest-dev libgmock-dev librapidcheck-dev python3-dev python3-numpy pybind11-dev chromium)
   pkgs+=(clang libclang-rt-14-dev)  # scripts/test-all.sh: the libFuzzer build (clang, its fuzzer runtime)
