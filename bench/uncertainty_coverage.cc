@@ -2,9 +2,11 @@
 // axxb::sim with i.i.d. pose noise and with AR(1) pose noise of correlation time 0.2 s and 1 s
 // (StreamOptions::noise_correlation_time, both streams), the error of X and tau is measured
 // against the reported uncertainty, for Calibration::covariance_iid / time_offset_std_iid (the
-// i.i.d. estimate) and Calibration::covariance / time_offset_std (the correlation-robust one,
-// docs/uncertainty.md). Then the bundled robot-arm logs split in halves. Prints Markdown for
-// docs/benchmarks.md, section "Uncertainty coverage".
+// i.i.d. estimate), Calibration::covariance / time_offset_std (the correlation-robust one,
+// docs/uncertainty.md) and the same covariance before the halves' scale factor (covariance /
+// diagnostics.covariance_estimator.halves_scale). Then the bundled robot-arm logs split in
+// halves, as the built-in check does and as a user would (each half's eye log calibrated alone
+// with default options). Prints Markdown for docs/benchmarks.md, "Uncertainty coverage".
 //
 // Usage: uncertainty_coverage [--trials T] [--duration S] [--seed N] [--data DIR]
 //   --trials T    trials per cell (default 200); trial t uses seed N + t in every cell
@@ -17,7 +19,7 @@
 // covariance that holds gives mean d2 / dof near 1 and 95 % inside. Logs: the simulator's
 // defaults (general motion, hand 100 Hz, eye 30 Hz, 1 mrad / 1 mm on both streams, tau =
 // 0.1234 s, X and W drawn per trial); calibrate() with force (a refused answer is still
-// scored) and split_halves off.
+// scored) and default options otherwise (split halves and their scale on).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -66,7 +68,7 @@ PoseStream to_stream(const axxb::sim::StreamSamples& s) {
 
 // One cell: `trials` simulated logs at correlation time T; prints a table row per estimator.
 void cell(double T, int trials, double duration, std::uint64_t seed) {
-  Tally iid, hac;
+  Tally iid, hac, unscaled;
   int failed = 0;
   double bandwidth = 0;
   for (int t = 0; t < trials; ++t) {
@@ -81,7 +83,6 @@ void cell(double T, int trials, double duration, std::uint64_t seed) {
     }
     axxb::calibrate::CalibrateOptions co;
     co.force = true;
-    co.split_halves = false;
     auto r = axxb::calibrate::calibrate(to_stream(s->hand), to_stream(s->eye), co);
     if (!r.ok()) {
       ++failed;
@@ -90,10 +91,15 @@ void cell(double T, int trials, double duration, std::uint64_t seed) {
     const Vector6d delta = (r->X.inverse() * s->X).log();
     const double dt = r->time_offset - s->options.time_offset;
     iid.add(mahalanobis2(delta, r->covariance_iid), dt * dt / std::pow(r->time_offset_std_iid, 2));
-    hac.add(mahalanobis2(delta, r->covariance), dt * dt / std::pow(r->time_offset_std, 2));
+    const double z2 = dt * dt / std::pow(r->time_offset_std, 2);
+    hac.add(mahalanobis2(delta, r->covariance), z2);
+    const double s2 = r->diagnostics.covariance_estimator.halves_scale;
+    if (r->covariance) unscaled.add(mahalanobis2(delta, *r->covariance / s2), z2);
     bandwidth += r->diagnostics.covariance_estimator.bandwidth_s;
   }
-  for (const auto& [name, x] : {std::pair{"covariance_iid", &iid}, std::pair{"covariance", &hac}}) {
+  for (const auto& [name, x] : {std::pair{"covariance_iid", &iid},
+                                std::pair{"covariance before the halves' scale", &unscaled},
+                                std::pair{"covariance", &hac}}) {
     std::printf("| %s | %s | %d | %.2f | %.0f %% | %.2f | %.0f %% |\n",
                 T > 0 ? (std::to_string(T).substr(0, 3) + " s").c_str() : "i.i.d.", name, x->n,
                 x->sum_d2 / (6.0 * x->n), 100.0 * x->inside_x / x->n, x->sum_z2 / x->n,
@@ -111,6 +117,26 @@ PoseStream read_stream(const std::string& path) {
   return s;
 }
 
+// The eye samples of s before (first) or from (!first) the middle of its time span.
+PoseStream half_of(const PoseStream& s, bool first) {
+  const double split = 0.5 * (s.t.front() + s.t.back());
+  PoseStream h;
+  for (std::size_t k = 0; k < s.t.size(); ++k) {
+    if ((s.t[k] < split) == first) {
+      h.t.push_back(s.t[k]);
+      h.pose.push_back(s.pose[k]);
+    }
+  }
+  return h;
+}
+
+double d2_of(const Calibration& a, const Calibration& b, const std::optional<Matrix6d>& Ca,
+             const std::optional<Matrix6d>& Cb) {
+  if (!Ca || !Cb) return NAN;
+  const Vector6d d = (a.X.inverse() * b.X).log();
+  return d.dot((*Ca + *Cb).ldlt().solve(d));
+}
+
 void real_halves(const std::string& data) {
   const PoseStream hand = read_stream(data + "/robot_arm_real/hand.tum");
   const PoseStream eye = read_stream(data + "/robot_arm_real/eye.tum");
@@ -122,13 +148,42 @@ void real_halves(const std::string& data) {
   const axxb::calibrate::HalvesAgreement& h = *r->halves;
   std::printf(
       "\nRobot arm (data/robot_arm_real) split at the middle of the eye log: halves "
-      "differ by %.3f deg, %.1f mm (%zu / %zu inliers); bandwidth %.2f s.\n\n",
+      "differ by %.3f deg, %.1f mm (%zu / %zu inliers); bandwidth of the whole log %.2f s, its "
+      "halves' scale factor %.2f.\n\n",
       h.rotation_deg, h.translation * 1000, h.inliers_first, h.inliers_second,
-      r->diagnostics.covariance_estimator.bandwidth_s);
-  std::printf("| estimator | d2 of X1 vs X2 (goal <= 16.8) | tau_z (goal within 3) |\n");
-  std::printf("|---|---|---|\n");
-  std::printf("| covariance_iid | %.1f | %.2f |\n", h.d2_iid, h.tau_z_iid);
-  std::printf("| covariance | %.1f | %.2f |\n", h.d2, h.tau_z);
+      r->diagnostics.covariance_estimator.bandwidth_s,
+      r->diagnostics.covariance_estimator.halves_scale);
+  // As a user would: each half's eye log calibrated alone (own alignment, bandwidth, halves).
+  axxb::calibrate::CalibrateOptions co;
+  co.force = true;
+  auto a = axxb::calibrate::calibrate(hand, half_of(eye, true), co);
+  auto b = axxb::calibrate::calibrate(hand, half_of(eye, false), co);
+  if (!a.ok() || !b.ok()) {
+    std::printf("robot arm: a half failed to calibrate\n");
+    return;
+  }
+  const auto unscaled = [](const Calibration& c) -> std::optional<Matrix6d> {
+    if (!c.covariance) return std::nullopt;
+    return *c.covariance / c.diagnostics.covariance_estimator.halves_scale;
+  };
+  const auto tau_z = [&](double sa, double sb) {
+    return (a->time_offset - b->time_offset) / std::hypot(sa, sb);
+  };
+  std::printf(
+      "| estimator | built-in check (halves refitted at the whole log's bandwidth): d2 | "
+      "tau_z | each half calibrated alone: d2 (goal <= 16.8) | tau_z (goal within 3) |\n");
+  std::printf("|---|---|---|---|---|\n");
+  std::printf("| covariance_iid | %.1f | %.2f | %.1f | %.2f |\n", h.d2_iid, h.tau_z_iid,
+              d2_of(*a, *b, a->covariance_iid, b->covariance_iid),
+              tau_z(a->time_offset_std_iid, b->time_offset_std_iid));
+  std::printf("| covariance before the halves' scale | %.1f | %.2f | %.1f | %.2f |\n", h.d2,
+              h.tau_z, d2_of(*a, *b, unscaled(*a), unscaled(*b)),
+              tau_z(a->time_offset_std, b->time_offset_std));
+  std::printf("| covariance (each half's own halves' scale: %.2f, %.2f) | - | - | %.1f | %.2f |\n",
+              a->diagnostics.covariance_estimator.halves_scale,
+              b->diagnostics.covariance_estimator.halves_scale,
+              d2_of(*a, *b, a->covariance, b->covariance),
+              tau_z(a->time_offset_std, b->time_offset_std));
 }
 
 }  // namespace

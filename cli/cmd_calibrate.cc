@@ -33,6 +33,7 @@ struct CalibrateCliOptions {
   std::string setup = "eye-in-hand";  // --setup eye-in-hand|eye-to-hand (axxb/io/setup.h)
   bool no_halves = false;             // --no-split-halves
   bool iid_covariance = false;        // --iid-covariance
+  bool no_halves_scale = false;       // --no-halves-scale
 };
 
 int run_calibrate(const CalibrateCliOptions& o) {
@@ -57,6 +58,7 @@ int run_calibrate(const CalibrateCliOptions& o) {
   co.refine_time_offset = !o.fixed_offset;
   co.split_halves = !o.no_halves;
   co.correlated_covariance = !o.iid_covariance;
+  co.halves_scale = !o.no_halves_scale;
 
   const auto read_start = std::chrono::steady_clock::now();
   const io::PoseLog hl = read_poses(o.hand, 2);
@@ -148,6 +150,9 @@ void setup_calibrate(CLI::App& app) {
   sub->add_flag("--no-split-halves", o->no_halves,
                 "Skip the split-half check (diagnostics.halves: both halves of the eye log "
                 "refitted; ~40 % of the run time)");
+  sub->add_flag("--no-halves-scale", o->no_halves_scale,
+                "Do not widen covariance by the halves' disagreement (max(1, d2 / 6); "
+                "diagnostics.covariance_estimator.halves_scale)");
   sub->add_flag("--iid-covariance", o->iid_covariance,
                 "Report the i.i.d. covariance as \"covariance\" (no correlation model; "
                 "docs/uncertainty.md)");

@@ -147,6 +147,8 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
     else
       d.warnings.push_back("split halves: " + h.error().message);
   }
+  // The i.i.d. estimate, when asked for, stays what it says it is.
+  if (o.halves_scale && o.correlated_covariance) detail::scale_by_halves(&cal);
   tail.lap("halves");
 
   // 6. The verdict: refuse an answer the data do not determine, unless forced.

@@ -157,4 +157,19 @@ Matrix6d loewner_max(const Matrix6d& A, const Matrix6d& B) {
   return 0.5 * (C + C.transpose());
 }
 
+void scale_by_halves(Calibration* cal) {
+  if (!cal->halves || !std::isfinite(cal->halves->d2)) return;
+  // d2 of the halves' difference is chi-square with 6 dof under their covariances; its ratio to
+  // the dof is the Birge ratio, the factor by which the variances understate the scatter of
+  // independent parts of the data. Never below 1: agreement better than chance does not shrink
+  // what the sandwich estimated.
+  constexpr double kDof = 6;
+  const double s2 = std::max(1.0, cal->halves->d2 / kDof);
+  CovarianceEstimator& e = cal->diagnostics.covariance_estimator;
+  e.halves_scale = s2;
+  if (cal->covariance) *cal->covariance *= s2;
+  if (cal->covariance_W) *cal->covariance_W *= s2;
+  e.inflation_X *= s2;
+}
+
 }  // namespace axxb::calibrate::detail

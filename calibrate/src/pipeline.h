@@ -182,6 +182,11 @@ double small_sample_factor(double dof, int p);
 /// definite.
 Matrix6d loewner_max(const Matrix6d& A, const Matrix6d& B);
 
+/// Multiplies cal's covariance and covariance_W (and inflation_X) by S^2 = max(1, d2 / 6),
+/// d2 = cal.halves->d2 (CalibrateOptions::halves_scale), and records S^2 in
+/// diagnostics.covariance_estimator.halves_scale. Nothing without halves or with a NaN d2.
+void scale_by_halves(Calibration* cal);
+
 // --- halves.cc -----------------------------------------------------------------------------
 
 /// The split-half agreement of cal (CalibrateOptions::split_halves): refine() on the eye

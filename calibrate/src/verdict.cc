@@ -308,8 +308,9 @@ Check plausibility(const Calibration& cal, double hand_spread, const VerdictOpti
 }
 
 // The two halves' X's against their summed covariances: a second recording, as near as one
-// recording gets to one (CalibrateOptions::split_halves).
-Check halves(const HalvesAgreement& h, const VerdictOptions& v) {
+// recording gets to one (CalibrateOptions::split_halves). s2: the factor covariance was already
+// widened by (CalibrateOptions::halves_scale; 1 when not).
+Check halves(const HalvesAgreement& h, const VerdictOptions& v, double s2) {
   Check c;
   c.name = "halves";
   c.warning = true;
@@ -319,11 +320,18 @@ Check halves(const HalvesAgreement& h, const VerdictOptions& v) {
   c.message = "the recording's two halves give X's " + fmt(h.rotation_deg) + " deg and " +
               fmt(h.translation) + " (length unit) apart, d2 = " + fmt(h.d2) +
               " under their summed covariances (a warning above " + fmt(c.limit) + ")";
-  c.advice = "the reported sigmas are likely too small for this recording (under them d2 exceeds " +
-             fmt(c.limit) + " 1 % of the time; scale estimate x" +
-             fmt(std::sqrt(std::max(h.d2, 0.0) / 6.0), 2) +
-             "): take the halves' difference as the error scale, or record longer and more varied "
-             "motion";
+  const std::string scale = fmt(std::sqrt(std::max(h.d2, 0.0) / 6.0), 2);
+  c.advice = s2 > 1
+                 ? "the recording holds an error slower than its halves (drift, or an error that "
+                   "depends on the pose); the reported sigmas of X and W are already widened x" +
+                       scale +
+                       " to cover the halves' disagreement (diagnostics.covariance_estimator."
+                       "halves_scale); record longer and more varied motion to confirm them"
+                 : "the reported sigmas are likely too small for this recording (under them d2 "
+                   "exceeds " +
+                       fmt(c.limit) + " 1 % of the time; scale estimate x" + scale +
+                       "): take the halves' difference as the error scale, or record longer and "
+                       "more varied motion";
   return c;
 }
 
@@ -347,7 +355,9 @@ Verdict calibration_verdict(const PoseStream& hand, const PoseStream& eye, const
   out.add(units(A, B, v));
   out.add(conventions(cal.conventions));
   out.add(plausibility(cal, hs.rms_distance(), v));
-  if (cal.halves) out.add(halves(*cal.halves, v));
+  if (cal.halves) {
+    out.add(halves(*cal.halves, v, cal.diagnostics.covariance_estimator.halves_scale));
+  }
   return out;
 }
 

@@ -162,7 +162,8 @@ std::string calibration_json(const calibrate::Calibration& c, const CalibrationJ
                                 {"fixed_b_factor", ce.fixed_b_factor},
                                 {"equivalent_dof", ce.equivalent_dof},
                                 {"small_sample_factor_X", ce.small_sample_factor_X},
-                                {"inflation_X", ce.inflation_X}};
+                                {"inflation_X", ce.inflation_X},
+                                {"halves_scale", ce.halves_scale}};
   if (c.halves) {
     const calibrate::HalvesAgreement& h = *c.halves;
     dj["halves"] = {{"split_time", h.split_time},

@@ -208,6 +208,10 @@ void estimate_section(Page& pg) {
                   num(ce.bandwidth_s, 3) + " s, never below the independent-noise covariance)"
             : " (residuals taken as independent: the inverse information scaled by the "
               "a-posteriori variance factor)")
+    << (ce.halves_scale > 1 ? "; widened x" + num(std::sqrt(ce.halves_scale), 3) +
+                                  " because the recording's two halves disagree by more than "
+                                  "their own sigmas (the halves' scale factor)"
+                            : std::string())
     << "; docs/uncertainty.md.</p>\n";
 }
 

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <string>
@@ -67,6 +68,54 @@ TEST(CorrelatedCovariance, HalvesCanBeSwitchedOff) {
   const Result<Calibration> r = calibrate(read_stream("hand.tum"), read_stream("eye.tum"), o);
   ASSERT_TRUE(r.ok());
   EXPECT_FALSE(r->halves.has_value());
+}
+
+// The halves' scale factor (CalibrateOptions::halves_scale): covariance and covariance_W are
+// exactly the unscaled ones times S^2 = max(1, d2 / 6), tau's std is untouched; on the robot-arm
+// logs the halves disagree (d2 ~ 17), so S^2 ~ 2.9. Fails when the scale is not applied (S^2
+// would be 1) or applied to the wrong blocks.
+TEST(CorrelatedCovariance, HalvesScaleWidensXAndWByTheBirgeRatio) {
+  const PoseStream hand = read_stream("hand.tum"), eye = read_stream("eye.tum");
+  CalibrateOptions off;
+  off.halves_scale = false;
+  const Result<Calibration> a = calibrate(hand, eye);
+  const Result<Calibration> b = calibrate(hand, eye, off);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_TRUE(a->halves && a->covariance && b->covariance && a->covariance_W && b->covariance_W);
+  const double s2 = a->diagnostics.covariance_estimator.halves_scale;
+  EXPECT_NEAR(s2, std::max(1.0, a->halves->d2 / 6), 1e-12);
+  EXPECT_GT(s2, 2.0);
+  EXPECT_EQ(b->diagnostics.covariance_estimator.halves_scale, 1.0);
+  EXPECT_LT((*a->covariance - s2 * *b->covariance).norm(), 1e-12 * a->covariance->norm());
+  EXPECT_LT((*a->covariance_W - s2 * *b->covariance_W).norm(), 1e-12 * a->covariance_W->norm());
+  EXPECT_EQ(a->time_offset_std, b->time_offset_std);
+  EXPECT_EQ(a->covariance_iid->norm(), b->covariance_iid->norm());
+}
+
+// The scale is a widening only: on a simulated log whose halves agree within their covariances
+// it is 1 (max(1, d2 / 6) with d2 below 6) or small; never below 1. Noise 1e-3 rad / 1e-3 and
+// 1e-5: the factor does not depend on the noise level when the model holds.
+TEST(CorrelatedCovariance, HalvesScaleIsNeverBelowOneAndNearOneWhereTheModelHolds) {
+  for (double noise : {1e-3, 1e-5}) {
+    for (std::uint64_t seed : {11u, 12u, 13u}) {
+      sim::SimulationOptions so;
+      so.seed = seed;
+      so.hand.duration = so.eye.duration = 30;
+      so.hand.rotation_noise = so.eye.rotation_noise = noise;
+      so.hand.translation_noise = so.eye.translation_noise = noise;
+      const auto s = sim::simulate(so);
+      ASSERT_TRUE(s.ok());
+      CalibrateOptions o;
+      o.force = true;
+      const Result<Calibration> r = calibrate(to_stream(s->hand), to_stream(s->eye), o);
+      ASSERT_TRUE(r.ok() && r->halves) << r.error().message;
+      const double s2 = r->diagnostics.covariance_estimator.halves_scale;
+      EXPECT_GE(s2, 1.0);
+      EXPECT_NEAR(s2, std::max(1.0, r->halves->d2 / 6), 1e-12);
+      // chi-square(6) / 6 exceeds 3 with probability 0.6 %.
+      EXPECT_LT(s2, 3.0) << "noise " << noise << " seed " << seed;
+    }
+  }
 }
 
 // AR(1) pose noise of 0.5 s on both streams (15 eye samples per correlation time): the i.i.d.

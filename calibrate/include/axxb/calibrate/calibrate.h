@@ -42,7 +42,8 @@
 //     widened for residuals correlated in time by a Bartlett-kernel sandwich of the scores
 //     (Calibration::covariance, time_offset_std; docs/uncertainty.md).
 //  4b. split-half agreement: both halves of the eye log refitted from the answer
-//     (Calibration::halves, CalibrateOptions::split_halves).
+//     (Calibration::halves, CalibrateOptions::split_halves); covariance and covariance_W are
+//     widened by max(1, d2 / 6) when the halves disagree (CalibrateOptions::halves_scale).
 //  5. residual RMS (rotation deg, translation in the input length unit) and inlier counts;
 //  6. the verdict (verdict.h; docs/trust.md): checks of the answer's evidence; a failed check
 //     refuses the answer (Error kNotDetermined) unless CalibrateOptions::force.
@@ -125,6 +126,16 @@ struct CalibrateOptions {
   /// and report their agreement in Calibration::halves (costs two refinements, no alignment
   /// or initial estimate: ~40-60 % of calibrate()'s time).
   bool split_halves = true;
+  /// Widen covariance and covariance_W by the halves' scale factor S^2 = max(1, d2 / 6)
+  /// (diagnostics.covariance_estimator.halves_scale; needs split_halves): when the two halves
+  /// of the recording disagree by more than their own covariances allow, the whole log's error
+  /// bars are stretched to cover that disagreement, the Particle Data Group's scale factor for
+  /// inconsistent measurements (docs/uncertainty.md, "Scale from the halves"). A low-frequency
+  /// error (slow drift, a pose-dependent error of the eye) shows there and nowhere else.
+  /// time_offset_std is not scaled (the halves' tau agree on every log measured, and a 1-dof
+  /// factor max(1, tau_z^2) would widen it by ~22 % on average where nothing is wrong); nor is
+  /// the i.i.d. estimate (correlated_covariance off).
+  bool halves_scale = true;
   /// Fewer correspondences than this (or inliers in the final stage): kTooFewSamples.
   std::size_t min_correspondences = 20;
   /// Lower bounds (rad, length unit) of the estimated noise sigmas used for whitening, so
@@ -230,6 +241,9 @@ struct CovarianceEstimator {
   /// Largest eigenvalue of covariance_iid^-1 covariance (how much the honest covariance
   /// widens the i.i.d. one in its worst direction; 1 when they agree).
   double inflation_X = 1;
+  /// S^2 = max(1, halves.d2 / 6) that covariance and covariance_W were multiplied by
+  /// (CalibrateOptions::halves_scale; 1 when off, without halves, or when the halves agree).
+  double halves_scale = 1;
 };
 
 /// Agreement of the two halves of the eye log, each refitted alone (CalibrateOptions::
