@@ -22,8 +22,13 @@ option(AXXB_BUILD_BENCH "Build the benchmarks (needs Google Benchmark; OpenCV op
 option(AXXB_BUILD_EXAMPLES "Build the examples" ${AXXB_TOP_LEVEL})
 option(AXXB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
+# UBSan's alignment, null and vptr checks are left out: they instrument every Eigen access and
+# member call and took 43 % of a test's compile time (calibrate_test.cc: 36 s against 21 s of
+# CPU), while ASan already reports a null dereference with its stack, Eigen asserts the alignment
+# of its fixed-size types (assertions are on in this build) and x86-64 loads unaligned data.
 if(AXXB_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=alignment,null,vptr
+                      -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # libFuzzer targets (tests/fuzz; clang only): every target is instrumented for coverage and

@@ -6,7 +6,8 @@
 #                      command configures build/ with the CLI alone;
 #  2. build-sanitize/  gcc with ASan + UBSan (-DAXXB_SANITIZE=ON, RelWithDebInfo at -O1 with
 #                      assertions on; -g1: the line tables a sanitizer's stack trace needs, at a
-#                      fraction of -g's compile and link time), every ctest test, except: the
+#                      fraction of -g's compile and link time; UBSan without its costliest
+#                      checks, CMakeLists.txt), every ctest test, except: the
 #                      Python module is not built (an ASan-instrumented extension needs the ASan
 #                      runtime preloaded into the interpreter) and consumer.install_and_build is
 #                      skipped (it installs and links a consumer against the tree, which step 1
