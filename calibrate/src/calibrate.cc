@@ -68,7 +68,7 @@ std::optional<Error> convention_stage(const PoseStream** hand, const PoseStream*
     return Error{ErrorCode::kDegenerateMotion,
                  "X is not determined by the motions (" + std::to_string(c.motions) +
                      " paired 2 s windows at time offset " + std::to_string(tau0) +
-                     " s): " + c.checked[0].error};
+                     " s): " + describe(c.checked[0].error)};
   }
   if (!c.mistake) return std::nullopt;
   if (o.conventions == ConventionMode::kCheck) {

@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "axxb/calibrate/calibrate.h"
 #include "axxb/solvers/solvers.h"
 #include "axxb/stats/robust.h"
 
@@ -39,7 +40,7 @@ void fit(const std::vector<lie::Se3d>& A, const std::vector<lie::Se3d>& B, doubl
   unjudged.compute_covariance = false;
   Result<solvers::HandEyeSolution> s = solvers::solve("park-martin", A, B, unjudged);
   if (!s.ok()) {
-    h->error = std::string(to_string(s.error().code)) + ": " + s.error().message;
+    h->error = s.error();
     return;
   }
   const lie::Se3d X = s.value().X;
@@ -54,7 +55,6 @@ void fit(const std::vector<lie::Se3d>& A, const std::vector<lie::Se3d>& B, doubl
     et[k] = (Ra * tx + A[k].translation() - Rx * B[k].translation() - tx).norm();
     sum2 += e[k] * e[k];
   }
-  h->ok = true;
   h->X = X;
   h->rotation_median_deg = stats::median(e) * kDeg;
   h->rotation_rms_deg = std::sqrt(sum2 / static_cast<double>(A.size())) * kDeg;
@@ -120,10 +120,10 @@ ConventionCheck decide(const PairedMotions& m, const ConventionOptions& o) {
   }
   ConventionHypothesis& as_is = c.checked[0];
   fit(m.A, m.B, expected, &as_is);
-  if (!as_is.ok) {
-    c.degenerate = as_is.error.rfind(to_string(ErrorCode::kDegenerateMotion), 0) == 0;
+  if (!as_is.X) {
+    c.degenerate = as_is.error && as_is.error->code == ErrorCode::kDegenerateMotion;
     c.summary = "convention check inconclusive: the fit of the logs as given was refused (" +
-                as_is.error + ")";
+                describe(as_is.error) + ")";
     return c;
   }
   c.consistent = as_is.ratio <= o.consistent_ratio;
@@ -138,8 +138,8 @@ ConventionCheck decide(const PairedMotions& m, const ConventionOptions& o) {
   fit(m.A, m.B_inv, expected, &eye);
   fit(m.A_inv, m.B, expected, &hand);
   const double inf = std::numeric_limits<double>::infinity();
-  const double r_eye = eye.ok ? eye.ratio : inf;
-  const double r_hand = hand.ok ? hand.ratio : inf;
+  const double r_eye = eye.X ? eye.ratio : inf;
+  const double r_hand = hand.X ? hand.ratio : inf;
   const double best = std::min(r_eye, r_hand);
   c.mistake = !c.consistent && best <= o.consistent_ratio && best * o.better_factor <= as_is.ratio;
   if (c.consistent) {

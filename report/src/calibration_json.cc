@@ -62,13 +62,13 @@ nlohmann::json conventions_json(calibrate::ConventionMode mode, const calibrate:
       if (!h.evaluated) continue;
       Json hj;
       hj["hypothesis"] = calibrate::hypothesis_name(h.invert_hand, h.invert_eye);
-      if (h.ok) {
+      if (h.X) {
         hj["rotation_median_deg"] = h.rotation_median_deg;
         hj["rotation_rms_deg"] = h.rotation_rms_deg;
         hj["translation_median_mm"] = h.translation_median * 1000;
         hj["ratio_to_noise"] = h.ratio;
       } else {
-        hj["error"] = h.error;
+        hj["error"] = calibrate::describe(h.error);
       }
       checked.push_back(hj);
     }

@@ -63,7 +63,7 @@ TEST_P(Conventions, CorrectLogsPassUntouched) {
   EXPECT_FALSE(c.mistake);
   EXPECT_FALSE(c.invert_hand || c.invert_eye);
   ASSERT_EQ(c.checked.size(), 3u);
-  EXPECT_TRUE(c.checked[0].evaluated && c.checked[0].ok);
+  EXPECT_TRUE(c.checked[0].evaluated && c.checked[0].X);
   // Cheap when fine: the alternatives are not fitted.
   EXPECT_FALSE(c.checked[1].evaluated);
   EXPECT_FALSE(c.checked[2].evaluated);
@@ -192,7 +192,7 @@ void print(const char* what, const ConventionCheck& c) {
   std::printf("%s: %zu motions, noise (median angle disagreement) %.4g deg, expected %.4g deg\n",
               what, c.motions, c.noise_rotation_deg, c.expected_residual_deg);
   for (const ConventionHypothesis& h : c.checked) {
-    if (h.ok) {
+    if (h.X) {
       std::printf("  %-14s median %.4g deg  rms %.4g deg  ratio %.4g\n",
                   hypothesis_name(h.invert_hand, h.invert_eye), h.rotation_median_deg,
                   h.rotation_rms_deg, h.ratio);
@@ -253,7 +253,9 @@ TEST(Conventions, MotionsWithoutRotationAreDegenerate) {
   const ConventionCheck c = check_stream_conventions(hand, eye, s.options.time_offset);
   EXPECT_TRUE(c.degenerate) << c.summary;
   EXPECT_FALSE(c.mistake || c.unrelated);
-  EXPECT_THAT(c.checked[0].error, HasSubstr("pure translations"));
+  ASSERT_TRUE(c.checked[0].error.has_value());
+  EXPECT_EQ(c.checked[0].error->code, ErrorCode::kDegenerateMotion);
+  EXPECT_THAT(c.checked[0].error->message, HasSubstr("pure translations"));
 }
 
 TEST(Conventions, InconclusiveAndBadInput) {

@@ -90,9 +90,8 @@ struct ConventionHypothesis {
   bool invert_hand = false;
   bool invert_eye = false;
   bool evaluated = false;      ///< fitted (alternatives are skipped when the logs as given fit)
-  bool ok = false;             ///< the closed-form fit gave an X (else `error`)
-  std::string error;           ///< "code: message" of a refused fit
-  std::optional<lie::Se3d> X;  ///< Park-Martin's X under this hypothesis
+  std::optional<lie::Se3d> X;  ///< Park-Martin's X under this hypothesis (empty: `error`)
+  std::optional<Error> error;  ///< why the closed-form fit was refused
   double rotation_median_deg = -1;  ///< median e_k (degrees)
   double rotation_rms_deg = -1;     ///< RMS e_k (degrees)
   double translation_median = -1;   ///< median |R_A t_X + t_A - R_X t_B - t_X| (length)
