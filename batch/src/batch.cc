@@ -7,6 +7,7 @@
 #include <functional>
 #include <future>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "refine.h"
@@ -476,9 +477,9 @@ Verdict batch_verdict(const BatchDiagnostics& dg, const Side& clean, double mean
   return v;
 }
 
-}  // namespace
-
-Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
+// Invalid options and non-finite motions are the caller's mistake (thrown); too few motions is
+// the data's (returned).
+std::optional<Error> check_inputs(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
                                   const BatchOptions& options) {
   if (A.empty() || B.empty()) throw InvalidArgument("solve_batch: a set of motions is empty");
   check_noise(options.noise_A, "noise_A");
@@ -503,10 +504,18 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
         << options.min_motions << " on each side (record more motions)";
     return Error{ErrorCode::kTooFewSamples, msg.str()};
   }
+  return std::nullopt;
+}
 
-  // 1. Means and covariances (docs/math.md 2); the equivariant start keeps them corresponding.
-  //    The two means are independent: for large sets the B mean runs on a second thread
-  //    (future.get() rethrows anything it threw), which halves the wall time of the solve.
+struct Sides {
+  Side a, b;
+};
+
+// 1. Means and covariances (docs/math.md 2); the equivariant start keeps them corresponding.
+//    The two means are independent: for large sets the B mean runs on a second thread
+//    (future.get() rethrows anything it threw), which halves the wall time of the solve.
+Result<Sides> side_statistics(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
+                              const BatchOptions& options) {
   const auto mean_of = [&options](const std::vector<Se3d>& H) {
     return stats::mean_and_covariance(H, options.mean);
   };
@@ -517,26 +526,33 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   Result<stats::MeanResult> mb = parallel ? mb_future.get() : mean_of(B);
   if (!ma) return with_context(ma.error(), "A");
   if (!mb) return with_context(mb.error(), "B");
-  const Side a = make_side(std::move(ma).value(), options.noise_A);
-  const Side b = make_side(std::move(mb).value(), options.noise_B);
+  return Sides{make_side(std::move(ma).value(), options.noise_A),
+               make_side(std::move(mb).value(), options.noise_B)};
+}
 
-  BatchSolution sol;
-  BatchDiagnostics& dg = sol.diagnostics;
-  dg.n_A = A.size();
-  dg.n_B = B.size();
-  dg.mean_iterations_A = a.stats.iterations;
-  dg.mean_iterations_B = b.stats.iterations;
-  for (const std::string& w : a.stats.warnings) dg.warnings.push_back("A: " + w);
-  for (const std::string& w : b.stats.warnings) dg.warnings.push_back("B: " + w);
-  dg.eigenvalues_A = a.lam;
-  dg.eigenvalues_B = b.lam;
-  dg.relative_gaps_A = relative_gaps(a.lam);
-  dg.relative_gaps_B = relative_gaps(b.lam);
-  dg.mean_angle_A = a.angle;
-  dg.mean_angle_B = b.angle;
-  dg.pitch_A = a.pitch;
-  dg.pitch_B = b.pitch;
+// What each side's statistics say on their own, before any route is chosen.
+void record_sides(const Side& a, const Side& b, std::size_t n_A, std::size_t n_B,
+                  BatchDiagnostics* dg) {
+  dg->n_A = n_A;
+  dg->n_B = n_B;
+  dg->mean_iterations_A = a.stats.iterations;
+  dg->mean_iterations_B = b.stats.iterations;
+  for (const std::string& w : a.stats.warnings) dg->warnings.push_back("A: " + w);
+  for (const std::string& w : b.stats.warnings) dg->warnings.push_back("B: " + w);
+  dg->eigenvalues_A = a.lam;
+  dg->eigenvalues_B = b.lam;
+  dg->relative_gaps_A = relative_gaps(a.lam);
+  dg->relative_gaps_B = relative_gaps(b.lam);
+  dg->mean_angle_A = a.angle;
+  dg->mean_angle_B = b.angle;
+  dg->pitch_A = a.pitch;
+  dg->pitch_B = b.pitch;
+}
 
+// The refusals no option can answer: rotations that do not vary, vary about one axis only, or
+// vary too little about the second axis for t_X to be more than rounding.
+std::optional<Error> check_rotation_spread(const Side& a, const Side& b,
+                                           const BatchOptions& options) {
   if (!(a.lam(2) > 0) || !(b.lam(2) > 0)) {
     std::ostringstream msg;
     msg << "the rotations do not vary: largest rotation-covariance eigenvalue " << a.lam(2)
@@ -571,30 +587,49 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
            "than one axis";
     return Error{ErrorCode::kDegenerateMotion, msg.str()};
   }
+  return std::nullopt;
+}
 
-  // 2. Length scale of the selection cost (length per radian).
+// 2. Length scale of the selection cost (length per radian): the given one, else A's RMS
+//    translation over its RMS rotation, so that the cost weighs both alike in any unit.
+double selection_length_scale(const Side& a, const BatchOptions& options) {
   const double rot2 = a.xi.head<3>().squaredNorm() + block1(a.Sigma).trace();
   const double tra2 = a.xi.tail<3>().squaredNorm() + a.Sigma.bottomRightCorner<3, 3>().trace();
   double L = options.length_scale;
   if (!(L > 0)) L = (rot2 > 0 && tra2 > 0) ? std::sqrt(tra2 / rot2) : 1.0;
-  dg.length_scale = L;
+  return L;
+}
 
-  // 3. Noise level: the known covariances, and (estimate_noise) the inconsistency of the two
-  //    sides' eigenvalues and mean angles. First-order perturbation relates them to
-  //    nu = s_A^2/n_A + s_B^2/n_B: E[(dlam_i - shift)^2] ~ (2/3) (4 lambda_i nu + 2 n nu^2)
-  //    (3 values with their mean removed; the n nu^2 = s^4/n term is the fluctuation of
-  //    eta eta^T, which dominates when the noise is comparable to the spread) and
-  //    E[(th_A - th_B)^2] ~ nu.
-  const double nu_known = rotation_noise_variance(options.noise_A) / static_cast<double>(A.size()) +
-                          rotation_noise_variance(options.noise_B) / static_cast<double>(B.size());
-  double nu = nu_known;
+// The noise level of the two means as the route choice, the predictions and the refusal see it.
+struct NoiseLevel {
+  double nu_known = 0;  // from the given noise covariances alone (rad^2)
+  double nu_data = 0;   // nu_known or the data estimate, whichever is larger (rad^2)
+  double w_share = 0;   // the data estimate's share of one unit of sampling mismatch w
+  double lam_mean = 0;  // mean |lambda| of the two sides' rotation covariances (rad^2)
+  double nu = 0;        // the total, point estimate plus sampling mismatch (rad^2)
+  Mismatch mm;          // point estimate
+  Mismatch mm_bound;    // the refusal's one-sided upper bound
+};
+
+// 3. Noise level: the known covariances, and (estimate_noise) the inconsistency of the two
+//    sides' eigenvalues and mean angles. First-order perturbation relates them to
+//    nu = s_A^2/n_A + s_B^2/n_B: E[(dlam_i - shift)^2] ~ (2/3) (4 lambda_i nu + 2 n nu^2)
+//    (3 values with their mean removed; the n nu^2 = s^4/n term is the fluctuation of
+//    eta eta^T, which dominates when the noise is comparable to the spread) and
+//    E[(th_A - th_B)^2] ~ nu.
+NoiseLevel noise_level(const Side& a, const Side& b, std::size_t n_A, std::size_t n_B,
+                       const BatchOptions& options, BatchDiagnostics* dg) {
+  NoiseLevel nl;
+  nl.nu_known = rotation_noise_variance(options.noise_A) / static_cast<double>(n_A) +
+                rotation_noise_variance(options.noise_B) / static_cast<double>(n_B);
+  double nu = nl.nu_known;
   if (options.estimate_noise) {
     const Vector3d d = b.lam - a.lam;
     const double shift = d.mean();
-    dg.noise_variance_difference = shift;
+    dg->noise_variance_difference = shift;
     const double q = 1.5 * (d.array() - shift).square().mean();
     const double lam = 0.5 * (a.lam.cwiseAbs().mean() + b.lam.cwiseAbs().mean());
-    const double n = static_cast<double>(std::min(A.size(), B.size()));
+    const double n = static_cast<double>(std::min(n_A, n_B));
     // Positive root of 2 n nu^2 + 4 lam nu - q = 0.
     const double nu_eig = q / (2 * lam + std::sqrt(4 * lam * lam + 2 * n * q));
     const double dth = a.angle - b.angle;
@@ -607,107 +642,101 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   // w = max(|1/n_A - 1/n_B|, f / n) that the other does not share. The eigenvalue estimate above
   // already contains its share, E[nu_hat] ~ w (3 <lambda^2> / (8 <lambda>) + <lambda> / 4)
   // (eigenvalue variance 2 w lambda^2, angle variance w lambda): that share is taken out.
-  const double n_min = static_cast<double>(std::min(A.size(), B.size()));
-  Mismatch mm;
-  mm.w =
-      std::max(std::abs(1.0 / static_cast<double>(A.size()) - 1.0 / static_cast<double>(B.size())),
-               options.unmatched_fraction / n_min);
-  const double lam_mean = 0.5 * (a.lam.cwiseAbs().mean() + b.lam.cwiseAbs().mean());
+  const double n_min = static_cast<double>(std::min(n_A, n_B));
+  nl.mm.w = std::max(std::abs(1.0 / static_cast<double>(n_A) - 1.0 / static_cast<double>(n_B)),
+                     options.unmatched_fraction / n_min);
+  nl.lam_mean = 0.5 * (a.lam.cwiseAbs().mean() + b.lam.cwiseAbs().mean());
   const double lam_sq = 0.5 * (a.lam.squaredNorm() + b.lam.squaredNorm()) / 3;
-  const double w_share = 3 * lam_sq / (8 * lam_mean) + lam_mean / 4;
-  const double nu_data = nu;
-  mm.nu = std::max(nu_known, nu_data - mm.w * w_share);
-  nu = mm.nu + mm.w * lam_mean;
-  dg.mean_noise_variance = nu;
-  dg.sampling_variance = mm.w;
+  nl.w_share = 3 * lam_sq / (8 * nl.lam_mean) + nl.lam_mean / 4;
+  nl.nu_data = nu;
+  nl.mm.nu = std::max(nl.nu_known, nl.nu_data - nl.mm.w * nl.w_share);
+  nl.nu = nl.mm.nu + nl.mm.w * nl.lam_mean;
+  dg->mean_noise_variance = nl.nu;
+  dg->sampling_variance = nl.mm.w;
   // The refusal's bound (docs/math.md 6, "refusal rule"): the noise part that only the data
   // estimate supports (nu_data less the share of the sampling mismatch w, which is known from
   // the set sizes or assumed) at its one-sided 95% upper bound. Noise covariances given for
   // both sides are taken as given (the data estimate then only detects excess mismatch, at its
   // point value as in the prediction).
-  Mismatch mm_bound = mm;
+  nl.mm_bound = nl.mm;
   if (options.estimate_noise && !(options.noise_A && options.noise_B)) {
-    mm_bound.nu = std::max(nu_known, kNoiseBoundFactor * (nu_data - mm.w * w_share));
+    nl.mm_bound.nu = std::max(nl.nu_known, kNoiseBoundFactor * (nl.nu_data - nl.mm.w * nl.w_share));
   }
-  dg.mean_noise_variance_bound = mm_bound.nu + mm.w * lam_mean;
+  dg->mean_noise_variance_bound = nl.mm_bound.nu + nl.mm.w * nl.lam_mean;
+  return nl;
+}
 
-  // 4. Translation frame: S1 of the less noisy side (docs/math.md 6, translation-equation bias).
-  TranslationFrame frame = options.translation_frame;
-  if (frame == TranslationFrame::kAuto) {
-    frame = block1(a.Sigma).trace() <= block1(b.Sigma).trace() ? TranslationFrame::kA
-                                                               : TranslationFrame::kB;
-  }
-  dg.translation_frame_used = frame;
-  const Side& clean = frame == TranslationFrame::kA ? a : b;
+// 4. Translation frame: S1 of the less noisy side (docs/math.md 6, translation-equation bias).
+TranslationFrame translation_frame(const Side& a, const Side& b, TranslationFrame given) {
+  if (given != TranslationFrame::kAuto) return given;
+  return block1(a.Sigma).trace() <= block1(b.Sigma).trace() ? TranslationFrame::kA
+                                                            : TranslationFrame::kB;
+}
 
-  // 5. Conditioning of both routes and the choice.
-  dg.predicted_error_c = predict_eigen(clean.lam, mm, options.min_relative_gap);
-  dg.predicted_error_d =
-      predict_mean_axis(a, b, clean, mm, options.min_mean_angle, options.min_relative_gap);
-  dg.predicted_error_bound_c = predict_eigen(clean.lam, mm_bound, options.min_relative_gap);
-  dg.predicted_error_bound_d =
-      predict_mean_axis(a, b, clean, mm_bound, options.min_mean_angle, options.min_relative_gap);
-  const double n_clean = static_cast<double>(frame == TranslationFrame::kA ? A.size() : B.size());
-  dg.anisotropy_c = anisotropy_eigen(clean.lam, n_clean);
-  dg.anisotropy_d = anisotropy_mean_axis(clean, n_clean);
-  const bool c_ok = std::isfinite(dg.predicted_error_c);
-  const bool d_ok = std::isfinite(dg.predicted_error_d);
-  BatchMethod method = options.method;
-  if (method == BatchMethod::kAuto) {
-    // The route is chosen on the mismatch the data show (the assumed unmatched fraction is a
-    // margin for the refusal, not evidence about which route fits these data better). Below
-    // kNegligibleError (rad) both routes are exact to rounding: keep (c), the route that
-    // needs no mean axis.
-    constexpr double kNegligibleError = 1e-9;
-    Mismatch seen = mm;
-    seen.w = std::abs(1.0 / static_cast<double>(A.size()) - 1.0 / static_cast<double>(B.size()));
-    seen.nu = std::max(nu_known, nu_data - seen.w * w_share);
-    const double pc = predict_eigen(clean.lam, seen, options.min_relative_gap);
-    const double pd =
-        predict_mean_axis(a, b, clean, seen, options.min_mean_angle, options.min_relative_gap);
-    bool prefer_c = pc <= kNegligibleError || pc <= options.switch_ratio * pd;
-    // A route that the verdict would refuse (bound above the limit, or its anisotropy not
-    // shown) gives way to the other when the other passes both.
-    const bool strict = options.unmatched_fraction > 0;
-    const bool pass_c = c_ok && dg.predicted_error_bound_c <= options.max_predicted_error &&
-                        (!strict || dg.anisotropy_c >= kAnisotropyLimitEigen);
-    const bool pass_d = d_ok && dg.predicted_error_bound_d <= options.max_predicted_error &&
-                        (!strict || dg.anisotropy_d >= kAnisotropyLimitMeanAxis);
-    if (pass_c != pass_d) prefer_c = pass_c;
-    method = (!d_ok || (c_ok && prefer_c)) ? BatchMethod::kEigen : BatchMethod::kMeanAxis;
-  }
+// 5. Conditioning of both routes (into dg) and the choice between them.
+BatchMethod choose_route(const Side& a, const Side& b, const Side& clean, std::size_t n_A,
+                         std::size_t n_B, double n_clean, const NoiseLevel& nl,
+                         const BatchOptions& options, BatchDiagnostics* dg) {
+  dg->predicted_error_c = predict_eigen(clean.lam, nl.mm, options.min_relative_gap);
+  dg->predicted_error_d =
+      predict_mean_axis(a, b, clean, nl.mm, options.min_mean_angle, options.min_relative_gap);
+  dg->predicted_error_bound_c = predict_eigen(clean.lam, nl.mm_bound, options.min_relative_gap);
+  dg->predicted_error_bound_d =
+      predict_mean_axis(a, b, clean, nl.mm_bound, options.min_mean_angle, options.min_relative_gap);
+  dg->anisotropy_c = anisotropy_eigen(clean.lam, n_clean);
+  dg->anisotropy_d = anisotropy_mean_axis(clean, n_clean);
+  const bool c_ok = std::isfinite(dg->predicted_error_c);
+  const bool d_ok = std::isfinite(dg->predicted_error_d);
+  if (options.method != BatchMethod::kAuto) return options.method;
+  // The route is chosen on the mismatch the data show (the assumed unmatched fraction is a
+  // margin for the refusal, not evidence about which route fits these data better). Below
+  // kNegligibleError (rad) both routes are exact to rounding: keep (c), the route that
+  // needs no mean axis.
+  constexpr double kNegligibleError = 1e-9;
+  Mismatch seen = nl.mm;
+  seen.w = std::abs(1.0 / static_cast<double>(n_A) - 1.0 / static_cast<double>(n_B));
+  seen.nu = std::max(nl.nu_known, nl.nu_data - seen.w * nl.w_share);
+  const double pc = predict_eigen(clean.lam, seen, options.min_relative_gap);
+  const double pd =
+      predict_mean_axis(a, b, clean, seen, options.min_mean_angle, options.min_relative_gap);
+  bool prefer_c = pc <= kNegligibleError || pc <= options.switch_ratio * pd;
+  // A route that the verdict would refuse (bound above the limit, or its anisotropy not
+  // shown) gives way to the other when the other passes both.
+  const bool strict = options.unmatched_fraction > 0;
+  const bool pass_c = c_ok && dg->predicted_error_bound_c <= options.max_predicted_error &&
+                      (!strict || dg->anisotropy_c >= kAnisotropyLimitEigen);
+  const bool pass_d = d_ok && dg->predicted_error_bound_d <= options.max_predicted_error &&
+                      (!strict || dg->anisotropy_d >= kAnisotropyLimitMeanAxis);
+  if (pass_c != pass_d) prefer_c = pass_c;
+  return (!d_ok || (c_ok && prefer_c)) ? BatchMethod::kEigen : BatchMethod::kMeanAxis;
+}
 
-  std::string refusal;
-  ErrorCode refusal_code = ErrorCode::kDegenerateMotion;
-  const auto refuse = [&](ErrorCode code, const std::string& why) {
-    if (refusal.empty()) {
-      refusal = why;
-      refusal_code = code;
-    }
-  };
-  if (method == BatchMethod::kMeanAxis && !d_ok) {
-    std::ostringstream msg;
-    msg << "the mean-axis method (d) cannot be used: mean rotation angle " << a.angle << " (A), "
-        << b.angle << " (B) rad must lie in (" << options.min_mean_angle << ", "
-        << kPi - options.min_mean_angle << ") and the rotation spread must not be symmetric "
-        << "about the mean axis; use motions with a clear non-zero mean rotation";
-    refuse(ErrorCode::kDegenerateMotion, msg.str());
-    method = BatchMethod::kEigen;  // only reached when forced
-  }
+// Why a forced mean-axis route cannot run (the eigen route answers instead, under force only).
+Error mean_axis_refusal(const Side& a, const Side& b, const BatchOptions& options) {
+  std::ostringstream msg;
+  msg << "the mean-axis method (d) cannot be used: mean rotation angle " << a.angle << " (A), "
+      << b.angle << " (B) rad must lie in (" << options.min_mean_angle << ", "
+      << kPi - options.min_mean_angle << ") and the rotation spread must not be symmetric "
+      << "about the mean axis; use motions with a clear non-zero mean rotation";
+  return Error{ErrorCode::kDegenerateMotion, msg.str()};
+}
 
-  // 6. Solve by the chosen route; compute the other too as a cross-check when it can run.
+// 6. Solve by the chosen route; compute the other too as a cross-check when it can run. Fills
+//    dg's candidates (best first), their margin, the cross-check angle and the route used.
+void solve_routes(BatchMethod method, bool d_ok, TranslationFrame frame, double L, const Side& a,
+                  const Side& b, BatchDiagnostics* dg) {
   std::vector<BatchCandidate> cands_c, cands_d;
   if (method == BatchMethod::kEigen || d_ok) cands_c = solve_eigen(frame, L, a, b);
   if (d_ok) cands_d = solve_mean_axis(frame, L, a, b);
   if (!cands_c.empty() && !cands_d.empty()) {
-    dg.cross_check_angle = (cands_c[0].X.so3().inverse() * cands_d[0].X.so3()).angle();
+    dg->cross_check_angle = (cands_c[0].X.so3().inverse() * cands_d[0].X.so3()).angle();
   }
   if (method == BatchMethod::kMeanAxis && cands_d.empty()) method = BatchMethod::kEigen;
   if (method == BatchMethod::kEigen && cands_c.empty()) cands_c = solve_eigen(frame, L, a, b);
-  dg.method_used = method;
+  dg->method_used = method;
 
   if (method == BatchMethod::kEigen) {
-    dg.candidates = cands_c;
+    dg->candidates = cands_c;
     // Floor: 1e-10 of the data scale of J, so that exact symmetric data (both costs at
     // rounding level) give a margin ~1 instead of a ratio of rounding errors.
     const double scale = a.xi.head<3>().norm() + std::sqrt(block1(a.Sigma).trace()) +
@@ -715,66 +744,113 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
                           std::sqrt(std::max(0.0, a.Sigma.bottomRightCorner<3, 3>().trace()))) /
                              L;
     const double floor = 1e-10 * scale;
-    dg.candidate_margin = (cands_c[1].cost + floor) / (cands_c[0].cost + floor);
+    dg->candidate_margin = (cands_c[1].cost + floor) / (cands_c[0].cost + floor);
   } else {
-    dg.candidates = cands_d;
-    dg.candidate_margin = cands_d.size() > 1 ? (cands_d[1].covariance_residual + 1e-10) /
-                                                   (cands_d[0].covariance_residual + 1e-10)
-                                             : kInf;
+    dg->candidates = cands_d;
+    dg->candidate_margin = cands_d.size() > 1 ? (cands_d[1].covariance_residual + 1e-10) /
+                                                    (cands_d[0].covariance_residual + 1e-10)
+                                              : kInf;
   }
+}
 
-  // 7. The verdict (docs/trust.md, "Batch"): what in the evidence would make X a wrong answer.
-  sol.verdict = batch_verdict(dg, clean, a.angle, d_ok, options);
-  if (!refusal.empty() || !sol.verdict.ok()) {
-    // Symmetric data keep their own code (kAmbiguous): the candidates are known, only which
-    // one is not; every other failed check is kNotDetermined.
-    Error why =
-        refusal.empty() ? sol.verdict.refusal("X (Batch method)") : Error{refusal_code, refusal};
-    bool only_margin = refusal.empty();
-    for (const Check& c : sol.verdict.checks) {
-      if (!c.ok && !c.warning && c.name != "candidate_margin") only_margin = false;
-    }
-    if (only_margin) why.code = ErrorCode::kAmbiguous;
-    if (!options.force) return why;
-    dg.forced = true;
-    dg.forced_reason = why.message;
+// 7. The verdict's consequence (docs/trust.md, "Batch"): the error to return for a refusal or
+//    a failed check, unless options.force, which records the reason in dg instead.
+std::optional<Error> refusal_of(const std::optional<Error>& refusal, const Verdict& verdict,
+                                const BatchOptions& options, BatchDiagnostics* dg) {
+  if (!refusal && verdict.ok()) return std::nullopt;
+  // Symmetric data keep their own code (kAmbiguous): the candidates are known, only which
+  // one is not; every other failed check is kNotDetermined.
+  Error why = refusal ? *refusal : verdict.refusal("X (Batch method)");
+  bool only_margin = !refusal;
+  for (const Check& c : verdict.checks) {
+    if (!c.ok && !c.warning && c.name != "candidate_margin") only_margin = false;
   }
+  if (only_margin) why.code = ErrorCode::kAmbiguous;
+  if (!options.force) return why;
+  dg->forced = true;
+  dg->forced_reason = why.message;
+  return std::nullopt;
+}
 
-  sol.X = dg.candidates[0].X;
+// 8. Optional refinement against both Batch equations (sol->X is the chosen candidate).
+std::optional<Error> refine_solution(const Side& a, const Side& b, double L,
+                                     const BatchOptions& options, BatchSolution* sol) {
+  detail::RefineProblem p;
+  p.M_A = a.stats.mean;
+  p.M_B = b.stats.mean;
+  p.Sigma_A = a.Sigma;
+  p.Sigma_B = b.Sigma;
+  p.covariance_weight = options.refine_covariance_weight;
+  p.max_iterations = options.refine_max_iterations;
+  const double rot_noise =
+      rotation_noise_variance(options.noise_A) + rotation_noise_variance(options.noise_B);
+  const double tra_noise =
+      (options.noise_A ? options.noise_A->bottomRightCorner<3, 3>().trace() : 0.0) +
+      (options.noise_B ? options.noise_B->bottomRightCorner<3, 3>().trace() : 0.0);
+  p.noise_ratio = (rot_noise > 0 && tra_noise > 0) ? std::sqrt(tra_noise / 3 / rot_noise) : L;
+  Result<detail::RefineResult> r = detail::refine(sol->X, p);
+  if (!r) return r.error();
+  sol->X = r->X;
+  sol->covariance = r->covariance;
+  sol->diagnostics.refined = true;
+  sol->diagnostics.refine_iterations = r->iterations;
+  return std::nullopt;
+}
 
-  // 8. Optional refinement against both Batch equations.
-  if (options.refine) {
-    detail::RefineProblem p;
-    p.M_A = a.stats.mean;
-    p.M_B = b.stats.mean;
-    p.Sigma_A = a.Sigma;
-    p.Sigma_B = b.Sigma;
-    p.covariance_weight = options.refine_covariance_weight;
-    p.max_iterations = options.refine_max_iterations;
-    const double rot_noise =
-        rotation_noise_variance(options.noise_A) + rotation_noise_variance(options.noise_B);
-    const double tra_noise =
-        (options.noise_A ? options.noise_A->bottomRightCorner<3, 3>().trace() : 0.0) +
-        (options.noise_B ? options.noise_B->bottomRightCorner<3, 3>().trace() : 0.0);
-    p.noise_ratio = (rot_noise > 0 && tra_noise > 0) ? std::sqrt(tra_noise / 3 / rot_noise) : L;
-    Result<detail::RefineResult> r = detail::refine(sol.X, p);
-    if (!r) return r.error();
-    sol.X = r->X;
-    sol.covariance = r->covariance;
-    dg.refined = true;
-    dg.refine_iterations = r->iterations;
-  }
-
-  const Vector6d r = mean_residual(sol.X, a, b);
-  dg.mean_residual_rotation = r.head<3>().norm();
-  dg.mean_residual_translation = r.tail<3>().norm();
-  dg.covariance_residual = covariance_residual(sol.X, a, b);
+// How well the answer satisfies both Batch equations, and whether the two mean angles agree
+// within the noise nu (rad^2) of the means (they must, for sets of the same motions).
+void record_residuals(const Se3d& X, const Side& a, const Side& b, double nu,
+                      BatchDiagnostics* dg) {
+  const Vector6d r = mean_residual(X, a, b);
+  dg->mean_residual_rotation = r.head<3>().norm();
+  dg->mean_residual_translation = r.tail<3>().norm();
+  dg->covariance_residual = covariance_residual(X, a, b);
   if (std::abs(a.angle - b.angle) > 10 * std::sqrt(nu) + 1e-9 * (1 + a.angle)) {
     std::ostringstream msg;
     msg << "mean rotation angles disagree: " << a.angle << " (A) vs " << b.angle
         << " (B) rad; the two sets may not describe the same motions";
-    dg.warnings.push_back(msg.str());
+    dg->warnings.push_back(msg.str());
   }
+}
+
+}  // namespace
+
+Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
+                                  const BatchOptions& options) {
+  if (std::optional<Error> e = check_inputs(A, B, options)) return *e;
+  const Result<Sides> sides = side_statistics(A, B, options);
+  if (!sides) return sides.error();
+  const Side& a = sides->a;
+  const Side& b = sides->b;
+
+  BatchSolution sol;
+  BatchDiagnostics& dg = sol.diagnostics;
+  record_sides(a, b, A.size(), B.size(), &dg);
+  if (std::optional<Error> e = check_rotation_spread(a, b, options)) return *e;
+
+  const double L = selection_length_scale(a, options);
+  dg.length_scale = L;
+  const NoiseLevel nl = noise_level(a, b, A.size(), B.size(), options, &dg);
+  const TranslationFrame frame = translation_frame(a, b, options.translation_frame);
+  dg.translation_frame_used = frame;
+  const Side& clean = frame == TranslationFrame::kA ? a : b;
+  const double n_clean = static_cast<double>(frame == TranslationFrame::kA ? A.size() : B.size());
+  BatchMethod method = choose_route(a, b, clean, A.size(), B.size(), n_clean, nl, options, &dg);
+  const bool d_ok = std::isfinite(dg.predicted_error_d);
+  std::optional<Error> refusal;
+  if (method == BatchMethod::kMeanAxis && !d_ok) {
+    refusal = mean_axis_refusal(a, b, options);
+    method = BatchMethod::kEigen;  // only reached when forced
+  }
+  solve_routes(method, d_ok, frame, L, a, b, &dg);
+
+  sol.verdict = batch_verdict(dg, clean, a.angle, d_ok, options);
+  if (std::optional<Error> e = refusal_of(refusal, sol.verdict, options, &dg)) return *e;
+  sol.X = dg.candidates[0].X;
+  if (options.refine) {
+    if (std::optional<Error> e = refine_solution(a, b, L, options, &sol)) return *e;
+  }
+  record_residuals(sol.X, a, b, nl.nu, &dg);
   return sol;
 }
 
