@@ -186,12 +186,25 @@ std::string xml_escape(const std::string& text) {
   return out;
 }
 
-std::string svg_plot(const Plot& p) {
-  if (p.width < 200 || p.height < 200) {
-    throw InvalidArgument("svg_plot: width and height must be >= 200 px");
-  }
+namespace {
+
+// Data coordinates to pixels: the resolved axis ranges mapped onto the plot area.
+struct Canvas {
+  double x0 = 0, x1 = 1, y0 = 0, y1 = 1;  // axis ranges (data units)
+  double W = 0, H = 0;                    // whole SVG (px)
+  double pw = 0, ph = 0;                  // plot area (px)
+  double X(double x) const { return kLeft + (x - x0) / (x1 - x0) * pw; }
+  double Y(double y) const { return kTop + (y1 - y) / (y1 - y0) * ph; }
+  // Points far outside the view are clamped so that the path stays valid (the clip hides them).
+  double cx(double x) const { return std::clamp(X(x), -10 * W, 11 * W); }
+  double cy(double y) const { return std::clamp(Y(y), -10 * H, 11 * H); }
+};
+
+// The axis ranges from the finite data, the markers and the bands (resolve() pads them and lets
+// given limits win). *any_data: some series has a finite point.
+Canvas make_canvas(const Plot& p, bool* any_data) {
   Range xr, yr;
-  bool any_data = false;
+  *any_data = false;
   for (const Series& s : p.series) {
     if (s.x.size() != s.y.size()) {
       throw InvalidArgument("svg_plot: series '" + s.label + "' has x and y of different length");
@@ -200,7 +213,7 @@ std::string svg_plot(const Plot& p) {
       if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
         xr.add(s.x[i]);
         yr.add(s.y[i]);
-        any_data = true;
+        *any_data = true;
       }
     }
   }
@@ -209,33 +222,33 @@ std::string svg_plot(const Plot& p) {
     (b.vertical ? xr : yr).add(b.lo);
     (b.vertical ? xr : yr).add(b.hi);
   }
-  double x0, x1, y0, y1;
-  resolve(p.x_min, p.x_max, xr, &x0, &x1);
-  resolve(p.y_min, p.y_max, yr, &y0, &y1);
+  Canvas c;
+  resolve(p.x_min, p.x_max, xr, &c.x0, &c.x1);
+  resolve(p.y_min, p.y_max, yr, &c.y0, &c.y1);
+  c.W = p.width;
+  c.H = p.height;
+  c.pw = c.W - kLeft - kRight;
+  c.ph = c.H - kTop - kBottom;
+  return c;
+}
 
-  const double W = p.width, H = p.height;
-  const double pw = W - kLeft - kRight, ph = H - kTop - kBottom;
-  auto X = [&](double x) { return kLeft + (x - x0) / (x1 - x0) * pw; };
-  auto Y = [&](double y) { return kTop + (y1 - y) / (y1 - y0) * ph; };
-  // Points far outside the view are clamped so that the path stays valid (the clip hides them).
-  auto cx = [&](double x) { return std::clamp(X(x), -10 * W, 11 * W); };
-  auto cy = [&](double y) { return std::clamp(Y(y), -10 * H, 11 * H); };
-  const std::string clip = p.id + "-clip";
-
-  std::ostringstream o;
+// The <svg> element's opening, the plot area's clip path, the background and the title.
+void write_header(std::ostringstream& o, const Plot& p, const Canvas& c, const std::string& clip) {
   o << "<svg id=\"" << xml_escape(p.id) << "\" class=\"plot\" viewBox=\"0 0 " << p.width << ' '
     << p.height << "\" width=\"" << p.width << "\" height=\"" << p.height
     << "\" font-family=\"sans-serif\" font-size=\"12\" role=\"img\" aria-label=\""
     << xml_escape(p.title) << "\">\n";
   o << "<defs><clipPath id=\"" << xml_escape(clip) << "\"><rect x=\"" << px(kLeft) << "\" y=\""
-    << px(kTop) << "\" width=\"" << px(pw) << "\" height=\"" << px(ph)
+    << px(kTop) << "\" width=\"" << px(c.pw) << "\" height=\"" << px(c.ph)
     << "\"/></clipPath></defs>\n";
   o << "<rect x=\"0\" y=\"0\" width=\"" << p.width << "\" height=\"" << p.height
     << "\" fill=\"#ffffff\"/>\n";
   o << "<text class=\"title\" x=\"" << px(kLeft) << "\" y=\"18\" font-size=\"14\" "
     << "font-weight=\"bold\">" << xml_escape(p.title) << "</text>\n";
+}
 
-  // Legend row under the title.
+// Legend row under the title: one swatch and label per labelled series, then per labelled band.
+void write_legend(std::ostringstream& o, const Plot& p) {
   double lx = kLeft;
   for (const Series& s : p.series) {
     if (s.label.empty()) continue;
@@ -257,82 +270,107 @@ std::string svg_plot(const Plot& p) {
        << "\" fill-opacity=\"0.3\"/>";
     legend_item(o, &lx, b.label, sw.str());
   }
+}
 
-  // Grid, ticks and tick labels.
-  const std::vector<double> xt = nice_ticks(x0, x1, std::max(2, static_cast<int>(pw / 90)));
-  const std::vector<double> yt = nice_ticks(y0, y1, std::max(2, static_cast<int>(ph / 45)));
+// Tick spacing (px): room for an x tick label beside the next, and for a y label's line height
+// and a gap.
+constexpr double kPxPerXTick = 90, kPxPerYTick = 45;
+
+// Grid, ticks and tick labels, and the two axis labels.
+void write_axes(std::ostringstream& o, const Plot& p, const Canvas& c) {
+  const double pw = c.pw, ph = c.ph;
+  const std::vector<double> xt =
+      nice_ticks(c.x0, c.x1, std::max(2, static_cast<int>(pw / kPxPerXTick)));
+  const std::vector<double> yt =
+      nice_ticks(c.y0, c.y1, std::max(2, static_cast<int>(ph / kPxPerYTick)));
   const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1;
   const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1;
   o << "<g class=\"grid\" stroke=\"#e4e4e4\" stroke-width=\"1\">";
   for (double t : xt) {
-    o << "<line x1=\"" << px(X(t)) << "\" y1=\"" << px(kTop) << "\" x2=\"" << px(X(t)) << "\" y2=\""
-      << px(kTop + ph) << "\"/>";
+    o << "<line x1=\"" << px(c.X(t)) << "\" y1=\"" << px(kTop) << "\" x2=\"" << px(c.X(t))
+      << "\" y2=\"" << px(kTop + ph) << "\"/>";
   }
   for (double t : yt) {
-    o << "<line x1=\"" << px(kLeft) << "\" y1=\"" << px(Y(t)) << "\" x2=\"" << px(kLeft + pw)
-      << "\" y2=\"" << px(Y(t)) << "\"/>";
+    o << "<line x1=\"" << px(kLeft) << "\" y1=\"" << px(c.Y(t)) << "\" x2=\"" << px(kLeft + pw)
+      << "\" y2=\"" << px(c.Y(t)) << "\"/>";
   }
   o << "</g>\n<g class=\"ticks\" fill=\"#333333\">";
   for (double t : xt) {
-    o << "<line x1=\"" << px(X(t)) << "\" y1=\"" << px(kTop + ph) << "\" x2=\"" << px(X(t))
-      << "\" y2=\"" << px(kTop + ph + 5) << "\" stroke=\"#333333\"/><text x=\"" << px(X(t))
+    o << "<line x1=\"" << px(c.X(t)) << "\" y1=\"" << px(kTop + ph) << "\" x2=\"" << px(c.X(t))
+      << "\" y2=\"" << px(kTop + ph + 5) << "\" stroke=\"#333333\"/><text x=\"" << px(c.X(t))
       << "\" y=\"" << px(kTop + ph + 18) << "\" text-anchor=\"middle\">" << tick_label(t, xstep)
       << "</text>";
   }
   for (double t : yt) {
-    o << "<line x1=\"" << px(kLeft - 5) << "\" y1=\"" << px(Y(t)) << "\" x2=\"" << px(kLeft)
-      << "\" y2=\"" << px(Y(t)) << "\" stroke=\"#333333\"/><text x=\"" << px(kLeft - 8) << "\" y=\""
-      << px(Y(t) + 4) << "\" text-anchor=\"end\">" << tick_label(t, ystep) << "</text>";
+    o << "<line x1=\"" << px(kLeft - 5) << "\" y1=\"" << px(c.Y(t)) << "\" x2=\"" << px(kLeft)
+      << "\" y2=\"" << px(c.Y(t)) << "\" stroke=\"#333333\"/><text x=\"" << px(kLeft - 8)
+      << "\" y=\"" << px(c.Y(t) + 4) << "\" text-anchor=\"end\">" << tick_label(t, ystep)
+      << "</text>";
   }
   o << "</g>\n";
-  o << "<text class=\"x-label\" x=\"" << px(kLeft + pw / 2) << "\" y=\"" << px(H - 6)
+  o << "<text class=\"x-label\" x=\"" << px(kLeft + pw / 2) << "\" y=\"" << px(c.H - 6)
     << "\" text-anchor=\"middle\">" << xml_escape(p.x_label) << "</text>\n";
   o << "<text class=\"y-label\" x=\"14\" y=\"" << px(kTop + ph / 2)
     << "\" text-anchor=\"middle\" transform=\"rotate(-90 14 " << px(kTop + ph / 2) << ")\">"
     << xml_escape(p.y_label) << "</text>\n";
+}
 
-  // Data, clipped to the plot area: bands under the series, markers over them.
-  o << "<g clip-path=\"url(#" << xml_escape(clip) << ")\">\n";
+void write_bands(std::ostringstream& o, const Plot& p, const Canvas& c) {
   for (const Band& b : p.bands) {
-    const double a0 = b.vertical ? cx(b.lo) : kLeft, a1 = b.vertical ? cx(b.hi) : kLeft + pw;
-    const double c0 = b.vertical ? kTop : cy(b.hi), c1 = b.vertical ? kTop + ph : cy(b.lo);
+    const double a0 = b.vertical ? c.cx(b.lo) : kLeft, a1 = b.vertical ? c.cx(b.hi) : kLeft + c.pw;
+    const double c0 = b.vertical ? kTop : c.cy(b.hi), c1 = b.vertical ? kTop + c.ph : c.cy(b.lo);
     o << "<rect class=\"band\" x=\"" << px(std::min(a0, a1)) << "\" y=\"" << px(std::min(c0, c1))
       << "\" width=\"" << px(std::abs(a1 - a0)) << "\" height=\"" << px(std::abs(c1 - c0))
       << "\" fill=\"" << b.color << "\" fill-opacity=\"0.3\"/>\n";
   }
+}
+
+// The path data of one series: a run of finite points per subpath (a non-finite entry lifts
+// the pen), or one zero-length segment per point for dots. *points counts the finite points.
+std::string series_path(const Series& s, const Canvas& c, std::size_t* points) {
+  std::ostringstream d;
+  bool pen_down = false;
+  *points = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+      pen_down = false;
+      continue;
+    }
+    if (s.style == SeriesStyle::kDots) {
+      d << 'M' << px(c.cx(s.x[i])) << ' ' << px(c.cy(s.y[i])) << "h0";
+    } else {
+      d << (pen_down ? ' ' : 'M') << px(c.cx(s.x[i])) << ' ' << px(c.cy(s.y[i]));
+      if (!pen_down) d << 'L';
+      pen_down = true;
+    }
+    ++*points;
+  }
+  const std::string path = d.str();
+  // A trailing "L" (a run of one point) is not valid path data: draw that point as a dot.
+  std::string fixed;
+  fixed.reserve(path.size());
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if (path[i] == 'L' && (i + 1 == path.size() || path[i + 1] == 'M')) {
+      fixed += "h0";
+    } else {
+      fixed += path[i];
+    }
+  }
+  return fixed;
+}
+
+void write_series(std::ostringstream& o, const Plot& p, const Canvas& c) {
   for (const Series& s : p.series) {
-    std::ostringstream d;
-    bool pen_down = false;
     std::size_t points = 0;
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
-        pen_down = false;
-        continue;
-      }
-      if (s.style == SeriesStyle::kDots) {
-        d << 'M' << px(cx(s.x[i])) << ' ' << px(cy(s.y[i])) << "h0";
-      } else {
-        d << (pen_down ? ' ' : 'M') << px(cx(s.x[i])) << ' ' << px(cy(s.y[i]));
-        if (!pen_down) d << 'L';
-        pen_down = true;
-      }
-      ++points;
-    }
-    std::string path = d.str();
-    // A trailing "L" (a run of one point) is not valid path data: draw that point as a dot.
-    std::string fixed;
-    fixed.reserve(path.size());
-    for (std::size_t i = 0; i < path.size(); ++i) {
-      if (path[i] == 'L' && (i + 1 == path.size() || path[i + 1] == 'M')) {
-        fixed += "h0";
-      } else {
-        fixed += path[i];
-      }
-    }
+    const std::string d = series_path(s, c, &points);
     o << "<path class=\"series\" data-points=\"" << points << "\" fill=\"none\" stroke=\""
       << s.color << "\" stroke-width=\"" << px(s.width)
-      << "\" stroke-linejoin=\"round\" stroke-linecap=\"round\" d=\"" << fixed << "\"/>\n";
+      << "\" stroke-linejoin=\"round\" stroke-linecap=\"round\" d=\"" << d << "\"/>\n";
   }
+}
+
+void write_markers(std::ostringstream& o, const Plot& p, const Canvas& c) {
+  const double pw = c.pw, ph = c.ph;
   int vertical_labels = 0;  // each vertical marker's label one row lower: no overlap
   // Marker labels get a white halo (stroke painted under the fill) to stay legible over data.
   const char* halo = " stroke=\"#ffffff\" stroke-width=\"3\" paint-order=\"stroke\"";
@@ -340,7 +378,7 @@ std::string svg_plot(const Plot& p) {
     if (!std::isfinite(m.value)) continue;
     if (m.vertical) {
       const double label_y = kTop + 14 + 15 * (vertical_labels++ % 4);
-      const double x = cx(m.value);
+      const double x = c.cx(m.value);
       o << "<line class=\"marker\" x1=\"" << px(x) << "\" y1=\"" << px(kTop) << "\" x2=\"" << px(x)
         << "\" y2=\"" << px(kTop + ph) << "\" stroke=\"" << m.color
         << "\" stroke-width=\"1.5\" stroke-dasharray=\"5 3\"/>";
@@ -350,7 +388,7 @@ std::string svg_plot(const Plot& p) {
         << m.color << "\"" << halo << (left ? " text-anchor=\"end\"" : "") << ">"
         << xml_escape(m.label) << "</text>\n";
     } else {
-      const double y = cy(m.value);  // label above the line, or below it at the top edge
+      const double y = c.cy(m.value);  // label above the line, or below it at the top edge
       o << "<line class=\"marker\" x1=\"" << px(kLeft) << "\" y1=\"" << px(y) << "\" x2=\""
         << px(kLeft + pw) << "\" y2=\"" << px(y) << "\" stroke=\"" << m.color
         << "\" stroke-width=\"1.5\" stroke-dasharray=\"5 3\"/><text x=\"" << px(kLeft + pw - 4)
@@ -358,13 +396,34 @@ std::string svg_plot(const Plot& p) {
         << halo << " text-anchor=\"end\">" << xml_escape(m.label) << "</text>\n";
     }
   }
+}
+
+}  // namespace
+
+std::string svg_plot(const Plot& p) {
+  if (p.width < 200 || p.height < 200) {
+    throw InvalidArgument("svg_plot: width and height must be >= 200 px");
+  }
+  bool any_data = false;
+  const Canvas c = make_canvas(p, &any_data);
+  const std::string clip = p.id + "-clip";
+
+  std::ostringstream o;
+  write_header(o, p, c, clip);
+  write_legend(o, p);
+  write_axes(o, p, c);
+  // Data, clipped to the plot area: bands under the series, markers over them.
+  o << "<g clip-path=\"url(#" << xml_escape(clip) << ")\">\n";
+  write_bands(o, p, c);
+  write_series(o, p, c);
+  write_markers(o, p, c);
   o << "</g>\n";
   if (!any_data) {
-    o << "<text x=\"" << px(kLeft + pw / 2) << "\" y=\"" << px(kTop + ph / 2)
+    o << "<text x=\"" << px(kLeft + c.pw / 2) << "\" y=\"" << px(kTop + c.ph / 2)
       << "\" text-anchor=\"middle\" fill=\"#999999\">no data</text>\n";
   }
-  o << "<rect class=\"frame\" x=\"" << px(kLeft) << "\" y=\"" << px(kTop) << "\" width=\"" << px(pw)
-    << "\" height=\"" << px(ph) << "\" fill=\"none\" stroke=\"#333333\"/>\n";
+  o << "<rect class=\"frame\" x=\"" << px(kLeft) << "\" y=\"" << px(kTop) << "\" width=\""
+    << px(c.pw) << "\" height=\"" << px(c.ph) << "\" fill=\"none\" stroke=\"#333333\"/>\n";
   o << "</svg>\n";
   return o.str();
 }
