@@ -17,8 +17,10 @@ extern "C" {
 
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <mutex>
 #include <new>
+#include <optional>
 #include <sstream>
 
 namespace axxb::solvers::detail {
@@ -192,63 +194,72 @@ void SdpProblem::add_objective_entry(int b, int i, int j, double v) {
   objective_[b][{std::min(i, j), std::max(i, j)}] += v;
 }
 
-Result<SdpSolution> SdpProblem::solve(const SdpOptions& options) const {
-  const int m = num_constraints();
-  if (m == 0) throw InvalidArgument("SdpProblem: no constraints");
-  for (int kk = 0; kk < m; ++kk) {
+namespace {
+
+using BlockEntries = std::map<std::pair<int, int>, double>;  // (i, j), i <= j -> value
+
+// A constraint without entries names a variable the data do not involve; CSDP would exit() the
+// process on it.
+std::optional<Error> empty_constraint(const std::vector<std::map<int, BlockEntries>>& constraints) {
+  for (std::size_t kk = 0; kk < constraints.size(); ++kk) {
     bool any = false;
-    for (const auto& [b, e] : constraints_[kk]) any = any || !e.empty();
+    for (const auto& [b, e] : constraints[kk]) any = any || !e.empty();
     if (!any) {
       return Error{ErrorCode::kSolverFailure,
                    "SDP constraint " + std::to_string(kk) +
                        " has no entry (a variable the data do not involve); CSDP cannot run"};
     }
   }
+  return std::nullopt;
+}
 
-  std::lock_guard<std::mutex> lock(csdp_mutex());
-  CsdpRun run;
-  run.k = m;
-  const int nb = static_cast<int>(sizes_.size());
-  for (int s : sizes_) run.n += s;
-
-  // C: 1-based block array; dense blocks in column-major (Fortran) order, ijtok(i, j, n).
-  run.C.blocks = checked_calloc<blockrec>(nb + 1);
-  run.C.nblocks = nb;
+// C: 1-based block array; dense blocks in column-major (Fortran) order, ijtok(i, j, n).
+void fill_objective(const std::vector<int>& sizes, const std::map<int, BlockEntries>& objective,
+                    CsdpRun* run) {
+  const int nb = static_cast<int>(sizes.size());
+  run->C.blocks = checked_calloc<blockrec>(nb + 1);
+  run->C.nblocks = nb;
   for (int b = 0; b < nb; ++b) {
-    blockrec& r = run.C.blocks[b + 1];
+    blockrec& r = run->C.blocks[b + 1];
     r.blockcategory = MATRIX;
-    r.blocksize = sizes_[b];
-    r.data.mat = checked_calloc<double>(static_cast<std::size_t>(sizes_[b]) * sizes_[b]);
+    r.blocksize = sizes[b];
+    r.data.mat = checked_calloc<double>(static_cast<std::size_t>(sizes[b]) * sizes[b]);
   }
-  for (const auto& [b, entries] : objective_) {
-    const int s = sizes_[b];
+  for (const auto& [b, entries] : objective) {
+    const int s = sizes[b];
     for (const auto& [ij, v] : entries) {
       const int i = ij.first + 1, j = ij.second + 1;
-      run.C.blocks[b + 1].data.mat[ijtok(i, j, s)] = v;
-      run.C.blocks[b + 1].data.mat[ijtok(j, i, s)] = v;
+      run->C.blocks[b + 1].data.mat[ijtok(i, j, s)] = v;
+      run->C.blocks[b + 1].data.mat[ijtok(j, i, s)] = v;
     }
   }
+}
 
-  run.a = checked_calloc<double>(m + 1);
-  for (int kk = 0; kk < m; ++kk) run.a[kk + 1] = rhs_[kk];
+// The right-hand sides a and the constraint matrices as CSDP's sparse block lists (upper
+// triangle, 1-based).
+void fill_constraints(const std::vector<int>& sizes, const std::vector<double>& rhs,
+                      const std::vector<std::map<int, BlockEntries>>& constraints, CsdpRun* run) {
+  const int m = run->k;
+  run->a = checked_calloc<double>(m + 1);
+  for (int kk = 0; kk < m; ++kk) run->a[kk + 1] = rhs[kk];
 
-  run.constraints = checked_calloc<constraintmatrix>(m + 1);
+  run->constraints = checked_calloc<constraintmatrix>(m + 1);
   for (int kk = 0; kk < m; ++kk) {
     // Prepend blocks in reverse order so that each list runs in increasing block number.
-    for (auto it = constraints_[kk].rbegin(); it != constraints_[kk].rend(); ++it) {
+    for (auto it = constraints[kk].rbegin(); it != constraints[kk].rend(); ++it) {
       const int b = it->first;
-      const Entries& e = it->second;
+      const BlockEntries& e = it->second;
       if (e.empty()) continue;
       sparseblock* p = checked_calloc<sparseblock>(1);
-      p->next = run.constraints[kk + 1].blocks;
-      run.constraints[kk + 1].blocks = p;  // owned by the list from here on
+      p->next = run->constraints[kk + 1].blocks;
+      run->constraints[kk + 1].blocks = p;  // owned by the list from here on
       const int ne = static_cast<int>(e.size());
       p->entries = checked_calloc<double>(ne + 1);
       p->iindices = checked_calloc<int>(ne + 1);
       p->jindices = checked_calloc<int>(ne + 1);
       p->numentries = ne;
       p->blocknum = b + 1;
-      p->blocksize = sizes_[b];
+      p->blocksize = sizes[b];
       p->constraintnum = kk + 1;
       int q = 1;
       for (const auto& [ij, v] : e) {
@@ -259,22 +270,28 @@ Result<SdpSolution> SdpProblem::solve(const SdpOptions& options) const {
       }
     }
   }
+}
 
-  // Sparsity flags and cross links, as in easy_sdp (the 0.125 is CSDP's hand-tuned constant).
+// Sparsity flags and cross links (each block to the same block of the next constraint that has
+// one), as in easy_sdp; its 0.125 and 5 entries are CSDP's hand-tuned constants.
+void link_constraint_blocks(CsdpRun* run) {
+  constexpr double kCsdpSparsityRatio = 0.125;
+  const int m = run->k;
   const double dk = m;
   for (int kk = 1; kk <= m; ++kk) {
-    for (sparseblock* p = run.constraints[kk].blocks; p != nullptr; p = p->next) {
+    for (sparseblock* p = run->constraints[kk].blocks; p != nullptr; p = p->next) {
       const double ne = p->numentries, bs = p->blocksize;
-      p->issparse = (dk * dk * ne * ne > 0.125 * dk * bs * bs * bs && p->numentries > 5) ? 0 : 1;
+      p->issparse =
+          (dk * dk * ne * ne > kCsdpSparsityRatio * dk * bs * bs * bs && p->numentries > 5) ? 0 : 1;
       p->nextbyblock = nullptr;
     }
   }
   for (int kk = 1; kk <= m; ++kk) {
-    for (sparseblock* p = run.constraints[kk].blocks; p != nullptr; p = p->next) {
+    for (sparseblock* p = run->constraints[kk].blocks; p != nullptr; p = p->next) {
       if (p->nextbyblock != nullptr) continue;
       sparseblock* prev = nullptr;
       for (int jj = kk + 1; jj <= m; ++jj) {
-        for (sparseblock* q = run.constraints[jj].blocks; q != nullptr; q = q->next) {
+        for (sparseblock* q = run->constraints[jj].blocks; q != nullptr; q = q->next) {
           if (q->blocknum != p->blocknum) continue;
           if (prev == nullptr) {
             p->nextbyblock = q;
@@ -288,18 +305,26 @@ Result<SdpSolution> SdpProblem::solve(const SdpOptions& options) const {
       }
     }
   }
+}
 
-  initsoln(run.n, run.k, run.C, run.a, run.constraints, &run.X, &run.y, &run.Z);
-  run.alloc_workspace();
-  for (int kk = 1; kk <= m; ++kk) {
-    for (sparseblock* p = run.constraints[kk].blocks; p != nullptr; p = p->next) {
-      if (run.byblocks[p->blocknum] == nullptr) run.byblocks[p->blocknum] = p;
+// Initial point, workspace, the first constraint block of each block number, the fill-in
+// structure and sorted entries: the rest of easy_sdp's set-up before sdp().
+void prepare_workspace(CsdpRun* run, int printlevel) {
+  CsdpRun& r = *run;
+  initsoln(r.n, r.k, r.C, r.a, r.constraints, &r.X, &r.y, &r.Z);
+  r.alloc_workspace();
+  for (int kk = 1; kk <= r.k; ++kk) {
+    for (sparseblock* p = r.constraints[kk].blocks; p != nullptr; p = p->next) {
+      if (r.byblocks[p->blocknum] == nullptr) r.byblocks[p->blocknum] = p;
     }
   }
-  const int printlevel = 0;
-  makefill(run.k, run.C, run.constraints, &run.fill, run.work1, printlevel);
-  sort_entries(run.k, run.C, run.constraints);
+  makefill(r.k, r.C, r.constraints, &r.fill, r.work1, printlevel);
+  sort_entries(r.k, r.C, r.constraints);
+}
 
+// CSDP's documented defaults (initparams() without param.csdp), with the caller's tolerances
+// and iteration limit.
+paramstruc csdp_parameters(const SdpOptions& options) {
   paramstruc params;
   params.axtol = options.axtol;
   params.atytol = options.atytol;
@@ -316,6 +341,45 @@ Result<SdpSolution> SdpProblem::solve(const SdpOptions& options) const {
   params.affine = 0;
   params.perturbobj = 1;
   params.fastmode = 0;
+  return params;
+}
+
+// The answer copied out of CSDP's 1-based blocks into Eigen.
+SdpSolution copy_solution(const CsdpRun& run, const std::vector<int>& sizes, int ret, double pobj,
+                          double dobj, const SdpOptions& options) {
+  SdpSolution out;
+  out.return_code = ret;
+  out.iterations_limit = options.maxiter;
+  out.primal_objective = pobj;
+  out.dual_objective = dobj;
+  out.relative_gap = (dobj - pobj) / (1 + std::abs(dobj) + std::abs(pobj));
+  out.y.resize(run.k);
+  for (int kk = 0; kk < run.k; ++kk) out.y(kk) = run.y[kk + 1];
+  for (std::size_t b = 0; b < sizes.size(); ++b) {
+    const int s = sizes[b];
+    out.X.push_back(Eigen::Map<const Eigen::MatrixXd>(run.X.blocks[b + 1].data.mat, s, s));
+    out.Z.push_back(Eigen::Map<const Eigen::MatrixXd>(run.Z.blocks[b + 1].data.mat, s, s));
+  }
+  return out;
+}
+
+}  // namespace
+
+Result<SdpSolution> SdpProblem::solve(const SdpOptions& options) const {
+  const int m = num_constraints();
+  if (m == 0) throw InvalidArgument("SdpProblem: no constraints");
+  if (std::optional<Error> e = empty_constraint(constraints_)) return *e;
+
+  std::lock_guard<std::mutex> lock(csdp_mutex());
+  CsdpRun run;
+  run.k = m;
+  for (int s : sizes_) run.n += s;
+  fill_objective(sizes_, objective_, &run);
+  fill_constraints(sizes_, rhs_, constraints_, &run);
+  link_constraint_blocks(&run);
+  const int printlevel = 0;  // quiet: CSDP prints nothing
+  prepare_workspace(&run, printlevel);
+  const paramstruc params = csdp_parameters(options);
 
   double pobj = 0, dobj = 0;
   const int ret = sdp(run.n, run.k, run.C, run.a, 0.0, run.constraints, run.byblocks, run.fill,
@@ -324,27 +388,14 @@ Result<SdpSolution> SdpProblem::solve(const SdpOptions& options) const {
                       run.workvec[3], run.workvec[4], run.workvec[5], run.workvec[6],
                       run.workvec[7], run.diagO, run.bestx, run.besty, run.bestz, run.Zi, run.O,
                       run.rhs, run.dZ, run.dX, run.dy, run.dy1, run.Fp, printlevel, params);
+  // 0: solved; 3: solved to reduced accuracy (accepted, see csdp_problem.h).
   if (ret != 0 && ret != 3) {
     std::ostringstream msg;
     msg << "CSDP failed with return code " << ret << " (" << return_code_meaning(ret)
         << "); primal objective " << pobj << ", dual objective " << dobj;
     return Error{ErrorCode::kSolverFailure, msg.str()};
   }
-
-  SdpSolution out;
-  out.return_code = ret;
-  out.iterations_limit = options.maxiter;
-  out.primal_objective = pobj;
-  out.dual_objective = dobj;
-  out.relative_gap = (dobj - pobj) / (1 + std::abs(dobj) + std::abs(pobj));
-  out.y.resize(m);
-  for (int kk = 0; kk < m; ++kk) out.y(kk) = run.y[kk + 1];
-  for (int b = 0; b < nb; ++b) {
-    const int s = sizes_[b];
-    out.X.push_back(Eigen::Map<const Eigen::MatrixXd>(run.X.blocks[b + 1].data.mat, s, s));
-    out.Z.push_back(Eigen::Map<const Eigen::MatrixXd>(run.Z.blocks[b + 1].data.mat, s, s));
-  }
-  return out;
+  return copy_solution(run, sizes_, ret, pobj, dobj, options);
 }
 
 }  // namespace axxb::solvers::detail
