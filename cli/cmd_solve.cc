@@ -259,139 +259,176 @@ Json solution_json(const solvers::HandEyeSolution& s, std::size_t n_pairs) {
   return j;
 }
 
-int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
+// The input mode (--a/--b motions or --hand/--eye logs, exactly one of them, complete) and the
+// method, which --unordered and batch must agree on. Returns the method; *motions: --a/--b.
+std::string check_input_mode(const SolveCliOptions& o, const CLI::App* sub, bool* motions) {
   check_files(
       {{"--a", o.a.path}, {"--b", o.b.path}, {"--hand", o.hand.path}, {"--eye", o.eye.path}},
       {{"--out", o.out}});
-  const bool motions = !o.a.path.empty() || !o.b.path.empty();
+  *motions = !o.a.path.empty() || !o.b.path.empty();
   const bool logs = !o.hand.path.empty() || !o.eye.path.empty();
-  if (motions == logs || (motions && (o.a.path.empty() || o.b.path.empty())) ||
+  if (*motions == logs || (*motions && (o.a.path.empty() || o.b.path.empty())) ||
       (logs && (o.hand.path.empty() || o.eye.path.empty()))) {
     throw InvalidArgument(
         "give either --a and --b (relative motions) or --hand and --eye (absolute poses)");
   }
-  check_option_use(o, sub, motions);
-  const io::Setup setup = io::parse_setup(o.setup);
+  check_option_use(o, sub, *motions);
   const std::string method = !o.method.empty() ? o.method : (o.unordered ? "batch" : "park-martin");
   if (o.unordered != (method == "batch")) {
     throw InvalidArgument(
         o.unordered ? "--unordered sets have no correspondence: only --method batch applies"
                     : "--method batch solves unordered sets: add --unordered");
   }
+  return method;
+}
 
+// What the solver gets. Paired absolute poses with --pairs consecutive|all go to
+// solvers::solve_poses as Pc, Qc (ml then uses the pose model, park-martin on all pairs never
+// forms them); other inputs to solve() or solve_batch() as motions A, B.
+struct SolveInputs {
   std::vector<lie::Se3d> A, B;
-  // Paired absolute poses with --pairs consecutive|all go to solvers::solve_poses (ml then uses
-  // the pose model, park-martin on all pairs never forms them); other inputs to solve().
   std::vector<lie::Se3d> Pc, Qc;
   bool from_poses = false;
   std::size_t n_pairs = 0;
-  std::string pairs = o.pairs;  // --pairs auto resolved on the paired logs
-  Json conventions;             // the convention check of paired absolute poses (conventions_cli.h)
-  if (motions) {
-    A = read_poses(o.a).poses;
-    B = read_poses(o.b).poses;
-    scale_translations(&A, o.hand_scale);
-    scale_translations(&B, o.eye_scale);
-    if (!o.unordered && A.size() != B.size()) {
-      throw InvalidArgument(
-          o.a.path + " has " + std::to_string(A.size()) + " motions but " + o.b.path + " has " +
-          std::to_string(B.size()) +
-          " (row i pairs with row i; use --unordered for sets without correspondence)");
-    }
-  } else {
-    io::PoseLog P = read_poses(o.hand, 2);
-    io::PoseLog Q = read_poses(o.eye, 2);
-    scale_translations(&P.poses, o.hand_scale);
-    scale_translations(&Q.poses, o.eye_scale);
-    io::hand_log_for_solver(setup, &P.poses);  // eye-to-hand: T_gripper_base (io/setup.h)
-    if (o.unordered) {
-      for (std::size_t i = 0; i + 1 < P.poses.size(); ++i)
-        A.push_back(P.poses[i].inverse() * P.poses[i + 1]);
-      for (std::size_t i = 0; i + 1 < Q.poses.size(); ++i)
-        B.push_back(Q.poses[i].inverse() * Q.poses[i + 1]);
-    } else {
-      if (P.poses.size() != Q.poses.size()) {
-        throw InvalidArgument(
-            o.hand.path + " has " + std::to_string(P.poses.size()) + " poses but " + o.eye.path +
-            " has " + std::to_string(Q.poses.size()) +
-            " (row i pairs with row i; for unsynchronized logs use axxb calibrate)");
-      }
-      pairs = o.pairs == "auto" ? resolve_auto_pairs(P.poses.size(), method) : o.pairs;
-      SolveCliOptions resolved = o;
-      resolved.pairs = pairs;
-      check_pair_count(P.poses.size(), resolved, method);
-      Pc = P.poses;
-      Qc = Q.poses;
-      conventions = check_paired_poses(&Pc, &Qc, o.conventions, o.hand.invert, o.eye.invert);
-      // ml keeps its pose model in a window too (seeded from consecutive pairs).
-      from_poses = method != "batch" && (pairs == "consecutive" || pairs == "all" ||
+  std::string pairs;  // --pairs auto resolved on the paired logs
+  Json conventions;   // the convention check of paired absolute poses (conventions_cli.h)
+};
+
+// --a/--b: the motions as given, row i with row i unless --unordered.
+void read_motion_files(const SolveCliOptions& o, SolveInputs* in) {
+  in->A = read_poses(o.a).poses;
+  in->B = read_poses(o.b).poses;
+  scale_translations(&in->A, o.hand_scale);
+  scale_translations(&in->B, o.eye_scale);
+  if (!o.unordered && in->A.size() != in->B.size()) {
+    throw InvalidArgument(
+        o.a.path + " has " + std::to_string(in->A.size()) + " motions but " + o.b.path + " has " +
+        std::to_string(in->B.size()) +
+        " (row i pairs with row i; use --unordered for sets without correspondence)");
+  }
+}
+
+// --hand/--eye: each log's consecutive motions with --unordered; otherwise the paired poses,
+// their conventions checked, and the motions of the resolved --pairs mode (or the poses
+// themselves for solve_poses).
+void read_pose_logs(const SolveCliOptions& o, io::Setup setup, const std::string& method,
+                    SolveInputs* in) {
+  io::PoseLog P = read_poses(o.hand, 2);
+  io::PoseLog Q = read_poses(o.eye, 2);
+  scale_translations(&P.poses, o.hand_scale);
+  scale_translations(&Q.poses, o.eye_scale);
+  io::hand_log_for_solver(setup, &P.poses);  // eye-to-hand: T_gripper_base (io/setup.h)
+  if (o.unordered) {
+    for (std::size_t i = 0; i + 1 < P.poses.size(); ++i)
+      in->A.push_back(P.poses[i].inverse() * P.poses[i + 1]);
+    for (std::size_t i = 0; i + 1 < Q.poses.size(); ++i)
+      in->B.push_back(Q.poses[i].inverse() * Q.poses[i + 1]);
+    return;
+  }
+  if (P.poses.size() != Q.poses.size()) {
+    throw InvalidArgument(o.hand.path + " has " + std::to_string(P.poses.size()) + " poses but " +
+                          o.eye.path + " has " + std::to_string(Q.poses.size()) +
+                          " (row i pairs with row i; for unsynchronized logs use axxb calibrate)");
+  }
+  in->pairs = o.pairs == "auto" ? resolve_auto_pairs(P.poses.size(), method) : o.pairs;
+  SolveCliOptions resolved = o;
+  resolved.pairs = in->pairs;
+  check_pair_count(P.poses.size(), resolved, method);
+  in->Pc = P.poses;
+  in->Qc = Q.poses;
+  in->conventions =
+      check_paired_poses(&in->Pc, &in->Qc, o.conventions, o.hand.invert, o.eye.invert);
+  // ml keeps its pose model in a window too (seeded from consecutive pairs).
+  const std::string& pairs = in->pairs;
+  in->from_poses = method != "batch" && (pairs == "consecutive" || pairs == "all" ||
                                          (pairs == "window" && method == "ml"));
-      if (from_poses) {
-        const std::size_t n = Pc.size();
-        n_pairs = pairs == "all" ? n * (n - 1) / 2 : n - 1;
-      } else {
-        solvers::MotionPairs m = motions_from_logs(Pc, Qc, resolved);
-        A = std::move(m.A);
-        B = std::move(m.B);
-      }
-    }
+  if (in->from_poses) {
+    const std::size_t n = in->Pc.size();
+    in->n_pairs = pairs == "all" ? n * (n - 1) / 2 : n - 1;
+  } else {
+    solvers::MotionPairs m = motions_from_logs(in->Pc, in->Qc, resolved);
+    in->A = std::move(m.A);
+    in->B = std::move(m.B);
+  }
+}
+
+// --unordered: the Batch method on the two sets, its warnings on stderr.
+Json solve_unordered(const SolveCliOptions& o, const SolveInputs& in, Progress* progress) {
+  batch::BatchOptions bo;
+  bo.force = o.force;
+  bo.refine = o.refine;
+  bo.mean.smooth_weights = o.smooth_weights;
+  if (!o.noise_a.empty()) bo.noise_A = isotropic_noise(o.noise_a);
+  if (!o.noise_b.empty()) bo.noise_B = isotropic_noise(o.noise_b);
+  const batch::BatchSolution s = unwrap(batch::solve_batch(in.A, in.B, bo), "batch");
+  progress->finish();
+  if (s.diagnostics.forced)
+    warn("--force: returning the best candidate although " + s.diagnostics.forced_reason);
+  for (const std::string& w : s.diagnostics.warnings) warn(w);
+  for (const Check& k : s.verdict.checks) {
+    if (k.warning && !k.ok) warn(k.name + ": " + k.message + " (" + k.advice + ")");
+  }
+  Json j;
+  j["X"] = pose_json(s.X);
+  j["method"] = "batch";
+  // The checks of the answer (docs/trust.md, "Batch"); ok false only under --force.
+  j["verdict"] = report::verdict_json(s.verdict);
+  j["n_A"] = in.A.size();
+  j["n_B"] = in.B.size();
+  if (s.covariance) j["covariance"] = matrix_json(*s.covariance);
+  j["diagnostics"] = batch_diagnostics_json(s.diagnostics);
+  return j;
+}
+
+// With correspondence: solvers::solve on the motions, or solve_poses on the paired poses.
+Json solve_paired(const SolveCliOptions& o, const SolveInputs& in, const std::string& method,
+                  Progress* progress) {
+  solvers::SolveOptions so;
+  if (!o.sigma.empty()) {
+    so.sigma_rotation = o.sigma[0];
+    so.sigma_translation = o.sigma[1];
+  }
+  so.force = o.force;
+  // --conventions off: the caller vouches for the conventions; otherwise the library checks
+  // them again on the logs as solved (after --conventions auto's inversion, if any).
+  so.verdict.check_conventions = o.conventions != "off";
+  so.loss = o.loss == "huber"    ? solvers::Loss::kHuber
+            : o.loss == "cauchy" ? solvers::Loss::kCauchy
+                                 : solvers::Loss::kNone;
+  const solvers::PairMode mode =
+      in.pairs == "all" ? solvers::PairMode::kAll : solvers::PairMode::kConsecutive;
+  const solvers::HandEyeSolution s = unwrap(
+      in.from_poses
+          ? solvers::solve_poses_in_data_units(method, in.Pc, in.Qc, mode, so, !o.sigma.empty())
+          : solvers::solve(method, in.A, in.B, so),
+      method);
+  progress->finish();
+  return solution_json(s, in.n_pairs);
+}
+
+int run_solve(const SolveCliOptions& o, const CLI::App* sub) {
+  bool motions = false;
+  const std::string method = check_input_mode(o, sub, &motions);
+  const io::Setup setup = io::parse_setup(o.setup);
+  SolveInputs in;
+  in.pairs = o.pairs;
+  if (motions) {
+    read_motion_files(o, &in);
+  } else {
+    read_pose_logs(o, setup, method, &in);
   }
 
   Progress progress("solve", is_terminal(2) && !quiet(), std::cerr);  // cli/progress.h
-  if (!from_poses) n_pairs = A.size();
-  progress.update(method + " on " + std::to_string(n_pairs) + " motions", -1);
-  Json j;
-  if (method == "batch") {
-    batch::BatchOptions bo;
-    bo.force = o.force;
-    bo.refine = o.refine;
-    bo.mean.smooth_weights = o.smooth_weights;
-    if (!o.noise_a.empty()) bo.noise_A = isotropic_noise(o.noise_a);
-    if (!o.noise_b.empty()) bo.noise_B = isotropic_noise(o.noise_b);
-    const batch::BatchSolution s = unwrap(batch::solve_batch(A, B, bo), "batch");
-    progress.finish();
-    if (s.diagnostics.forced)
-      warn("--force: returning the best candidate although " + s.diagnostics.forced_reason);
-    for (const std::string& w : s.diagnostics.warnings) warn(w);
-    for (const Check& k : s.verdict.checks) {
-      if (k.warning && !k.ok) warn(k.name + ": " + k.message + " (" + k.advice + ")");
-    }
-    j["X"] = pose_json(s.X);
-    j["method"] = "batch";
-    // The checks of the answer (docs/trust.md, "Batch"); ok false only under --force.
-    j["verdict"] = report::verdict_json(s.verdict);
-    j["n_A"] = A.size();
-    j["n_B"] = B.size();
-    if (s.covariance) j["covariance"] = matrix_json(*s.covariance);
-    j["diagnostics"] = batch_diagnostics_json(s.diagnostics);
-  } else {
-    solvers::SolveOptions so;
-    if (!o.sigma.empty()) {
-      so.sigma_rotation = o.sigma[0];
-      so.sigma_translation = o.sigma[1];
-    }
-    so.force = o.force;
-    // --conventions off: the caller vouches for the conventions; otherwise the library checks
-    // them again on the logs as solved (after --conventions auto's inversion, if any).
-    so.verdict.check_conventions = o.conventions != "off";
-    so.loss = o.loss == "huber"    ? solvers::Loss::kHuber
-              : o.loss == "cauchy" ? solvers::Loss::kCauchy
-                                   : solvers::Loss::kNone;
-    const solvers::PairMode mode =
-        pairs == "all" ? solvers::PairMode::kAll : solvers::PairMode::kConsecutive;
-    const solvers::HandEyeSolution s = unwrap(
-        from_poses ? solvers::solve_poses_in_data_units(method, Pc, Qc, mode, so, !o.sigma.empty())
-                   : solvers::solve(method, A, B, so),
-        method);
-    progress.finish();
-    j = solution_json(s, n_pairs);
-  }
+  if (!in.from_poses) in.n_pairs = in.A.size();
+  progress.update(method + " on " + std::to_string(in.n_pairs) + " motions", -1);
+  Json j = method == "batch" ? solve_unordered(o, in, &progress)
+                             : solve_paired(o, in, method, &progress);
   if (j.contains("covariance"))
     j["covariance_order"] = "omega_x omega_y omega_z v_x v_y v_z (right perturbation X exp(xi))";
-  if (!conventions.is_null()) j["conventions"] = conventions;
-  if (!Pc.empty()) {
-    j["pairs"] = pairs;
-    j = with_setup(with_target(j, Pc, Qc), setup);
+  if (!in.conventions.is_null()) j["conventions"] = in.conventions;
+  if (!in.Pc.empty()) {
+    j["pairs"] = in.pairs;
+    j = with_setup(with_target(j, in.Pc, in.Qc), setup);
   }
   write_json_output(j, o.out);
   return kExitOk;
