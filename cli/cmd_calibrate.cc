@@ -4,10 +4,12 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "axxb/calibrate/calibrate.h"
 #include "axxb/io/file.h"
 #include "axxb/io/setup.h"
+#include "axxb/lie/robust_loss.h"
 #include "axxb/report/calibration_json.h"
 #include "axxb/report/html_report.h"
 #include "commands.h"
@@ -45,15 +47,9 @@ int run_calibrate(const CalibrateCliOptions& o) {
   co.alignment.window = o.alignment_window;
   // Infinite (the default, not given): every offset; a given bound is finite (its check).
   if (std::isfinite(o.max_offset)) co.alignment.max_offset = o.max_offset;
-  if (o.loss == "cauchy") {
-    co.loss = calibrate::RobustLoss::kCauchy;
-  } else if (o.loss == "huber") {
-    co.loss = calibrate::RobustLoss::kHuber;
-  } else if (o.loss == "none") {
-    co.loss = calibrate::RobustLoss::kNone;
-  } else {
-    throw InvalidArgument("--loss must be cauchy, huber or none, got '" + o.loss + "'");
-  }
+  const std::optional<RobustLoss> loss = parse_robust_loss(o.loss);
+  if (!loss) throw InvalidArgument("--loss must be cauchy, huber or none, got '" + o.loss + "'");
+  co.loss = *loss;
   co.refine_time_offset = !o.fixed_offset;
   co.split_halves = !o.no_halves;
   co.correlated_covariance = !o.iid_covariance;

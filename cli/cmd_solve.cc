@@ -16,6 +16,7 @@
 #include "axxb/batch/batch.h"
 #include "axxb/invariants/selection.h"
 #include "axxb/io/setup.h"
+#include "axxb/lie/robust_loss.h"
 #include "axxb/report/json_values.h"
 #include "axxb/solvers/solvers.h"
 #include "axxb/solvers/units.h"
@@ -392,9 +393,7 @@ Json solve_paired(const SolveCliOptions& o, const SolveInputs& in, const std::st
   // --conventions off: the caller vouches for the conventions; otherwise the library checks
   // them again on the logs as solved (after --conventions auto's inversion, if any).
   so.verdict.check_conventions = o.conventions != "off";
-  so.loss = o.loss == "huber"    ? solvers::Loss::kHuber
-            : o.loss == "cauchy" ? solvers::Loss::kCauchy
-                                 : solvers::Loss::kNone;
+  so.loss = *parse_robust_loss(o.loss);  // one of the --loss choices (setup_solve checks)
   const solvers::PairMode mode =
       in.pairs == "all" ? solvers::PairMode::kAll : solvers::PairMode::kConsecutive;
   const solvers::HandEyeSolution s = unwrap(

@@ -23,6 +23,7 @@
 #include "axxb/io/rigid.h"
 #include "axxb/io/setup.h"
 #include "axxb/lie/core.h"
+#include "axxb/lie/robust_loss.h"
 #include "axxb/lie/se3.h"
 #include "axxb/solvers/solvers.h"
 #include "axxb/solvers/units.h"
@@ -376,15 +377,11 @@ py::dict calibrate_logs(const py::handle& hand_obj, const py::handle& eye_obj,
     if (!(*max_offset > 0)) throw InvalidArgument("max_offset must be positive");
     co.alignment.max_offset = *max_offset;
   }
-  if (loss == "cauchy") {
-    co.loss = calibrate::RobustLoss::kCauchy;
-  } else if (loss == "huber") {
-    co.loss = calibrate::RobustLoss::kHuber;
-  } else if (loss == "none") {
-    co.loss = calibrate::RobustLoss::kNone;
-  } else {
+  const std::optional<RobustLoss> parsed_loss = parse_robust_loss(loss);
+  if (!parsed_loss) {
     throw InvalidArgument("loss must be 'cauchy', 'huber' or 'none', got '" + loss + "'");
   }
+  co.loss = *parsed_loss;
   co.refine_time_offset = !fixed_offset;
   std::vector<std::string> warnings;
   invariants::PoseStream hand = stream_from(hand_obj, "hand", hand_format, invert_hand, &warnings);

@@ -10,18 +10,6 @@
 
 namespace axxb::calibrate {
 
-const char* to_string(RobustLoss loss) {
-  switch (loss) {
-    case RobustLoss::kNone:
-      return "none";
-    case RobustLoss::kHuber:
-      return "huber";
-    case RobustLoss::kCauchy:
-      return "cauchy";
-  }
-  return "unknown";
-}
-
 namespace detail {
 
 void check_options(const CalibrateOptions& o) {

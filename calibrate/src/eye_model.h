@@ -24,6 +24,7 @@ using lie::Se3d;
 // perturbation X exp(delta), delta = (omega, v)), so that GetCovarianceBlockInTangentSpace
 // returns the covariance of delta in axxb's convention. Ceres 2.1's EigenQuaternionManifold
 // perturbs on the left, which would put the covariance in the wrong frame.
+using solvers::detail::ceres_loss;
 using solvers::detail::from_parameters;
 using solvers::detail::Se3RightManifold;
 using solvers::detail::to_parameters;

@@ -27,11 +27,9 @@ StageOutput run_stage(const std::string& name, const HandModel& hand, const Pose
   out.info.sigma_translation = noise.total_sigma_t();
 
   ceres::Problem problem;
-  ceres::LossFunction* lf = nullptr;
-  // Ceres applies the loss to the squared norm s = |r|^2; both losses are quadratic below
-  // s = loss_scale^2.
-  if (loss == RobustLoss::kHuber) lf = new ceres::HuberLoss(o.loss_scale);
-  if (loss == RobustLoss::kCauchy) lf = new ceres::CauchyLoss(o.loss_scale);
+  // Ceres applies the loss to the squared norm s = |r|^2 (axxb/lie/robust_loss.h); one object
+  // serves every block.
+  ceres::LossFunction* lf = ceres_loss(loss, o.loss_scale);
   for (std::size_t i = 0; i < idx.size(); ++i) {
     const std::size_t k = idx[i];
     problem.AddResidualBlock(new EyeCost(&hand, eye.pose[k].inverse(), eye.t[k], noise, vel[i]), lf,

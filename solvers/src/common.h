@@ -92,9 +92,6 @@ std::optional<Error> weighted_solve(
     const std::function<std::optional<Error>(double, double, HandEyeSolution*)>& solve,
     const std::function<lie::Se3d()>& current, double* sr, double* st, HandEyeSolution* out);
 
-/// The ceres loss of options.loss (nullptr for kNone), owned by the problem it is given to.
-ceres::LossFunction* robust_loss(const SolveOptions& options);
-
 /// The named method alone: no residual covariance, no verdict (what solve() adds). For the
 /// seeds of the iterative methods and solve_poses, which judge the answer themselves.
 [[nodiscard]] Result<HandEyeSolution> solve_method(const std::string& method,

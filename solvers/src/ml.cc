@@ -55,7 +55,7 @@ Result<ceres::Solver::Summary> solve_motion_model(const std::vector<Se3d>& A,
   for (std::size_t i = 0; i < A.size(); ++i) {
     auto* f = new GeodesicResidual{A[i], B[i].inverse(), 1 / sr, 1 / st};
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GeodesicResidual, 6, 7>(f),
-                             detail::robust_loss(options), x);
+                             detail::ceres_loss(options.loss, options.loss_scale), x);
   }
   problem.SetManifold(x, new detail::Se3RightManifold);
   ceres::Solver::Summary summary;
@@ -63,7 +63,7 @@ Result<ceres::Solver::Summary> solve_motion_model(const std::vector<Se3d>& A,
   Result<bool> ok = detail::check_summary(summary, "ml");
   if (!ok) return ok.error();
   if (cov != nullptr) {
-    cov->covariance = detail::tangent_covariance(&problem, x, options.loss != Loss::kNone,
+    cov->covariance = detail::tangent_covariance(&problem, x, options.loss != RobustLoss::kNone,
                                                  "the information matrix J^T J", &cov->notes);
   }
   return summary;
@@ -79,7 +79,7 @@ void check_ml_options(const SolveOptions& options) {
     throw InvalidArgument(
         "ml: sigma_rotation and sigma_translation must be finite and >= 0 (0: estimate)");
   }
-  if (options.loss != Loss::kNone && !(options.loss_scale > 0)) {
+  if (options.loss != RobustLoss::kNone && !(options.loss_scale > 0)) {
     throw InvalidArgument("ml: loss_scale must be positive");
   }
   if (options.seed_method == "ml" || options.seed_method == "horaud-nonlinear") {
@@ -112,12 +112,6 @@ std::optional<Error> weighted_solve(
   if (auto e = solve(*sr, *st, nullptr)) return e;
   out->notes.push_back("re-solved with the sigmas of the first answer's residuals");
   return std::nullopt;
-}
-
-ceres::LossFunction* robust_loss(const SolveOptions& options) {
-  if (options.loss == Loss::kHuber) return new ceres::HuberLoss(options.loss_scale);
-  if (options.loss == Loss::kCauchy) return new ceres::CauchyLoss(options.loss_scale);
-  return nullptr;
 }
 
 }  // namespace detail

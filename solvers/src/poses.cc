@@ -213,7 +213,7 @@ Result<ceres::Solver::Summary> solve_pose_model(const std::vector<Se3d>& P,
   for (std::size_t i = 0; i < P.size(); ++i) {
     auto* f = new PoseResidual{P[i], Q[i].inverse(), 1 / sr, 1 / st};
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PoseResidual, 6, 7, 7>(f),
-                             detail::robust_loss(options), x, w);
+                             detail::ceres_loss(options.loss, options.loss_scale), x, w);
   }
   problem.SetManifold(x, new detail::Se3RightManifold);
   problem.SetManifold(w, new detail::Se3RightManifold);
@@ -222,7 +222,7 @@ Result<ceres::Solver::Summary> solve_pose_model(const std::vector<Se3d>& P,
   Result<bool> ok = detail::check_summary(summary, "ml");
   if (!ok) return ok.error();
   if (cov != nullptr) {
-    cov->covariance = detail::tangent_covariance(&problem, x, options.loss != Loss::kNone,
+    cov->covariance = detail::tangent_covariance(&problem, x, options.loss != RobustLoss::kNone,
                                                  "the information matrix of (X, W)", &cov->notes);
   }
   return summary;

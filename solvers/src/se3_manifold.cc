@@ -137,6 +137,18 @@ Result<bool> check_summary(const ceres::Solver::Summary& summary, const std::str
   return Error{ErrorCode::kSolverFailure, method + ": Ceres failed: " + summary.message};
 }
 
+ceres::LossFunction* ceres_loss(RobustLoss loss, double scale) {
+  switch (loss) {
+    case RobustLoss::kNone:
+      return nullptr;
+    case RobustLoss::kHuber:
+      return new ceres::HuberLoss(scale);
+    case RobustLoss::kCauchy:
+      return new ceres::CauchyLoss(scale);
+  }
+  return nullptr;
+}
+
 ceres::Solver::Options solver_options(int max_iterations) {
   if (max_iterations < 1) throw InvalidArgument("max_iterations must be >= 1");
   ceres::Solver::Options o;

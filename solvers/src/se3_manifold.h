@@ -2,6 +2,7 @@
 // with right perturbations X (+) xi = X exp(xi), xi = (omega, v), matching axxb's convention.
 #pragma once
 
+#include <ceres/loss_function.h>
 #include <ceres/manifold.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "axxb/lie/core.h"
+#include "axxb/lie/robust_loss.h"
 #include "axxb/lie/se3.h"
 
 namespace axxb::solvers::detail {
@@ -42,6 +44,11 @@ Result<bool> check_summary(const ceres::Solver::Summary& summary, const std::str
 std::optional<Matrix6d> tangent_covariance(ceres::Problem* problem, const double* x, bool robust,
                                            const std::string& rank_deficient_what,
                                            std::vector<std::string>* notes);
+
+/// The Ceres loss of `loss` (axxb/lie/robust_loss.h) at scale `scale` (whitened residual norm,
+/// > 0): nullptr for kNone (plain least squares), else a new ceres::HuberLoss or
+/// ceres::CauchyLoss. The problem it is given to owns it (one object may serve many blocks).
+ceres::LossFunction* ceres_loss(RobustLoss loss, double scale);
 
 /// Solver options shared by the Ceres methods: dense QR, silent, tight tolerances.
 ceres::Solver::Options solver_options(int max_iterations);

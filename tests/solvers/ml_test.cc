@@ -98,7 +98,7 @@ TEST(Ml, RobustLossRejectsOutliers) {
   SolveOptions o;
   o.seed_method = "andreff";
   Result<HandEyeSolution> plain = ml(A, B, o);
-  o.loss = Loss::kCauchy;
+  o.loss = RobustLoss::kCauchy;
   Result<HandEyeSolution> robust = ml(A, B, o);
   ASSERT_TRUE(plain.ok() && robust.ok());
   EXPECT_LT(testing::rotation_error(X, robust->X), 2e-3);

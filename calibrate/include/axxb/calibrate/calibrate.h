@@ -67,6 +67,7 @@
 #include "axxb/invariants/stream.h"
 #include "axxb/invariants/time_alignment.h"
 #include "axxb/lie/core.h"
+#include "axxb/lie/robust_loss.h"
 #include "axxb/lie/se3.h"
 #include "axxb/lie/verdict.h"
 
@@ -74,11 +75,9 @@ namespace axxb::calibrate {
 
 using invariants::PoseStream;
 
-/// Robust loss of the first refinement stage, on the squared whitened residual norm |r_k|^2.
-enum class RobustLoss { kNone, kHuber, kCauchy };
-
-/// "none", "huber" or "cauchy".
-const char* to_string(RobustLoss loss);
+/// The robust loss of the first refinement stage, on the squared whitened residual norm |r_k|^2
+/// (axxb/lie/robust_loss.h); also spelled calibrate::RobustLoss.
+using axxb::RobustLoss;
 
 struct CalibrateOptions {
   /// Window D (s) of the relative motions used for the initial X (Batch and Park-Martin).

@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "axxb/lie/core.h"
+#include "axxb/lie/robust_loss.h"
 #include "axxb/lie/se3.h"
 #include "axxb/lie/verdict.h"
 #include "axxb/solvers/verdict_options.h"
@@ -65,9 +66,6 @@ struct HandEyeSolution {
   /// and with SolveOptions::run_verdict false.
   Verdict verdict;
 };
-
-/// Robust loss for the Ceres-based methods, applied to the squared whitened residual norm.
-enum class Loss { kNone, kHuber, kCauchy };
 
 /// Options shared by every method. Defaults suit exact and mildly noisy data in metres.
 struct SolveOptions {
@@ -98,7 +96,8 @@ struct SolveOptions {
   /// of 6.05 on data/usda_ds1, a covariance 36 x too small).
   double sigma_rotation = 0;     ///< rad; 0 = estimate
   double sigma_translation = 0;  ///< input units; 0 = estimate
-  Loss loss = Loss::kNone;
+  /// ml's robust loss on the squared whitened residual norm (axxb/lie/robust_loss.h).
+  RobustLoss loss = RobustLoss::kNone;
   /// Scale of the robust loss in whitened units (residual norm at which it departs from L2).
   double loss_scale = 3.0;
   /// Estimate the covariance of X (ml: ceres::Covariance with given sigmas; every method: the
