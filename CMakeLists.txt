@@ -56,6 +56,9 @@ target_compile_options(axxb_warnings INTERFACE -Wall -Wextra -Wpedantic)
 # declares the modules it may depend on and include (the module_graph test checks the includes).
 # The list is in dependency order: a module may only name modules before it.
 include(cmake/axxb_add_module.cmake)
+# Build-only targets that several modules share (internal/CMakeLists.txt), declared before the
+# modules that list them.
+add_subdirectory(internal)
 set(AXXB_MODULES lie stats io solvers batch invariants sim calibrate report)
 foreach(m IN LISTS AXXB_MODULES)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${m}/CMakeLists.txt)

@@ -1,7 +1,7 @@
 # axxb::calibrate: the end-to-end pipeline from two unsynchronized pose logs to X, the time
 # offset and W (docs/math.md 9 and 10), one source file per stage (src/pipeline.h). Ceres is used
-# only in src/refinement.cc and src/eye_model.cc; solvers' SE(3) manifold (se3_manifold.h) comes
-# through its internal target.
+# only in src/refinement.cc and src/eye_model.cc; the SE(3) manifold and the robust-loss builder
+# come from the internal axxb_ceres_support (internal/CMakeLists.txt).
 find_package(Ceres 2.1 REQUIRED)
 axxb_add_module(calibrate
   SOURCES
@@ -18,6 +18,6 @@ axxb_add_module(calibrate
     src/conventions.cc
   DEPENDS lie stats batch invariants
   PRIVATE_DEPENDS solvers
-  INTERNAL axxb_solvers_internal
+  INTERNAL axxb_ceres_support
   PRIVATE_LIBS Ceres::ceres
 )

@@ -24,9 +24,11 @@
 # CMakeLists.txt) a topological order, so the graph cannot have a cycle.
 include_guard(GLOBAL)
 
-# Build-only headers that one module shares with another (never installed; e.g. the SE(3) Ceres
-# manifold of solvers/src for calibrate). Declared by the owning module so that the module graph
-# check can tell an allowed internal include from a reach into another module's private files.
+# Build-only headers that several modules share (never installed; e.g. internal/ceres_support,
+# the SE(3) Ceres manifold and robust-loss builder of solvers and calibrate). MODULE is the
+# module that owns it, or for a header of internal/ the highest module its code uses, so that
+# the module graph check can tell an allowed internal include (MODULE below the includer) from a
+# reach into another module's private files.
 #   axxb_add_internal_target(<target> MODULE <owner> INCLUDE_DIRS <dir> ... [LIBS ...])
 function(axxb_add_internal_target target)
   cmake_parse_arguments(I "" "MODULE" "INCLUDE_DIRS;LIBS" ${ARGN})

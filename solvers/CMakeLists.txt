@@ -1,6 +1,7 @@
 # axxb::solvers: hand-eye solvers with known correspondence (docs/math.md 13; Ma and
 # Chirikjian's review, Sections 3.1-3.7).
-# Ceres (horaud_nonlinear.cc, ml.cc, se3_manifold.cc), SUNDIALS CVODE (gradient.cc) and CSDP
+# Ceres (horaud_nonlinear.cc, ml.cc, poses.cc; the SE(3) manifold, the robust-loss builder and
+# the solver settings from the internal axxb_ceres_support, internal/CMakeLists.txt), SUNDIALS CVODE (gradient.cc) and CSDP
 # (csdp_problem.cc, for heller_global.cc and zhao_linf.cc) are private dependencies, never in
 # public headers.
 find_package(Ceres 2.1 REQUIRED)
@@ -34,18 +35,14 @@ axxb_add_module(solvers
     src/horaud_nonlinear.cc
     src/ml.cc
     src/gradient.cc
-    src/se3_manifold.cc
     src/csdp_problem.cc
     src/heller_global.cc
     src/zhao_linf.cc
     src/residual_covariance.cc
     src/verdict.cc
   DEPENDS lie stats
+  INTERNAL axxb_ceres_support
   PRIVATE_LIBS Ceres::ceres SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense
                SUNDIALS::sunmatrixdense CSDP::CSDP
   PRIVATE_INCLUDE_DIRS ${PROJECT_SOURCE_DIR}/internal
 )
-
-# The SE(3) Ceres manifold (src/se3_manifold.h) for the other Ceres user, axxb::calibrate:
-# build-only, never installed (Ceres stays out of public headers).
-axxb_add_internal_target(axxb_solvers_internal MODULE solvers INCLUDE_DIRS src)

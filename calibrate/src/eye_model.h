@@ -13,21 +13,21 @@
 
 #include "axxb/invariants/stream.h"
 #include "axxb/lie/se3.h"
-#include "se3_manifold.h"  // solvers/src (internal)
+#include "ceres_support.h"  // internal/ceres_support (axxb_ceres_support)
 
 namespace axxb::calibrate::detail {
 
 using invariants::PoseStream;
 using lie::Se3d;
 
-// SE(3) parameter blocks: solvers' manifold (7 doubles, quaternion x, y, z, w then t; right
+// SE(3) parameter blocks: the shared manifold (7 doubles, quaternion x, y, z, w then t; right
 // perturbation X exp(delta), delta = (omega, v)), so that GetCovarianceBlockInTangentSpace
 // returns the covariance of delta in axxb's convention. Ceres 2.1's EigenQuaternionManifold
 // perturbs on the left, which would put the covariance in the wrong frame.
-using solvers::detail::ceres_loss;
-using solvers::detail::from_parameters;
-using solvers::detail::Se3RightManifold;
-using solvers::detail::to_parameters;
+using ceres_support::ceres_loss;
+using ceres_support::from_parameters;
+using ceres_support::Se3RightManifold;
+using ceres_support::to_parameters;
 
 // The hand stream with each segment's log^v(H_k^-1 H_{k+1}) precomputed: the same
 // piecewise-geodesic interpolation as invariants::interpolate.

@@ -17,8 +17,8 @@
 #include <cmath>
 #include <memory>
 
+#include "ceres_support.h"
 #include "common.h"
-#include "se3_manifold.h"
 
 namespace axxb::solvers {
 
@@ -89,8 +89,8 @@ Result<HandEyeSolution> horaud_nonlinear(const std::vector<Se3d>& A, const std::
   }
   problem.SetManifold(q, new ceres::EigenQuaternionManifold);
   ceres::Solver::Summary summary;
-  ceres::Solve(detail::solver_options(options.max_iterations), &problem, &summary);
-  Result<bool> ok = detail::check_summary(summary, "horaud-nonlinear");
+  ceres::Solve(ceres_support::solver_options(options.max_iterations), &problem, &summary);
+  Result<bool> ok = ceres_support::check_summary(summary, "horaud-nonlinear");
   if (!ok) return ok.error();
 
   HandEyeSolution out;

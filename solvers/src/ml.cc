@@ -17,8 +17,8 @@
 
 #include <cmath>
 
+#include "ceres_support.h"
 #include "common.h"
-#include "se3_manifold.h"
 
 namespace axxb::solvers {
 
@@ -55,16 +55,17 @@ Result<ceres::Solver::Summary> solve_motion_model(const std::vector<Se3d>& A,
   for (std::size_t i = 0; i < A.size(); ++i) {
     auto* f = new GeodesicResidual{A[i], B[i].inverse(), 1 / sr, 1 / st};
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GeodesicResidual, 6, 7>(f),
-                             detail::ceres_loss(options.loss, options.loss_scale), x);
+                             ceres_support::ceres_loss(options.loss, options.loss_scale), x);
   }
-  problem.SetManifold(x, new detail::Se3RightManifold);
+  problem.SetManifold(x, new ceres_support::Se3RightManifold);
   ceres::Solver::Summary summary;
-  ceres::Solve(detail::solver_options(options.max_iterations), &problem, &summary);
-  Result<bool> ok = detail::check_summary(summary, "ml");
+  ceres::Solve(ceres_support::solver_options(options.max_iterations), &problem, &summary);
+  Result<bool> ok = ceres_support::check_summary(summary, "ml");
   if (!ok) return ok.error();
   if (cov != nullptr) {
-    cov->covariance = detail::tangent_covariance(&problem, x, options.loss != RobustLoss::kNone,
-                                                 "the information matrix J^T J", &cov->notes);
+    cov->covariance =
+        ceres_support::tangent_covariance(&problem, x, options.loss != RobustLoss::kNone,
+                                          "the information matrix J^T J", &cov->notes);
   }
   return summary;
 }
@@ -126,7 +127,7 @@ Result<HandEyeSolution> ml(const std::vector<Se3d>& A, const std::vector<Se3d>& 
   if (!seed) return seed.error();
 
   double x[7];
-  detail::to_parameters(seed->X, x);
+  ceres_support::to_parameters(seed->X, x);
   // Sigmas not given: the seed's residual noise, then the answer's (re-solving once when the
   // weighting moved; SolveOptions::sigma_rotation).
   const bool estimate = detail::estimates_sigmas(options);
@@ -145,10 +146,10 @@ Result<HandEyeSolution> ml(const std::vector<Se3d>& A, const std::vector<Se3d>& 
         summary = *s;
         return std::nullopt;
       },
-      [&] { return detail::from_parameters(x); }, &sr, &st, &out);
+      [&] { return ceres_support::from_parameters(x); }, &sr, &st, &out);
   if (failed) return *failed;
 
-  out.X = detail::from_parameters(x);
+  out.X = ceres_support::from_parameters(x);
   out.method = "ml";
   detail::add_residual_diagnostics(A, B, &out);
   out.diagnostics["initial_cost"] = summary.initial_cost;

@@ -33,8 +33,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ceres_support.h"
 #include "common.h"
-#include "se3_manifold.h"
 
 namespace axxb::solvers {
 
@@ -213,17 +213,18 @@ Result<ceres::Solver::Summary> solve_pose_model(const std::vector<Se3d>& P,
   for (std::size_t i = 0; i < P.size(); ++i) {
     auto* f = new PoseResidual{P[i], Q[i].inverse(), 1 / sr, 1 / st};
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PoseResidual, 6, 7, 7>(f),
-                             detail::ceres_loss(options.loss, options.loss_scale), x, w);
+                             ceres_support::ceres_loss(options.loss, options.loss_scale), x, w);
   }
-  problem.SetManifold(x, new detail::Se3RightManifold);
-  problem.SetManifold(w, new detail::Se3RightManifold);
+  problem.SetManifold(x, new ceres_support::Se3RightManifold);
+  problem.SetManifold(w, new ceres_support::Se3RightManifold);
   ceres::Solver::Summary summary;
-  ceres::Solve(detail::solver_options(options.max_iterations), &problem, &summary);
-  Result<bool> ok = detail::check_summary(summary, "ml");
+  ceres::Solve(ceres_support::solver_options(options.max_iterations), &problem, &summary);
+  Result<bool> ok = ceres_support::check_summary(summary, "ml");
   if (!ok) return ok.error();
   if (cov != nullptr) {
-    cov->covariance = detail::tangent_covariance(&problem, x, options.loss != RobustLoss::kNone,
-                                                 "the information matrix of (X, W)", &cov->notes);
+    cov->covariance =
+        ceres_support::tangent_covariance(&problem, x, options.loss != RobustLoss::kNone,
+                                          "the information matrix of (X, W)", &cov->notes);
   }
   return summary;
 }
@@ -249,8 +250,8 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   const Se3d W0(So3d::project(sum_R), sum_t / static_cast<double>(P.size()));
 
   double x[7], w[7];
-  detail::to_parameters(seed->X, x);
-  detail::to_parameters(W0, w);
+  ceres_support::to_parameters(seed->X, x);
+  ceres_support::to_parameters(W0, w);
   // Sigmas not given: the seed's residual noise, then the answer's (re-solving once when the
   // weighting moved; SolveOptions::sigma_rotation).
   const bool estimate = detail::estimates_sigmas(options);
@@ -268,12 +269,12 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
         summary = *s;
         return std::nullopt;
       },
-      [&] { return detail::from_parameters(x); }, &sr, &st, &out);
+      [&] { return ceres_support::from_parameters(x); }, &sr, &st, &out);
   if (failed) return *failed;
 
-  out.X = detail::from_parameters(x);
+  out.X = ceres_support::from_parameters(x);
   out.method = "ml";
-  const Se3d W = detail::from_parameters(w);
+  const Se3d W = ceres_support::from_parameters(w);
   pair_residual_diagnostics(P, Q, mode, quaternions(P), quaternions(Q), &out);
   double pr = 0, pt = 0;
   for (std::size_t i = 0; i < P.size(); ++i) {

@@ -8,7 +8,7 @@ axxb_add_test(calibrate_order_property_test SOURCES order_property_test.cc LIBS 
 axxb_add_test(calibrate_jitter_test SOURCES jitter_test.cc LIBS axxb::calibrate axxb::sim)
 # The refinement's residual model is internal to the library (calibrate/src/eye_model.h).
 find_package(Ceres 2.1 REQUIRED)
-axxb_add_test(calibrate_eye_model_test SOURCES eye_model_test.cc LIBS axxb::calibrate axxb_solvers_internal Ceres::ceres)
+axxb_add_test(calibrate_eye_model_test SOURCES eye_model_test.cc LIBS axxb::calibrate axxb_ceres_support)
 target_include_directories(calibrate_eye_model_test PRIVATE ${PROJECT_SOURCE_DIR}/calibrate/src)
 axxb_add_test(calibrate_verdict_test SOURCES verdict_test.cc LIBS axxb::calibrate axxb::sim)
 

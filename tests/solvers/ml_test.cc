@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "axxb/solvers/solvers.h"
-#include "se3_manifold.h"
+#include "ceres_support.h"
 #include "solver_test_util.h"
 
 namespace axxb::solvers {
@@ -15,11 +15,11 @@ using lie::Se3d;
 TEST(Se3RightManifold, SatisfiesCeresManifoldInvariants) {
   using namespace ceres;  // NOLINT: the Ceres macro names its matchers unqualified
   std::mt19937 rng(1);
-  const detail::Se3RightManifold manifold;
+  const ceres_support::Se3RightManifold manifold;
   for (int k = 0; k < 10; ++k) {
     double x[7], y[7];
-    detail::to_parameters(testing::random_x(rng), x);
-    detail::to_parameters(testing::random_x(rng), y);
+    ceres_support::to_parameters(testing::random_x(rng), x);
+    ceres_support::to_parameters(testing::random_x(rng), y);
     Vector delta(6);
     std::normal_distribution<double> g;
     for (int i = 0; i < 6; ++i) delta(i) = 0.3 * g(rng);
@@ -35,9 +35,10 @@ TEST(Se3RightManifold, PlusIsRightMultiplicationByExp) {
   Vector6d xi;
   xi << 0.3, -0.2, 0.5, 0.1, 0.7, -0.4;
   double x[7], out[7];
-  detail::to_parameters(X, x);
-  detail::Se3RightManifold().Plus(x, xi.data(), out);
-  EXPECT_LE((detail::from_parameters(out).matrix() - (X * Se3d::exp(xi)).matrix()).norm(), 1e-14);
+  ceres_support::to_parameters(X, x);
+  ceres_support::Se3RightManifold().Plus(x, xi.data(), out);
+  EXPECT_LE((ceres_support::from_parameters(out).matrix() - (X * Se3d::exp(xi)).matrix()).norm(),
+            1e-14);
 }
 
 TEST(Ml, CovarianceMatchesMonteCarloSpread) {
