@@ -13,6 +13,7 @@ pkgs+=(lld)     # linker (CMakeLists.txt AXXB_LLD): the sanitizer build links in
 if [[ ${1:-} != --cli ]]; then
   pkgs+=(libgtest-dev libgmock-dev librapidcheck-dev python3-dev python3-numpy pybind11-dev chromium)
   pkgs+=(clang libclang-rt-14-dev)  # scripts/test-all.sh: the libFuzzer build (clang, its fuzzer runtime)
+  pkgs+=(python3-rosbag python3-geometry-msgs python3-tf2-msgs)  # scripts/rosbag_to_tum.py and its test
 fi
 # python3-opencv: the optional cv2 comparison in tests/python/test_opencv_compat.py.
 if [[ ${1:-} == --bench ]]; then pkgs+=(libbenchmark-dev libopencv-dev python3-opencv); fi

@@ -29,3 +29,8 @@ axxb_python_tests(test_axxb.py python.)
 if(TARGET axxb::calibrate)
   axxb_python_tests(test_opencv_compat.py python.opencv.)
 endif()
+# scripts/rosbag_to_tum.py (ROS 1 bags to TUM logs, through Debian's python3-rosbag); runs the
+# axxb executable on the converted logs.
+if(TARGET axxb)
+  axxb_python_tests(test_rosbag.py python.rosbag.)
+endif()

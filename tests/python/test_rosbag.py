@@ -1,0 +1,162 @@
+"""Tests of scripts/rosbag_to_tum.py: a ROS 1 bag written by Debian's python3-rosbag, with the
+hand as a two-link tf chain (base_link -> flange moving on /tf, flange -> tool0 on /tf_static) and
+the eye as a geometry_msgs/PoseStamped topic, converts to TUM logs that calibrate to the same X and
+time offset as the bundled robot-arm TUM files they were made from (to 1e-6), and the refusals
+name what the bag holds. Run by ctest with the system python3; AXXB_EXE is the axxb executable.
+"""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+try:
+    import rosbag
+    import rospy
+    from geometry_msgs.msg import PoseStamped, TransformStamped
+    from tf2_msgs.msg import TFMessage
+except ImportError as e:  # the test tools are installed by scripts/install-deps.sh
+    sys.exit("test_rosbag: needs python3-rosbag, python3-geometry-msgs and python3-tf2-msgs: %s" % e)
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+SCRIPT = os.path.join(ROOT, "scripts", "rosbag_to_tum.py")
+DATA = os.path.join(ROOT, "data", "robot_arm_real")
+AXXB = os.environ.get("AXXB_EXE")
+
+# flange -> tool0, the static link of the chain (a rotation about a tilted axis and an offset).
+FLANGE_TOOL = (np.array([0.01, -0.02, 0.15]),
+               np.array([0.1, -0.2, 0.3, 0.9]) / np.linalg.norm([0.1, -0.2, 0.3, 0.9]))
+
+
+def read_tum(path):
+    rows = []
+    with open(path) as f:
+        for line in f:
+            if line.strip() and not line.startswith("#"):
+                c = line.split()
+                rows.append((c[0], np.array([float(x) for x in c[1:4]]),
+                             np.array([float(x) for x in c[4:8]])))
+    return rows
+
+
+def qmul(a, b):
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return np.array([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz])
+
+
+def rot(q, v):
+    return qmul(qmul(q, np.r_[v, 0.0]), q * np.array([-1, -1, -1, 1]))[:3]
+
+
+def inverse(t, q):
+    qi = q * np.array([-1, -1, -1, 1])
+    return -rot(qi, t), qi
+
+
+def compose(a, b):
+    return a[0] + rot(a[1], b[0]), qmul(a[1], b[1])
+
+
+def ros_time(s):
+    secs, _, frac = s.partition(".")
+    return rospy.Time(int(secs), int((frac + "000000000")[:9]))
+
+
+def transform(stamp, parent, child, t, q):
+    m = TransformStamped()
+    m.header.stamp, m.header.frame_id, m.child_frame_id = stamp, parent, child
+    m.transform.translation.x, m.transform.translation.y, m.transform.translation.z = t
+    r = m.transform.rotation
+    r.x, r.y, r.z, r.w = q
+    return m
+
+
+def write_bag(path, hand, eye):
+    with rosbag.Bag(path, "w") as bag:
+        first = ros_time(hand[0][0])
+        static = TFMessage([transform(first, "flange", "tool0", *FLANGE_TOOL)])
+        bag.write("/tf_static", static, first)
+        tool_flange = inverse(*FLANGE_TOOL)
+        for s, t, q in hand:  # base_link -> flange = T_base_tool T_tool_flange
+            bt = compose((t, q), tool_flange)
+            stamp = ros_time(s)
+            bag.write("/tf", TFMessage([transform(stamp, "base_link", "flange", *bt)]), stamp)
+        for s, t, q in eye:
+            m = PoseStamped()
+            m.header.stamp, m.header.frame_id = ros_time(s), "world"
+            m.pose.position.x, m.pose.position.y, m.pose.position.z = t
+            o = m.pose.orientation
+            o.x, o.y, o.z, o.w = q
+            bag.write("/camera/pose", m, m.header.stamp)
+
+
+def convert(bag, source, out):
+    return subprocess.run([sys.executable, SCRIPT, bag, source, out], capture_output=True, text=True)
+
+
+def calibrate(hand, eye):
+    r = subprocess.run([AXXB, "calibrate", "--hand", hand, "--eye", eye, "--quiet"],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise AssertionError("axxb calibrate exit %d: %s" % (r.returncode, r.stderr))
+    return json.loads(r.stdout)
+
+
+class RosbagToTumTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.hand = read_tum(os.path.join(DATA, "hand.tum"))
+        cls.eye = read_tum(os.path.join(DATA, "eye.tum"))
+        cls.bag = os.path.join(cls.tmp.name, "run.bag")
+        write_bag(cls.bag, cls.hand, cls.eye)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def path(self, name):
+        return os.path.join(self.tmp.name, name)
+
+    def test_topic_and_chain_round_trip(self):
+        for source, ref, name in (("/camera/pose", self.eye, "eye.tum"),
+                                  ("base_link:tool0", self.hand, "hand.tum")):
+            r = convert(self.bag, source, self.path(name))
+            self.assertEqual(r.returncode, 0, r.stderr)
+            got = read_tum(self.path(name))
+            self.assertEqual(len(got), len(ref))
+            for (s, t, q), (s0, t0, q0) in zip(got, ref):
+                self.assertEqual(ros_time(s), ros_time(s0))  # stamps exact, to the nanosecond
+                self.assertLess(np.abs(t - t0).max(), 1e-12)
+                # q and -q are one rotation; the chain may return either sign.
+                self.assertLess(min(np.abs(q - q0).max(), np.abs(q + q0).max()), 1e-12)
+
+    def test_calibrates_like_the_tum_files(self):
+        for source, name in (("/camera/pose", "eye.tum"), ("base_link:tool0", "hand.tum")):
+            self.assertEqual(convert(self.bag, source, self.path(name)).returncode, 0)
+        a = calibrate(self.path("hand.tum"), self.path("eye.tum"))
+        b = calibrate(os.path.join(DATA, "hand.tum"), os.path.join(DATA, "eye.tum"))
+        self.assertLess(np.abs(np.array(a["X"]["matrix"]) - np.array(b["X"]["matrix"])).max(), 1e-6)
+        self.assertLess(abs(a["time_offset"] - b["time_offset"]), 1e-6)
+
+    def test_refusals_name_what_the_bag_holds(self):
+        r = convert(self.bag, "/no/such/topic", self.path("x.tum"))
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("/camera/pose", r.stderr)
+        r = convert(self.bag, "base_link:camera", self.path("x.tum"))
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("base_link:flange", r.stderr)
+        r = convert(self.path("missing.bag"), "/camera/pose", self.path("x.tum"))
+        self.assertEqual(r.returncode, 2)
+        self.assertFalse(os.path.exists(self.path("x.tum")))
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1] + sys.argv[1:])
