@@ -280,6 +280,12 @@ std::string check_input_mode(const SolveCliOptions& o, const CLI::App* sub, bool
         o.unordered ? "--unordered sets have no correspondence: only --method batch applies"
                     : "--method batch solves unordered sets: add --unordered");
   }
+  // Only ml's residuals are whitened, which the loss's scale (in sigmas) needs; refused rather
+  // than ignored by the other methods.
+  if (sub->get_option("--loss")->count() > 0 && method != "ml") {
+    throw InvalidArgument("--loss applies to --method ml (whitened residuals); " + method +
+                          " has no robust loss");
+  }
   return method;
 }
 
@@ -491,7 +497,7 @@ void setup_solve(CLI::App& app) {
          "ml: noise model of the B motions: sigma_rot (rad) sigma_trans (default: estimated "
          "from the residuals)")
       ->expected(2);
-  sub->add_option("--loss", o->loss, "ml/horaud-nonlinear robust loss")
+  sub->add_option("--loss", o->loss, "ml's robust loss on the whitened residuals")
       ->check(CLI::IsMember({"none", "huber", "cauchy"}));
   add_out_option(sub, &o->out);
   add_conventions_option(sub, &o->conventions);

@@ -163,6 +163,8 @@ TEST(CliGuard, OptionValuesOutsideTheirRangeExitTwoNamingOption) {
       {"solve --a " + m + " --b " + m + " --method ml --sigma 0 1", "--sigma sigma_rot"},
       {"solve --a " + m + " --b " + m + " --method ''", "--method: must name a solver"},
       {"solve --a " + m + " --b " + m + " --pairs all", "--pairs applies to --hand/--eye"},
+      {"solve --a " + m + " --b " + m + " --method horaud-nonlinear --loss huber",
+       "--loss applies to --method ml"},
       {"solve --hand " + h + " --eye " + h + " --unordered --pairs all",
        "--pairs applies to paired logs"},
       {"stats " + h + " --format ros --parent-frame 'a\nb'",
