@@ -5,11 +5,9 @@
 //    precondition (non-orthonormal matrix, NaN, zero quaternion, size mismatch, sigma <= 0).
 //  * axxb::Result<T> (returned): the data cannot be answered (degenerate motion, too spread,
 //    not converged). The caller must branch on it.
-//  * AXXB_DASSERT: internal invariants, compiled out under NDEBUG.
 #pragma once
 
 #include <Eigen/Core>
-#include <cassert>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -134,9 +132,3 @@ class [[nodiscard]] Result {
 };
 
 }  // namespace axxb
-
-#ifdef NDEBUG
-#define AXXB_DASSERT(cond) ((void)0)
-#else
-#define AXXB_DASSERT(cond) assert(cond)
-#endif
