@@ -121,12 +121,13 @@ OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold
     throw InvalidArgument("reject_outlier_poses: bad max_gap or max_gap_factor");
   }
   OutlierRejection out;
-  out.kept = stream;
+  // The first pass reads the input itself; a copy (kept) is made only of what a pass keeps.
+  bool copied = false;
   std::vector<std::size_t> index(stream.size());
   for (std::size_t k = 0; k < index.size(); ++k) index[k] = k;
   const double gap = max_gap > 0 ? max_gap : max_gap_factor * median_period(stream);
   for (int pass = 0; pass < 3; ++pass) {
-    const PoseStream& s = out.kept;
+    const PoseStream& s = copied ? out.kept : stream;
     const std::size_t n = s.size();
     if (n < 5) break;
     std::vector<double> r(n, 0.0), q(n, 0.0);
@@ -177,6 +178,9 @@ OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold
     if (!any) break;
     PoseStream next;
     std::vector<std::size_t> next_index;
+    next.t.reserve(n);
+    next.pose.reserve(n);
+    next_index.reserve(n);
     for (std::size_t k = 0; k < n; ++k) {
       if (drop[k]) {
         out.removed.push_back(index[k]);
@@ -187,8 +191,10 @@ OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold
       }
     }
     out.kept = std::move(next);
+    copied = true;
     index = std::move(next_index);
   }
+  if (!copied) out.kept = stream;
   std::sort(out.removed.begin(), out.removed.end());
   return out;
 }

@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 #include "axxb/invariants/zncc.h"
@@ -90,8 +91,9 @@ class InvariantSampler {
     }
   }
 
-  // g(s) into *g, or false when [s, s+D] leaves the stream or touches a gap.
-  bool at(double s, double* g) {
+  // g(s) into *g, or false when [s, s+D] leaves the stream or touches a gap; with other, the
+  // other invariant of the same window too (kAuto samples both from one interpolation).
+  bool at(double s, double* g, double* other = nullptr) {
     const double e = s + window_;
     if (!(s >= stream_.front()) || !(e <= stream_.back())) return false;
     const lie::Se3d H0 = begin_.at(s);
@@ -103,6 +105,9 @@ class InvariantSampler {
     if (gaps_before_[k1 + 1] != gaps_before_[k0]) return false;
     const lie::Se3d rel = H0.inverse() * H1;
     *g = signal_ == InvariantSignal::kTranslation ? rel.translation().norm() : rel.so3().angle();
+    if (other)
+      *other =
+          signal_ == InvariantSignal::kTranslation ? rel.so3().angle() : rel.translation().norm();
     return true;
   }
 
@@ -432,16 +437,17 @@ void segment_offsets(const SampledSignal& a, const SampledSignal& b, long lag_hi
   // offset over the overlap.
   const long kHalfWidth = 3 + static_cast<long>(std::ceil(residual_drift * duration / o.step));
   for (int s = 0; s < k; ++s) {
+    // The segment alone, its index 0 at b's s0 (lag L on b is lag L + s0 on it): the ZNCC sums
+    // skip invalid samples, so they are those of b with everything outside the segment invalid.
+    const long s0 = j0 + s * len, s1 = (s + 1 == k) ? j1 : s0 + len;
     SampledSignal seg;
     seg.origin = b.origin;
     seg.step = b.step;
-    seg.value = b.value;
-    seg.valid.assign(b.valid.size(), 0);
-    const long s0 = j0 + s * len, s1 = (s + 1 == k) ? j1 : s0 + len;
+    seg.value.assign(b.value.begin() + s0, b.value.begin() + s1);
+    seg.valid.assign(b.valid.begin() + s0, b.valid.begin() + s1);
     double centre = 0;
     std::size_t cnt = 0;
     for (long j = s0; j < s1; ++j) {
-      seg.valid[j] = b.valid[j];
       if (b.valid[j]) {
         centre += static_cast<double>(j);
         ++cnt;
@@ -452,7 +458,7 @@ void segment_offsets(const SampledSignal& a, const SampledSignal& b, long lag_hi
     const long pred = lag_hint;
     std::vector<double> c;
     for (long L = pred - kHalfWidth; L <= pred + kHalfWidth; ++L) {
-      c.push_back(zncc_direct(a, seg, L, o.min_overlap_samples));
+      c.push_back(zncc_direct(a, seg, L + s0, o.min_overlap_samples));
     }
     const auto it = std::max_element(c.begin(), c.end());
     const std::size_t p = static_cast<std::size_t>(it - c.begin());
@@ -511,12 +517,16 @@ std::string signal_name(InvariantSignal s) {
   return s == InvariantSignal::kTranslation ? "translation" : "rotation";
 }
 
-Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream& eye,
-                                        const TimeAlignmentOptions& o, InvariantSignal signal) {
-  const Context ctx{hand, eye, o, signal};
-  const SampledSignal a = sample(ctx, hand, 0), b0 = sample(ctx, eye, 0);
-  const SignalStats sa = signal_stats(a), sb = signal_stats(b0);
-  const std::string name = signal_name(signal);
+// The hand and eye signals at stretch 0: kAuto samples both invariants from one interpolation of
+// each stream (the same numbers as two sample_invariant_signal calls).
+struct Signals {
+  SampledSignal hand, eye;
+};
+
+// Refuses signals with too few valid samples or flat ones; else the overlap a lag needs.
+Result<std::size_t> check_signals(const SampledSignal& a, const SampledSignal& b,
+                                  const std::string& name, const TimeAlignmentOptions& o) {
+  const SignalStats sa = signal_stats(a), sb = signal_stats(b);
   if (sa.count < o.min_overlap_samples || sb.count < o.min_overlap_samples) {
     std::ostringstream msg;
     msg << name << " signal has " << sa.count << " valid hand and " << sb.count
@@ -530,60 +540,55 @@ Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream
         << o.min_signal_std << "): constant-speed or no motion does not fix the offset";
     return Error{ErrorCode::kAmbiguous, msg.str()};
   }
-  const std::size_t min_overlap = std::max<std::size_t>(
+  return std::max<std::size_t>(
       o.min_overlap_samples,
       static_cast<std::size_t>(std::ceil(o.min_overlap_fraction * std::min(sa.count, sb.count))));
+}
 
-  long lag_min = 0, lag_max = 0;
-  if (!lag_range(a, b0, o, &lag_min, &lag_max)) {
-    return Error{ErrorCode::kTooFewSamples, "no lag of the searched offset range overlaps"};
-  }
-
-  // Coarse search: drift = 0, or the best of a drift grid.
-  double drift = 0;
-  SampledSignal b = b0;
-  std::vector<double> c;
-  if (!o.estimate_drift) c = zncc_search(a, b, lag_min, lag_max, min_overlap, o.fft_threshold);
-  // Largest residual drift after the coarse search (half its step); sets the segment windows.
-  double residual_drift = 0;
-  if (o.estimate_drift) {
-    // The grid step h / (2 T) moves the offset by at most h/2 over the T seconds searched. For
-    // long logs only the central drift_search_duration seconds of the eye signal take part, so
-    // the number of candidates stays bounded; the segment fit then covers the whole overlap.
-    SampledSignal bc = b0;
-    const double duration = static_cast<double>(b0.value.size()) * o.step;
-    double searched = duration;
-    if (duration > o.drift_search_duration) {
-      const double mid = 0.5 * duration, half = 0.5 * o.drift_search_duration;
-      for (std::size_t j = 0; j < bc.valid.size(); ++j) {
-        const double x = static_cast<double>(j) * o.step;
-        if (x < mid - half || x > mid + half) bc.valid[j] = 0;
-      }
-      searched = o.drift_search_duration;
+// The coarse search over a drift grid: the ZNCC curve of the best drift into *c, the drift into
+// *drift, the largest residual drift (half the grid step) into *residual_drift.
+void drift_grid_search(const SampledSignal& a, const SampledSignal& b0, long lag_min, long lag_max,
+                       const TimeAlignmentOptions& o, std::vector<double>* c, double* drift,
+                       double* residual_drift) {
+  // The grid step h / (2 T) moves the offset by at most h/2 over the T seconds searched. For
+  // long logs only the central drift_search_duration seconds of the eye signal take part, so
+  // the number of candidates stays bounded; the segment fit then covers the whole overlap.
+  SampledSignal bc = b0;
+  const double duration = static_cast<double>(b0.value.size()) * o.step;
+  double searched = duration;
+  if (duration > o.drift_search_duration) {
+    const double mid = 0.5 * duration, half = 0.5 * o.drift_search_duration;
+    for (std::size_t j = 0; j < bc.valid.size(); ++j) {
+      const double x = static_cast<double>(j) * o.step;
+      if (x < mid - half || x > mid + half) bc.valid[j] = 0;
     }
-    const SignalStats sc = signal_stats(bc);
-    const std::size_t min_overlap_c = std::max<std::size_t>(
-        o.min_overlap_samples,
-        static_cast<std::size_t>(std::ceil(o.min_overlap_fraction * std::min(sa.count, sc.count))));
-    const double dstep = o.step / (2 * searched);
-    residual_drift = 0.5 * dstep;
-    const int nd = static_cast<int>(std::ceil(o.max_drift / dstep));
-    double best = -kInf;
-    for (int i = -nd; i <= nd; ++i) {
-      const double d = i * dstep;
-      const SampledSignal bs = stretch_signal(bc, d);
-      std::vector<double> cd = zncc_search(a, bs, lag_min, lag_max, min_overlap_c, o.fft_threshold);
-      const double top = *std::max_element(cd.begin(), cd.end());
-      if (top > best) {
-        best = top;
-        drift = d;
-        c = std::move(cd);
-      }
-    }
-    if (drift != 0) b = sample(ctx, eye, drift);
+    searched = o.drift_search_duration;
   }
+  const SignalStats sa = signal_stats(a), sc = signal_stats(bc);
+  const std::size_t min_overlap_c = std::max<std::size_t>(
+      o.min_overlap_samples,
+      static_cast<std::size_t>(std::ceil(o.min_overlap_fraction * std::min(sa.count, sc.count))));
+  const double dstep = o.step / (2 * searched);
+  *residual_drift = 0.5 * dstep;
+  const int nd = static_cast<int>(std::ceil(o.max_drift / dstep));
+  double best = -kInf;
+  for (int i = -nd; i <= nd; ++i) {
+    const double d = i * dstep;
+    const SampledSignal bs = stretch_signal(bc, d);
+    std::vector<double> cd = zncc_search(a, bs, lag_min, lag_max, min_overlap_c, o.fft_threshold);
+    const double top = *std::max_element(cd.begin(), cd.end());
+    if (top > best) {
+      best = top;
+      *drift = d;
+      *c = std::move(cd);
+    }
+  }
+}
 
-  Peak pk = find_peak(c, lag_min, a, b, min_overlap, o.lobe_drop);
+// Refuses a peak that is missing, weak, rivalled by another offset or at the edge of the search.
+std::optional<Error> check_peak(const Peak& pk, const SampledSignal& a, const SampledSignal& b,
+                                const std::string& name, std::size_t min_overlap,
+                                const TimeAlignmentOptions& o) {
   if (!std::isfinite(pk.value)) {
     std::ostringstream msg;
     msg << "no lag has an overlap of " << min_overlap << " valid samples";
@@ -623,105 +628,180 @@ Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream
     numbers(msg);
     return Error{ErrorCode::kAmbiguous, msg.str()};
   }
+  return std::nullopt;
+}
+
+// One pass of the drift fit: the line through the segment offsets of b (stretched by *drift)
+// corrects *drift and fills r's drift, offset sigma and segments; *pred becomes the lag that line
+// predicts at the reference time.
+std::optional<Error> drift_fit_pass(const SampledSignal& a, const SampledSignal& b,
+                                    const TimeAlignmentOptions& o, double* drift,
+                                    double* residual_drift, long* pred, TimeAlignment* r) {
+  std::vector<double> ts, taus;
+  segment_offsets(a, b, *pred, o, *drift, *residual_drift, &ts, &taus);
+  const std::size_t k = ts.size();
+  if (k < 3) {
+    std::ostringstream msg;
+    msg << "drift needs >= 3 segments of " << o.min_segment_duration << " s with a clear peak, got "
+        << k;
+    return Error{ErrorCode::kDegenerateMotion, msg.str()};
+  }
+  const double s0 = r->reference_time;
+  const double mt = std::accumulate(ts.begin(), ts.end(), 0.0) / k;
+  const double my = std::accumulate(taus.begin(), taus.end(), 0.0) / k;
+  double sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    sxx += (ts[i] - mt) * (ts[i] - mt);
+    sxy += (ts[i] - mt) * (taus[i] - my);
+  }
+  const double slope = sxy / sxx;
+  double rss = 0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const double e = taus[i] - (my + slope * (ts[i] - mt));
+    rss += e * e;
+  }
+  const double s2 = rss / static_cast<double>(k - 2);
+  *drift += slope;
+  r->drift = *drift;
+  r->drift_sigma = std::sqrt(s2 / sxx);
+  // The line fit over the segment offsets is not bounded by the coarse grid: segments that
+  // disagree (a wrong local peak, motion that fixes the offset poorly) can tilt it far
+  // outside [-max_drift, max_drift] (the robot_arm_real logs gave -1028 +- 420 ppm against
+  // +-500). An answer outside the searched range is refused, never returned or clamped.
+  if (!(std::abs(*drift) <= o.max_drift)) {
+    const auto [lo, hi] = std::minmax_element(taus.begin(), taus.end());
+    std::ostringstream msg;
+    msg << "the drift fit over " << k << " segments gave " << *drift * 1e6 << " ppm (std "
+        << r->drift_sigma * 1e6 << " ppm), outside the searched +-" << o.max_drift * 1e6
+        << " ppm: the segment offsets (" << *lo << " .. " << *hi
+        << " s) do not determine a drift in that range; widen max_drift if the clocks "
+           "really drift that much, else estimate the offset alone";
+    return Error{ErrorCode::kAmbiguous, msg.str()};
+  }
+  *residual_drift = 3 * r->drift_sigma;  // the second pass searches +-3 sigma of the fit
+  r->offset_sigma = std::sqrt(s2 * (1.0 / k + (s0 - mt) * (s0 - mt) / sxx));
+  r->segments_used = static_cast<int>(k);
+  r->segment_times = ts;
+  r->segment_offsets = taus;
+  *pred = std::lround((my + slope * (s0 - mt) - (a.origin - b.origin)) / o.step);
+  return std::nullopt;
+}
+
+// Segment fit on the grid stretched by the current drift d_c: the local offset there is
+// tau + (d - d_c)(s - s0), so the slope of tau_k over c_k is the drift correction. Two passes:
+// the second runs on a grid that is nearly unstretched relative to the data, where a
+// segment's offset no longer depends on where its signal energy sits within the segment.
+// Then the whole-overlap ZNCC peak on the grid stretched by the refined drift into *pk, *b.
+std::optional<Error> refine_drift(const Context& ctx, const SampledSignal& a, SampledSignal* b,
+                                  double drift, double residual_drift, std::size_t min_overlap,
+                                  Peak* pk, TimeAlignment* r) {
+  const TimeAlignmentOptions& o = ctx.o;
+  long pred = pk->lag;
+  for (int pass = 0; pass < 2; ++pass) {
+    if (auto e = drift_fit_pass(a, *b, o, &drift, &residual_drift, &pred, r)) return e;
+    *b = sample(ctx, ctx.eye, drift);
+  }
+  std::vector<double> cl;
+  for (long L = pred - 3; L <= pred + 3; ++L) cl.push_back(zncc_direct(a, *b, L, min_overlap));
+  *pk = find_peak(cl, pred - 3, a, *b, min_overlap, o.lobe_drop);
+  if (pk->at_edge || !std::isfinite(pk->value)) {
+    return Error{ErrorCode::kNotConverged, "drift refinement moved the peak out of its window"};
+  }
+  r->peak = pk->value;
+  r->peak_curvature = pk->curvature / (o.step * o.step);
+  r->overlap_samples = pk->overlap;
+  return std::nullopt;
+}
+
+// Without drift: the spread of the segment offsets around the peak gives the offset's sigma.
+void offset_spread(const SampledSignal& a, const SampledSignal& b, const Peak& pk,
+                   const TimeAlignmentOptions& o, TimeAlignment* r) {
+  std::vector<double> ts, taus;
+  segment_offsets(a, b, pk.lag, o, 0.0, 0.0, &ts, &taus);
+  const std::size_t k = ts.size();
+  r->segments_used = static_cast<int>(k);
+  if (k >= 3) {
+    const double m = std::accumulate(taus.begin(), taus.end(), 0.0) / k;
+    double ss = 0;
+    for (double x : taus) ss += (x - m) * (x - m);
+    r->offset_sigma = std::sqrt(ss / (k - 1) / k);
+  } else {
+    r->offset_sigma = kNaN;
+  }
+  r->drift_sigma = kNaN;
+  r->segment_times = ts;
+  r->segment_offsets = taus;
+}
+
+// The alignment on one invariant; pre: its signals at stretch 0 when already sampled.
+Result<TimeAlignment> align_with_signal(const PoseStream& hand, const PoseStream& eye,
+                                        const TimeAlignmentOptions& o, InvariantSignal signal,
+                                        const Signals* pre = nullptr) {
+  const Context ctx{hand, eye, o, signal};
+  const SampledSignal a = pre ? pre->hand : sample(ctx, hand, 0);
+  const SampledSignal b0 = pre ? pre->eye : sample(ctx, eye, 0);
+  const std::string name = signal_name(signal);
+  const Result<std::size_t> overlap = check_signals(a, b0, name, o);
+  if (!overlap.ok()) return overlap.error();
+  const std::size_t min_overlap = *overlap;
+  long lag_min = 0, lag_max = 0;
+  if (!lag_range(a, b0, o, &lag_min, &lag_max)) {
+    return Error{ErrorCode::kTooFewSamples, "no lag of the searched offset range overlaps"};
+  }
+
+  // Coarse search: drift = 0, or the best of a drift grid.
+  double drift = 0, residual_drift = 0;
+  SampledSignal b = b0;
+  std::vector<double> c;
+  if (o.estimate_drift) {
+    drift_grid_search(a, b0, lag_min, lag_max, o, &c, &drift, &residual_drift);
+    if (drift != 0) b = sample(ctx, eye, drift);
+  } else {
+    c = zncc_search(a, b, lag_min, lag_max, min_overlap, o.fft_threshold);
+  }
+  Peak pk = find_peak(c, lag_min, a, b, min_overlap, o.lobe_drop);
+  if (auto e = check_peak(pk, a, b, name, min_overlap, o)) return *e;
 
   TimeAlignment r;
   r.signal = signal;
   r.reference_time = eye.front();
   r.peak = pk.value;
   r.second_peak = pk.second;
-  r.peak_ratio = peak_ratio;
+  r.peak_ratio = std::max(pk.second, 0.0) / pk.value;
   r.peak_curvature = pk.curvature / (o.step * o.step);
   r.overlap_samples = pk.overlap;
-
   if (o.estimate_drift) {
-    // Segment fit on the grid stretched by the current drift d_c: the local offset there is
-    // tau + (d - d_c)(s - s0), so the slope of tau_k over c_k is the drift correction. Two passes:
-    // the second runs on a grid that is nearly unstretched relative to the data, where a
-    // segment's offset no longer depends on where its signal energy sits within the segment.
-    const double s0 = r.reference_time;
-    const double base = a.origin - b.origin;
-    long pred = pk.lag;
-    for (int pass = 0; pass < 2; ++pass) {
-      std::vector<double> ts, taus;
-      segment_offsets(a, b, pred, o, drift, residual_drift, &ts, &taus);
-      const std::size_t k = ts.size();
-      if (k < 3) {
-        std::ostringstream msg;
-        msg << "drift needs >= 3 segments of " << o.min_segment_duration
-            << " s with a clear peak, got " << k;
-        return Error{ErrorCode::kDegenerateMotion, msg.str()};
-      }
-      const double mt = std::accumulate(ts.begin(), ts.end(), 0.0) / k;
-      const double my = std::accumulate(taus.begin(), taus.end(), 0.0) / k;
-      double sxx = 0, sxy = 0;
-      for (std::size_t i = 0; i < k; ++i) {
-        sxx += (ts[i] - mt) * (ts[i] - mt);
-        sxy += (ts[i] - mt) * (taus[i] - my);
-      }
-      const double slope = sxy / sxx;
-      double rss = 0;
-      for (std::size_t i = 0; i < k; ++i) {
-        const double e = taus[i] - (my + slope * (ts[i] - mt));
-        rss += e * e;
-      }
-      const double s2 = rss / static_cast<double>(k - 2);
-      drift += slope;
-      r.drift = drift;
-      r.drift_sigma = std::sqrt(s2 / sxx);
-      // The line fit over the segment offsets is not bounded by the coarse grid: segments that
-      // disagree (a wrong local peak, motion that fixes the offset poorly) can tilt it far
-      // outside [-max_drift, max_drift] (the robot_arm_real logs gave -1028 +- 420 ppm against
-      // +-500). An answer outside the searched range is refused, never returned or clamped.
-      if (!(std::abs(drift) <= o.max_drift)) {
-        const auto [lo, hi] = std::minmax_element(taus.begin(), taus.end());
-        std::ostringstream msg;
-        msg << "the drift fit over " << k << " segments gave " << drift * 1e6 << " ppm (std "
-            << r.drift_sigma * 1e6 << " ppm), outside the searched +-" << o.max_drift * 1e6
-            << " ppm: the segment offsets (" << *lo << " .. " << *hi
-            << " s) do not determine a drift in that range; widen max_drift if the clocks "
-               "really drift that much, else estimate the offset alone";
-        return Error{ErrorCode::kAmbiguous, msg.str()};
-      }
-      residual_drift = 3 * r.drift_sigma;  // the second pass searches +-3 sigma of the fit
-      r.offset_sigma = std::sqrt(s2 * (1.0 / k + (s0 - mt) * (s0 - mt) / sxx));
-      r.segments_used = static_cast<int>(k);
-      r.segment_times = ts;
-      r.segment_offsets = taus;
-      b = sample(ctx, eye, drift);
-      pred = std::lround((my + slope * (s0 - mt) - base) / o.step);
-    }
-    // Final offset: whole-overlap ZNCC on the grid stretched by the refined drift.
-    std::vector<double> cl;
-    for (long L = pred - 3; L <= pred + 3; ++L) cl.push_back(zncc_direct(a, b, L, min_overlap));
-    pk = find_peak(cl, pred - 3, a, b, min_overlap, o.lobe_drop);
-    if (pk.at_edge || !std::isfinite(pk.value)) {
-      return Error{ErrorCode::kNotConverged, "drift refinement moved the peak out of its window"};
-    }
-    r.peak = pk.value;
-    r.peak_curvature = pk.curvature / (o.step * o.step);
-    r.overlap_samples = pk.overlap;
+    if (auto e = refine_drift(ctx, a, &b, drift, residual_drift, min_overlap, &pk, &r)) return *e;
   } else {
-    std::vector<double> ts, taus;
-    segment_offsets(a, b, pk.lag, o, 0.0, 0.0, &ts, &taus);
-    const std::size_t k = ts.size();
-    r.segments_used = static_cast<int>(k);
-    if (k >= 3) {
-      const double m = std::accumulate(taus.begin(), taus.end(), 0.0) / k;
-      double ss = 0;
-      for (double x : taus) ss += (x - m) * (x - m);
-      r.offset_sigma = std::sqrt(ss / (k - 1) / k);
-    } else {
-      r.offset_sigma = kNaN;
-    }
-    r.drift_sigma = kNaN;
-    r.segment_times = ts;
-    r.segment_offsets = taus;
+    offset_spread(a, b, pk, o, &r);
   }
   r.offset = a.origin - b.origin + (static_cast<double>(pk.lag) + pk.delta) * o.step;
   if (o.refinement == PeakRefinement::kContinuous) {
     r.offset = continuous_refine(ctx, b, r.offset);
   }
   return r;
+}
+
+// Both invariants of a stream from one pass: {rotation, translation}, each as
+// sample_invariant_signal(stream, signal, o.window, o.step, o.max_gap, o.max_gap_factor).
+std::pair<SampledSignal, SampledSignal> sample_both(const PoseStream& stream,
+                                                    const TimeAlignmentOptions& o) {
+  SampledSignal rot, tra;
+  rot.origin = tra.origin = stream.front();
+  rot.step = tra.step = o.step;
+  InvariantSampler sampler(stream, InvariantSignal::kRotation, o.window, o.max_gap,
+                           o.max_gap_factor);
+  for (std::size_t i = 0;; ++i) {
+    const double s = rot.origin + static_cast<double>(i) * o.step;  // h = step / (1 + 0)
+    if (s + o.window > stream.back()) break;
+    double g = 0, t = 0;
+    const bool ok = sampler.at(s, &g, &t);
+    rot.value.push_back(ok ? g : 0.0);
+    tra.value.push_back(ok ? t : 0.0);
+    rot.valid.push_back(ok ? 1 : 0);
+  }
+  tra.valid = rot.valid;
+  return {std::move(rot), std::move(tra)};
 }
 
 }  // namespace
@@ -780,13 +860,14 @@ Result<TimeAlignment> estimate_time_offset(const PoseStream& hand_in, const Pose
     throw InvalidArgument("time alignment: outlier_threshold must be finite and >= 0");
   }
   PoseStream hand_clean, eye_clean;
-  std::size_t hand_out = 0, eye_out = 0;
+  std::vector<std::size_t> hand_removed;
+  std::size_t eye_out = 0;
   if (options.outlier_threshold > 0) {
     OutlierRejection h = reject_outlier_poses(hand_in, options.outlier_threshold, options.max_gap,
                                               options.max_gap_factor);
     OutlierRejection e = reject_outlier_poses(eye_in, options.outlier_threshold, options.max_gap,
                                               options.max_gap_factor);
-    hand_out = h.removed.size();
+    hand_removed = std::move(h.removed);
     eye_out = e.removed.size();
     hand_clean = std::move(h.kept);
     eye_clean = std::move(e.kept);
@@ -799,16 +880,22 @@ Result<TimeAlignment> estimate_time_offset(const PoseStream& hand_in, const Pose
     }
     // kAuto: both invariants; the rotation angle is exact, |t| only for little rotation, so with
     // real rotation the rotation signal correlates better and wins on the peak value.
-    Result<TimeAlignment> rot = align_with_signal(hand, eye, options, InvariantSignal::kRotation);
+    auto [hand_rot, hand_tra] = sample_both(hand, options);
+    auto [eye_rot, eye_tra] = sample_both(eye, options);
+    const Signals rot_signals{std::move(hand_rot), std::move(eye_rot)};
+    const Signals tra_signals{std::move(hand_tra), std::move(eye_tra)};
+    Result<TimeAlignment> rot =
+        align_with_signal(hand, eye, options, InvariantSignal::kRotation, &rot_signals);
     Result<TimeAlignment> tra =
-        align_with_signal(hand, eye, options, InvariantSignal::kTranslation);
+        align_with_signal(hand, eye, options, InvariantSignal::kTranslation, &tra_signals);
     if (rot.ok() && tra.ok()) return rot->peak >= tra->peak ? rot : tra;
     if (rot.ok()) return rot;
     if (tra.ok()) return tra;
     return Error{rot.error().code, rot.error().message + "; " + tra.error().message};
   }();
   if (result.ok()) {
-    result->hand_outliers = hand_out;
+    result->hand_outliers = hand_removed.size();
+    result->hand_outlier_index = std::move(hand_removed);
     result->eye_outliers = eye_out;
     // s0 is the first stamp of the eye log as given, even if that pose was an outlier.
     if (result->reference_time != eye_in.front()) {

@@ -130,7 +130,11 @@ struct TimeAlignment {
   std::vector<double> segment_times;    ///< centres of the segments (s, eye clock)
   std::vector<double> segment_offsets;  ///< local offset estimate of each segment (s)
   std::size_t hand_outliers = 0;        ///< hand poses removed as outliers
-  std::size_t eye_outliers = 0;         ///< eye poses removed as outliers
+  /// Their indices into the hand log as given, ascending (reject_outlier_poses' `removed`): a
+  /// caller that needs the same rejection (calibrate's refinement) reuses it instead of a second
+  /// pass over a long hand log.
+  std::vector<std::size_t> hand_outlier_index;
+  std::size_t eye_outliers = 0;  ///< eye poses removed as outliers
 };
 
 /// The hand-clock time of an eye stamp s under an estimated clock model:
