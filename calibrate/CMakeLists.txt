@@ -1,6 +1,7 @@
 # axxb::calibrate: the end-to-end pipeline from two unsynchronized pose logs to X, the time
 # offset and W (docs/math.md 9 and 10), one source file per stage (src/pipeline.h). Ceres is used
-# only in src/refinement.cc and src/eye_model.cc; solvers' SE(3) manifold (se3_manifold.h) comes
+# only in src/eye_model.cc (the cost function the tests check) and src/least_squares.cc (its
+# manifold); solvers' SE(3) manifold (se3_manifold.h) comes
 # through its internal target.
 find_package(Ceres 2.1 REQUIRED)
 axxb_add_module(calibrate
@@ -10,6 +11,7 @@ axxb_add_module(calibrate
     src/initial_estimate.cc
     src/noise_model.cc
     src/refinement.cc
+    src/least_squares.cc
     src/uncertainty.cc
     src/hac.cc
     src/halves.cc

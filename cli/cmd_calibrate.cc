@@ -33,6 +33,7 @@ struct CalibrateCliOptions {
   std::string setup = "eye-in-hand";  // --setup eye-in-hand|eye-to-hand (axxb/io/setup.h)
   bool no_halves = false;             // --no-split-halves
   bool iid_covariance = false;        // --iid-covariance
+  int threads = 0;                    // --threads (0: all cores)
 };
 
 int run_calibrate(const CalibrateCliOptions& o) {
@@ -57,17 +58,20 @@ int run_calibrate(const CalibrateCliOptions& o) {
   co.refine_time_offset = !o.fixed_offset;
   co.split_halves = !o.no_halves;
   co.correlated_covariance = !o.iid_covariance;
+  co.threads = o.threads;
 
   const auto read_start = std::chrono::steady_clock::now();
-  const io::PoseLog hl = read_poses(o.hand, 2);
-  const io::PoseLog el = read_poses(o.eye, 2);
+  io::PoseLog hl = read_poses(o.hand, 2);
+  io::PoseLog el = read_poses(o.eye, 2);
   const double read_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
+  // The poses move into the streams (one copy of each log in memory; hl and el keep their
+  // warnings for the JSON).
+  calibrate::PoseStream hand = stamped_stream(std::move(hl), o.hand.path);
   // Eye-to-hand: the solver's hand log is T_gripper_base (axxb/io/setup.h).
-  calibrate::PoseStream hand = stamped_stream(hl, o.hand.path);
   const io::Setup setup = io::parse_setup(o.setup);
   io::hand_log_for_solver(setup, &hand.pose);
-  const calibrate::PoseStream eye = stamped_stream(el, o.eye.path);
+  const calibrate::PoseStream eye = stamped_stream(std::move(el), o.eye.path);
   co.conventions = calibrate::parse_convention_mode(o.conventions);
   co.caller_inverted_hand = o.hand.invert;
   co.caller_inverted_eye = o.eye.invert;
@@ -151,6 +155,11 @@ void setup_calibrate(CLI::App& app) {
   sub->add_flag("--iid-covariance", o->iid_covariance,
                 "Report the i.i.d. covariance as \"covariance\" (no correlation model; "
                 "docs/uncertainty.md)");
+  sub->add_option("--threads", o->threads,
+                  "Threads for the refinement and the split halves (0: all cores); the answer "
+                  "is the same for any count")
+      ->default_val(0)
+      ->check(count_in(0, limits::kMaxThreads));
   sub->add_flag("--fixed-offset", o->fixed_offset,
                 "Keep the time offset of the alignment (do not refine it with X and W)");
   sub->add_option("--report", o->report,

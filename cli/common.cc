@@ -789,6 +789,10 @@ lie::Se3d pose_from_json(const Json& j) {
 }
 
 invariants::PoseStream stamped_stream(const io::PoseLog& log, const std::string& path) {
+  return stamped_stream(io::PoseLog(log), path);
+}
+
+invariants::PoseStream stamped_stream(io::PoseLog&& log, const std::string& path) {
   if (!log.has_stamps) {
     throw InvalidArgument(path +
                           ": the log has no timestamps (use the TUM layout t tx ty tz qx "
@@ -796,8 +800,9 @@ invariants::PoseStream stamped_stream(const io::PoseLog& log, const std::string&
   }
   if (log.poses.size() < 2) throw InvalidArgument(path + ": need at least 2 stamped poses");
   invariants::PoseStream s;
-  s.t = log.stamps;
-  s.pose = log.poses;
+  s.t = std::move(log.stamps);
+  s.pose = std::move(log.poses);
+  log.lines = {};  // the stream alone is kept: the source lines are not needed after this
   return s;
 }
 

@@ -108,6 +108,9 @@ io::PoseLog read_poses(const PoseInput& input, int min_poses = 1);
 /// A stamped pose log as a stream (for `calibrate` and `align`). Throws InvalidArgument (exit 2)
 /// when the log has no timestamps (untimed layouts cannot be aligned) or fewer than 2 poses.
 invariants::PoseStream stamped_stream(const io::PoseLog& log, const std::string& path);
+/// The same, moving the stamps and poses out of log (its warnings and format stay readable), so
+/// that a long log is held once, not twice.
+invariants::PoseStream stamped_stream(io::PoseLog&& log, const std::string& path);
 
 /// Adds `-o,--out FILE` (write the result to FILE atomically instead of stdout) and, unless the
 /// subcommand already has them, `--format json|yaml|easy_handeye|ros2|ros1|ros|urdf` with

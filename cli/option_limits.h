@@ -35,6 +35,10 @@ inline constexpr int kMaxSinusoids = 1000;
 // CVODE takes tens of steps per oscillation, so 1e6 of them is minutes of integration.
 inline constexpr double kMaxOscillations = 1e6;
 
+// Threads of `calibrate --threads`: more than the cores only adds hand-offs; 1024 is beyond any
+// machine it runs on (a larger value is a typo), and each thread costs a stack.
+inline constexpr int kMaxThreads = 1024;
+
 // Random gaps per simulated stream: each is drawn and checked against every sample.
 inline constexpr int kMaxRandomGaps = 10000;
 

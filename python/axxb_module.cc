@@ -363,7 +363,8 @@ py::dict calibrate_logs(const py::handle& hand_obj, const py::handle& eye_obj,
                         std::optional<double> max_offset, double window, double alignment_window,
                         const std::string& loss, bool fixed_offset, const std::string& hand_format,
                         const std::string& eye_format, bool invert_hand, bool invert_eye,
-                        const std::string& conventions, bool force, const std::string& setup_name) {
+                        const std::string& conventions, bool force, const std::string& setup_name,
+                        int threads) {
   const io::Setup setup = io::parse_setup(setup_name);
   calibrate::CalibrateOptions co;
   co.conventions = calibrate::parse_convention_mode(conventions);
@@ -386,6 +387,8 @@ py::dict calibrate_logs(const py::handle& hand_obj, const py::handle& eye_obj,
     throw InvalidArgument("loss must be 'cauchy', 'huber' or 'none', got '" + loss + "'");
   }
   co.refine_time_offset = !fixed_offset;
+  if (threads < 0) throw InvalidArgument("threads must be >= 0 (0: all cores)");
+  co.threads = threads;
   std::vector<std::string> warnings;
   invariants::PoseStream hand = stream_from(hand_obj, "hand", hand_format, invert_hand, &warnings);
   io::hand_log_for_solver(setup, &hand.pose);  // eye-to-hand: T_gripper_base (io/setup.h)
@@ -745,7 +748,7 @@ axxb.DataError for data too spread for a unique mean.)doc");
         py::arg("fixed_offset") = false, py::arg("hand_format") = "auto",
         py::arg("eye_format") = "auto", py::arg("invert_hand") = false,
         py::arg("invert_eye") = false, py::arg("conventions") = "check", py::arg("force") = false,
-        py::arg("setup") = "eye-in-hand",
+        py::arg("setup") = "eye-in-hand", py::arg("threads") = 0,
         R"doc(X, the time offset and W from two unsynchronized stamped pose logs (`axxb calibrate`).
 
 hand: P(t) = T_base_hand, eye: Q(s) = T_world_eye; each a path to a pose log with stamps (TUM,
@@ -760,7 +763,9 @@ check of the verdict fails (the message lists the failed checks and what to reco
 force=True returns the answer anyway, with "verdict": {"ok": False, ...}.
 setup: "eye-in-hand" (default) or "eye-to-hand" (camera fixed, marker on the gripper: hand is
 still T_base_gripper, eye T_marker_camera; X is then T_base_camera), as `--setup`
-(docs/setups.md); the dict adds "setup" and "T_target_base" (= W) or "T_gripper_marker" (= W^-1).)doc");
+(docs/setups.md); the dict adds "setup" and "T_target_base" (= W) or "T_gripper_marker" (= W^-1).
+threads: threads of the refinement and the split halves, as `--threads` (0, the default: all
+cores); the answer is bit-identical for any count.)doc");
   m.def("calibrate_hand_eye", &calibrate_hand_eye, py::arg("R_gripper2base"),
         py::arg("t_gripper2base"), py::arg("R_target2cam"), py::arg("t_target2cam"),
         py::arg("method") = "ml", py::kw_only(), py::arg("setup") = "eye-in-hand",

@@ -35,6 +35,7 @@ void check_options(const CalibrateOptions& o) {
   require(std::isfinite(o.inlier_threshold) && o.inlier_threshold > 0,
           "inlier_threshold must be positive", o.inlier_threshold);
   require(o.max_iterations > 0, "max_iterations must be positive", o.max_iterations);
+  require(o.threads >= 0, "threads must be >= 0", o.threads);
   require(o.min_correspondences >= 2, "min_correspondences must be >= 2",
           static_cast<double>(o.min_correspondences));
   require(std::isfinite(o.covariance_bandwidth) && o.covariance_bandwidth >= 0,
@@ -112,7 +113,12 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
   }
   clock.lap("conventions");
   detail::progress(o, "initial X", 0.15);
-  const Correspondences c = correspond(*hand, *eye, tau0, o.max_gap, o.gap_factor);
+  // The hand log's model, outliers and noise, shared by the refinement and the halves; the
+  // alignment rejected outliers with the same options, on the same log unless it was inverted.
+  const detail::HandLog hand_log(*hand, o,
+                                 conventions.inverted_hand ? nullptr : &al->hand_outlier_index);
+  clock.lap("correspond");
+  const Correspondences c = detail::correspond_with_gap(*hand, *eye, tau0, hand_log.gap);
   if (c.eye_index.size() < o.min_correspondences) {
     return detail::too_few_correspondences(c, tau0, o.min_correspondences);
   }
@@ -126,13 +132,14 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
   clock.lap("seed");
 
   // 3-5. Correspondences, joint refinement, covariance.
-  Result<Calibration> r = refine(*hand, *eye, InitialGuess{init.X(), tau0, std::nullopt}, o);
+  Result<Calibration> r =
+      detail::refine_on(hand_log, *eye, InitialGuess{init.X(), tau0, std::nullopt}, o, &c);
   if (!r.ok()) return r;
   clock.skip();
   Calibration cal = std::move(r).value();
   cal.conventions = conventions;
   CalibrationDiagnostics& d = cal.diagnostics;
-  d.stage_seconds.insert(seconds.begin(), seconds.end());
+  for (const auto& [stage, s] : seconds) d.stage_seconds[stage] += s;
   detail::StageClock tail(&d.stage_seconds);
   d.alignment = *al;
   d.batch = init.batch;
@@ -141,7 +148,7 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
 
   // Split-half agreement (halves.cc), reported only; a failed half is a warning.
   if (o.split_halves) {
-    Result<HalvesAgreement> h = detail::split_halves(*hand, *eye, cal, o);
+    Result<HalvesAgreement> h = detail::split_halves(hand_log, *eye, cal, o);
     if (h.ok())
       cal.halves = *h;
     else

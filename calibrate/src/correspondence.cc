@@ -32,16 +32,12 @@ double gap_threshold(const PoseStream& s, double max_gap, double gap_factor) {
 // reported tau std fell 10x below the clean log's). Such samples are left out, with a margin of
 // one segment for tau moving during the refinement. Only flagged, never re-interpolated, so a
 // good sample flagged on smooth exact data costs a few eye samples, not exactness.
-Correspondences drop_near_hand_outliers(const PoseStream& hand, const PoseStream& eye,
-                                        Correspondences c, double tau, const CalibrateOptions& o,
-                                        std::size_t* dropped) {
+Correspondences drop_near_hand_outliers(const HandLog& hand_log, const PoseStream& eye,
+                                        Correspondences c, double tau, std::size_t* dropped) {
   *dropped = 0;
-  if (!(o.alignment.outlier_threshold > 0)) return c;
-  const invariants::OutlierRejection rej = invariants::reject_outlier_poses(
-      hand, o.alignment.outlier_threshold, o.alignment.max_gap, o.alignment.max_gap_factor);
-  if (rej.removed.empty()) return c;
-  std::vector<char> bad(hand.size(), 0);
-  for (std::size_t i : rej.removed) bad[i] = 1;
+  if (hand_log.outlier.empty()) return c;
+  const PoseStream& hand = hand_log.stream;
+  const std::vector<char>& bad = hand_log.outlier;
   Correspondences kept;
   kept.dropped_outside = c.dropped_outside;
   kept.dropped_gap = c.dropped_gap;
@@ -107,7 +103,11 @@ Correspondences correspond(const PoseStream& hand, const PoseStream& eye, double
                            double max_gap, double gap_factor) {
   hand.validate();
   eye.validate();
-  const double gap = gap_threshold(hand, max_gap, gap_factor);
+  return detail::correspond_with_gap(hand, eye, tau, gap_threshold(hand, max_gap, gap_factor));
+}
+
+Correspondences detail::correspond_with_gap(const PoseStream& hand, const PoseStream& eye,
+                                            double tau, double gap) {
   Correspondences c;
   invariants::StreamCursor cursor(hand);
   for (std::size_t k = 0; k < eye.size(); ++k) {

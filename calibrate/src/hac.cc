@@ -81,30 +81,23 @@ Matrix13d bartlett_scores(const std::vector<Vector13d>& g, const std::vector<dou
 
 }  // namespace
 
-HacCovariance hac_covariance(const HandModel& hand, const PoseStream& eye,
-                             const std::vector<std::size_t>& idx, const NoiseModel& noise,
-                             const std::vector<Vector6d>& vel, const Params& p, bool with_tau,
+HacCovariance hac_covariance(const SampleScores& s, double hand_period, bool with_tau,
                              double bandwidth) {
   HacCovariance out;
-  const std::size_t n = idx.size();
+  const std::size_t n = s.g.size();
   if (n < 2) return out;
-  const Se3d X = from_parameters(p.x), W = from_parameters(p.w);
-  Matrix13d H = Matrix13d::Zero();
-  std::vector<Vector13d> g(n);
-  std::vector<double> t(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    Eigen::Matrix<double, 6, 13> J;
-    const Vector6d r = eye_residual(hand, eye.pose[idx[i]].inverse(), eye.t[idx[i]], noise, vel[i],
-                                    X, W, p.tau[0], &J);
-    if (!with_tau) J.col(12).setZero();
-    H += J.transpose() * J;
-    g[i] = J.transpose() * r;
-    t[i] = eye.t[idx[i]];
+  // Without tau its score and its row and column of H are 0 (its Jacobian column dropped).
+  Matrix13d H = s.H;
+  std::vector<Vector13d> g(s.g);
+  if (!with_tau) {
+    H.row(12).setZero();
+    H.col(12).setZero();
+    for (Vector13d& x : g) x(12) = 0;
   }
+  const std::vector<double>& t = s.t;
   const double span = t.back() - t.front();
   const double period = span / static_cast<double>(n - 1);  // inlier spacing, gaps included
-  const double floor_s =
-      kMinBandwidthPeriods * std::max(period, invariants::median_period(*hand.stream));
+  const double floor_s = kMinBandwidthPeriods * std::max(period, hand_period);
   const double ceiling_s = std::max(kMaxBandwidthFraction * span, floor_s);
   const auto max_lag = static_cast<std::size_t>(ceiling_s / period);
   // Scores whitened by H for the window: z_k = L^-1 g_k, H = L L^T.

@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <optional>
 
 #include "pipeline.h"
 
@@ -42,26 +44,43 @@ double z_score(double a, double b, double sa, double sb) { return (a - b) / std:
 
 }  // namespace
 
-Result<HalvesAgreement> split_halves(const PoseStream& hand, const PoseStream& eye,
+Result<HalvesAgreement> split_halves(const HandLog& hand, const PoseStream& eye,
                                      const Calibration& cal, const CalibrateOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   HalvesAgreement h;
   h.split_time = 0.5 * (eye.front() + eye.back());
   CalibrateOptions ho = o;
   ho.split_halves = false;
-  ho.progress = nullptr;
+  ho.progress = nullptr;  // the halves may run on other threads
   if (ho.covariance_bandwidth <= 0) {
     ho.covariance_bandwidth = cal.diagnostics.covariance_estimator.bandwidth_s;
   }
   const InitialGuess start{cal.X, cal.time_offset, cal.W};
-  const PoseStream first = half_of(eye, h.split_time, true);
-  const PoseStream second = half_of(eye, h.split_time, false);
-  if (std::min(first.size(), second.size()) < std::max<std::size_t>(o.min_correspondences, 2)) {
+  const PoseStream halves[2] = {half_of(eye, h.split_time, true),
+                                half_of(eye, h.split_time, false)};
+  if (std::min(halves[0].size(), halves[1].size()) <
+      std::max<std::size_t>(o.min_correspondences, 2)) {
     return Error{ErrorCode::kTooFewSamples, "a half of the eye log has too few samples"};
   }
-  Result<Calibration> a = refine(hand, first, start, ho);
+  // Both halves at once, the threads shared between them (each refinement's answer does not
+  // depend on its thread count, so neither does the agreement).
+  const int threads = thread_count(o);
+  ho.threads = std::max(1, threads / 2);
+  std::optional<Result<Calibration>> fit[2];
+  std::exception_ptr thrown[2];
+  parallel_for(2, threads, [&](std::size_t i) {
+    try {
+      fit[i] = refine_on(hand, halves[i], start, ho);
+    } catch (...) {
+      thrown[i] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& e : thrown) {
+    if (e) std::rethrow_exception(e);
+  }
+  const Result<Calibration>& a = *fit[0];
+  const Result<Calibration>& b = *fit[1];
   if (!a.ok()) return with_context(a.error(), "first half");
-  Result<Calibration> b = refine(hand, second, start, ho);
   if (!b.ok()) return with_context(b.error(), "second half");
   h.inliers_first = a->inliers;
   h.inliers_second = b->inliers;

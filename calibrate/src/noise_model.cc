@@ -29,18 +29,16 @@ void push_components(const Eigen::Vector3d& x, const Eigen::Vector3d* d, std::ve
   out->push_back(std::abs(x.dot(b)));
 }
 
-// Per-component noise variances of the hand poses (rad^2, length unit^2) from the hand log
-// alone: each interior sample k against the geodesic through its neighbours,
-//   d_k = log^v(interp(H_{k-1}, H_{k+1}, f)^-1 H_k),  f = (t_k - t_{k-1}) / (t_{k+1} - t_{k-1}),
-// has variance (1 + (1 - f)^2 + f^2) v for i.i.d. pose noise v; the motion's curvature adds
-// about |acceleration| dt^2 / 8 (2e-5 rad at 1 rad/s^2 and 100 Hz: negligible against pose
-// noise). Robust scale: 1.4826 MAD of the normalized, pooled components (outlier poses and gap
-// neighbours do not count). With orthogonal (hand stamp jitter modelled), only the components
-// orthogonal to the local velocity log^v(H_{k-1}^-1 H_{k+1}) count (push_components): the jitter
-// moves H_k along it. Returns (0, 0) for fewer than 3 samples.
-std::pair<double, double> hand_noise(const PoseStream& s, double gap, bool orthogonal) {
-  std::vector<double> a, t;
-  for (std::size_t k = 1; k + 1 < s.size(); ++k) {
+// Hand samples per chunk of hand_noise's parallel pass (the medians do not depend on the order
+// the components are pooled in, so any chunking gives the same numbers).
+constexpr std::size_t kHandNoiseChunk = 16384;
+
+// hand_noise's components of the interior samples k in [k0, k1) into *a, *t.
+void hand_noise_components(const PoseStream& s, double gap, bool orthogonal, std::size_t k0,
+                           std::size_t k1, std::vector<double>* a_out, std::vector<double>* t_out) {
+  std::vector<double>& a = *a_out;
+  std::vector<double>& t = *t_out;
+  for (std::size_t k = k0; k < k1; ++k) {
     const double d0 = s.t[k] - s.t[k - 1], d1 = s.t[k + 1] - s.t[k];
     if (d0 > gap || d1 > gap) continue;
     const double f = d0 / (d0 + d1);
@@ -52,6 +50,32 @@ std::pair<double, double> hand_noise(const PoseStream& s, double gap, bool ortho
     const Eigen::Vector3d vr = v.head<3>(), vt = v.tail<3>();
     push_components(d.head<3>(), orthogonal ? &vr : nullptr, &a);
     push_components(d.tail<3>(), orthogonal ? &vt : nullptr, &t);
+  }
+}
+
+// Per-component noise variances of the hand poses (rad^2, length unit^2) from the hand log
+// alone: each interior sample k against the geodesic through its neighbours,
+//   d_k = log^v(interp(H_{k-1}, H_{k+1}, f)^-1 H_k),  f = (t_k - t_{k-1}) / (t_{k+1} - t_{k-1}),
+// has variance (1 + (1 - f)^2 + f^2) v for i.i.d. pose noise v; the motion's curvature adds
+// about |acceleration| dt^2 / 8 (2e-5 rad at 1 rad/s^2 and 100 Hz: negligible against pose
+// noise). Robust scale: 1.4826 MAD of the normalized, pooled components (outlier poses and gap
+// neighbours do not count). With orthogonal (hand stamp jitter modelled), only the components
+// orthogonal to the local velocity log^v(H_{k-1}^-1 H_{k+1}) count (push_components): the jitter
+// moves H_k along it. Returns (0, 0) for fewer than 3 samples.
+std::pair<double, double> hand_noise(const PoseStream& s, double gap, bool orthogonal,
+                                     int threads) {
+  const std::size_t chunks = (s.size() + kHandNoiseChunk - 1) / kHandNoiseChunk;
+  std::vector<std::vector<double>> pa(chunks), pt(chunks);
+  parallel_for(chunks, threads, [&](std::size_t c) {
+    hand_noise_components(s, gap, orthogonal, std::max<std::size_t>(1, c * kHandNoiseChunk),
+                          std::min(s.size() - 1, (c + 1) * kHandNoiseChunk), &pa[c], &pt[c]);
+  });
+  std::vector<double> a, t;
+  for (std::size_t c = 0; c < chunks; ++c) {
+    a.insert(a.end(), pa[c].begin(), pa[c].end());
+    t.insert(t.end(), pt[c].begin(), pt[c].end());
+    pa[c] = {};
+    pt[c] = {};
   }
   if (a.empty()) return {0, 0};
   const double sa = stats::mad_sigma_about_zero(a), st = stats::mad_sigma_about_zero(t);
@@ -93,8 +117,9 @@ constexpr double kVelocityHalfWidthPeriods = 5;
 // Hand body velocity xi_hand(t) (rad/s, length unit/s) at each time, a central difference
 // log^v(P(t - h)^-1 P(t + h)) / 2h over h = kVelocityHalfWidthPeriods hand periods (clipped to
 // the log).
-std::vector<Vector6d> hand_velocities(const PoseStream& hand, const std::vector<double>& times) {
-  const double h = kVelocityHalfWidthPeriods * invariants::median_period(hand);
+std::vector<Vector6d> hand_velocities(const PoseStream& hand, double period,
+                                      const std::vector<double>& times) {
+  const double h = kVelocityHalfWidthPeriods * period;
   std::vector<Vector6d> out(times.size());
   for (std::size_t i = 0; i < times.size(); ++i) {
     const double a = std::max(hand.front(), times[i] - h);
@@ -144,20 +169,39 @@ std::pair<double, double> mad_sigmas(const std::vector<Vector6d>& r,
 
 }  // namespace
 
-LogNoise log_noise(const PoseStream& hand, const PoseStream& eye, const Correspondences& c,
+HandLog::HandLog(const PoseStream& hand, const CalibrateOptions& o,
+                 const std::vector<std::size_t>* outliers)
+    : stream(hand), model(hand), period(invariants::median_period(hand)) {
+  gap = o.max_gap > 0 ? o.max_gap : o.gap_factor * period;  // gap_threshold()
+  if (o.alignment.outlier_threshold > 0) {
+    std::vector<std::size_t> removed;
+    if (!outliers) {
+      removed = invariants::reject_outlier_poses(hand, o.alignment.outlier_threshold,
+                                                 o.alignment.max_gap, o.alignment.max_gap_factor)
+                    .removed;
+    }
+    const std::vector<std::size_t>& r = outliers ? *outliers : removed;
+    if (!r.empty()) outlier.assign(hand.size(), 0);
+    for (std::size_t i : r) outlier[i] = 1;
+  }
+  jitter = o.model_stamp_jitter ? stamp_jitter(hand) : 0;
+  // Pose noise from the components orthogonal to the velocity when hand jitter is modelled
+  // (push_components); without jitter from all components (bit-identical results).
+  var = hand_noise(hand, gap, jitter > 0, thread_count(o));
+}
+
+LogNoise log_noise(const HandLog& hand, const PoseStream& eye, const Correspondences& c,
                    double tau0, const CalibrateOptions& o) {
   LogNoise n;
   n.jitter_eye = o.model_stamp_jitter ? stamp_jitter(eye) : 0;
-  n.jitter_hand = o.model_stamp_jitter ? stamp_jitter(hand) : 0;
+  n.jitter_hand = hand.jitter;
   n.hand_velocity.assign(c.eye_index.size(), Vector6d::Zero());
   if (n.jitter()) {
     std::vector<double> times(c.eye_index.size());
     for (std::size_t i = 0; i < times.size(); ++i) times[i] = eye.t[c.eye_index[i]] + tau0;
-    n.hand_velocity = hand_velocities(hand, times);
+    n.hand_velocity = hand_velocities(hand.stream, hand.period, times);
   }
-  // Pose noise from the components orthogonal to the velocity when hand jitter is modelled
-  // (push_components); without jitter from all components (bit-identical results).
-  n.hand_var = hand_noise(hand, gap_threshold(hand, o.max_gap, o.gap_factor), n.jitter_hand > 0);
+  n.hand_var = hand.var;
   return n;
 }
 

@@ -1,7 +1,5 @@
-// Steps 3-5 of calibrate(): the joint Ceres refinement of (X, W, tau) over the eye samples, the
+// Steps 3-5 of calibrate(): the joint refinement of (X, W, tau) over the eye samples, the
 // inlier gate between its two stages, and the answer's covariance and residuals (calibrate.h).
-#include <ceres/ceres.h>
-
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -15,76 +13,19 @@ namespace axxb::calibrate {
 
 namespace detail {
 
-StageOutput run_stage(const std::string& name, const HandModel& hand, const PoseStream& eye,
-                      const std::vector<std::size_t>& idx, RobustLoss loss, const NoiseModel& noise,
-                      const std::vector<Vector6d>& vel, const CalibrateOptions& o, Params* p,
-                      bool covariance) {
-  StageOutput out;
-  out.info.name = name;
-  out.info.loss = to_string(loss);
-  out.info.residual_blocks = idx.size();
-  out.info.sigma_rotation = noise.total_sigma_r();
-  out.info.sigma_translation = noise.total_sigma_t();
-
-  ceres::Problem problem;
-  ceres::LossFunction* lf = nullptr;
-  // Ceres applies the loss to the squared norm s = |r|^2; both losses are quadratic below
-  // s = loss_scale^2.
-  if (loss == RobustLoss::kHuber) lf = new ceres::HuberLoss(o.loss_scale);
-  if (loss == RobustLoss::kCauchy) lf = new ceres::CauchyLoss(o.loss_scale);
-  for (std::size_t i = 0; i < idx.size(); ++i) {
-    const std::size_t k = idx[i];
-    problem.AddResidualBlock(new EyeCost(&hand, eye.pose[k].inverse(), eye.t[k], noise, vel[i]), lf,
-                             p->x, p->w, p->tau);
-  }
-  problem.SetManifold(p->x, new Se3RightManifold);
-  problem.SetManifold(p->w, new Se3RightManifold);
-  if (!o.refine_time_offset) problem.SetParameterBlockConstant(p->tau);
-
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = o.max_iterations;
-  so.num_threads = 1;
-  // Tight tolerances: exact data must come back to ~1e-9; each iteration is cheap.
-  so.function_tolerance = 1e-14;
-  so.gradient_tolerance = 1e-16;
-  so.parameter_tolerance = 1e-12;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  out.info.iterations = static_cast<int>(summary.iterations.size()) - 1;
-  out.info.initial_cost = summary.initial_cost;
-  out.info.final_cost = summary.final_cost;
-  out.info.converged = summary.termination_type == ceres::CONVERGENCE;
-  out.info.termination = summary.message;
-  out.solver_ok = summary.IsSolutionUsable();
-  if (!out.solver_ok || !covariance) return out;
-
-  ceres::Covariance::Options co;
-  co.algorithm_type = ceres::DENSE_SVD;
-  co.num_threads = 1;
-  ceres::Covariance cov(co);
-  // tau's standard error comes from uncertainty.cc, not from here.
-  const std::vector<std::pair<const double*, const double*>> blocks = {{p->x, p->x}, {p->w, p->w}};
-  if (!cov.Compute(blocks, &problem)) return out;
-  Eigen::Matrix<double, 6, 6, Eigen::RowMajor> C;
-  if (cov.GetCovarianceBlockInTangentSpace(p->x, p->x, C.data())) out.cov_X = Matrix6d(C);
-  if (cov.GetCovarianceBlockInTangentSpace(p->w, p->w, C.data())) out.cov_W = Matrix6d(C);
-  return out;
-}
-
 namespace {
 
 // The state the stages of one refinement share.
 struct Refinement {
-  Refinement(const PoseStream& hand, const PoseStream& eye_in, const CalibrateOptions& opt,
+  Refinement(const HandLog& hand, const PoseStream& eye_in, const CalibrateOptions& opt,
              Correspondences corr)
-      : eye(eye_in), o(opt), c(std::move(corr)), model(hand) {}
+      : eye(eye_in), o(opt), c(std::move(corr)), model(hand.model), hand_period(hand.period) {}
 
   const PoseStream& eye;
   const CalibrateOptions& o;
   Correspondences c;  // at the initial offset, hand-outlier neighbours removed
-  HandModel model;
+  const HandModel& model;
+  double hand_period;  // s
   LogNoise log;
   Params p{};
   NoiseModel noise;
@@ -139,10 +80,10 @@ std::optional<Error> inlier_gate(Refinement* f) {
 
 // The honest covariances (CalibrateOptions::correlated_covariance): the Loewner maximum of the
 // i.i.d. ones and the Bartlett-kernel sandwich (hac.cc), tau's std the larger of the two.
-void correlated_covariances(const Refinement& f, Calibration* cal) {
+void correlated_covariances(const Refinement& f, const SampleScores& scores, Calibration* cal) {
   CovarianceEstimator& e = cal->diagnostics.covariance_estimator;
-  const HacCovariance hac = hac_covariance(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity,
-                                           f.p, f.o.refine_time_offset, f.o.covariance_bandwidth);
+  const HacCovariance hac =
+      hac_covariance(scores, f.hand_period, f.o.refine_time_offset, f.o.covariance_bandwidth);
   if (!hac.ok || !cal->covariance_iid || !cal->covariance_W_iid) {
     cal->diagnostics.warnings.push_back(
         "the correlation-robust covariance failed: the i.i.d. one is reported");
@@ -175,10 +116,10 @@ void correlated_covariances(const Refinement& f, Calibration* cal) {
 
 // tau's standard error without the correlation model: the larger of the neighbour sandwich and
 // the block refits (each misses what the other sees; uncertainty.cc).
-void iid_time_offset_std(const Refinement& f, Calibration* cal) {
-  const double sandwich =
-      std::sqrt(sandwich_tau_variance(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity, f.p));
-  const double blocks = block_tau_std(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity, f.p);
+void iid_time_offset_std(const Refinement& f, const SampleScores& scores, Calibration* cal) {
+  const double sandwich = std::sqrt(sandwich_tau_variance(scores));
+  const double blocks =
+      block_tau_std(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity, f.p, thread_count(f.o));
   cal->diagnostics.time_offset_std_sandwich = sandwich;
   cal->diagnostics.time_offset_std_blocks = blocks;
   cal->time_offset_std_iid = std::isfinite(blocks) ? std::max(sandwich, blocks) : sandwich;
@@ -201,7 +142,7 @@ std::optional<Error> inlier_stage(Refinement* f, Calibration* cal) {
   if (s.cov_X) cal->covariance = cal->covariance_iid = *s.cov_X * factor;
   if (s.cov_W) cal->covariance_W = cal->covariance_W_iid = *s.cov_W * factor;
   if (o.compute_covariance && !cal->covariance) {
-    cal->diagnostics.warnings.push_back("ceres::Covariance failed: no covariance for X");
+    cal->diagnostics.warnings.push_back("the information matrix is singular: no covariance for X");
   }
   if (cal->covariance) cal->diagnostics.covariance_estimator.name = "iid";
   return std::nullopt;
@@ -211,10 +152,14 @@ std::optional<Error> inlier_stage(Refinement* f, Calibration* cal) {
 // versions of the covariances.
 void uncertainty_stage(const Refinement& f, Calibration* cal) {
   const CalibrateOptions& o = f.o;
-  if (o.compute_covariance && o.refine_time_offset) iid_time_offset_std(f, cal);
-  if (o.compute_covariance && o.correlated_covariance && cal->covariance) {
-    correlated_covariances(f, cal);
-  }
+  const bool tau_std = o.compute_covariance && o.refine_time_offset;
+  const bool hac = o.compute_covariance && o.correlated_covariance && cal->covariance;
+  if (!tau_std && !hac) return;
+  // One pass over the inliers for both sandwiches.
+  const SampleScores scores =
+      sample_scores(f.model, f.eye, f.inliers, f.noise, f.inlier_velocity, f.p, thread_count(o));
+  if (tau_std) iid_time_offset_std(f, scores, cal);
+  if (hac) correlated_covariances(f, scores, cal);
 }
 
 // The answer: the estimate, its residual statistics and the per-sample trace.
@@ -264,22 +209,18 @@ Error too_few_correspondences(const Correspondences& c, double tau, std::size_t 
 
 }  // namespace detail
 
-Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
-                           const InitialGuess& initial, const CalibrateOptions& o) {
-  detail::check_options(o);
-  hand.validate();
-  eye.validate();
-  detail::require(std::isfinite(initial.time_offset), "initial time offset must be finite",
-                  initial.time_offset);
+Result<Calibration> detail::refine_on(const HandLog& hand, const PoseStream& eye,
+                                      const InitialGuess& initial, const CalibrateOptions& o,
+                                      const Correspondences* c0) {
   const auto t0 = std::chrono::steady_clock::now();
   const double tau0 = initial.time_offset;
 
   Calibration cal;
   CalibrationDiagnostics& d = cal.diagnostics;
   detail::StageClock clock(&d.stage_seconds);
-  detail::Refinement f(hand, eye, o, correspond(hand, eye, tau0, o.max_gap, o.gap_factor));
-  f.c =
-      detail::drop_near_hand_outliers(hand, eye, std::move(f.c), tau0, o, &d.dropped_hand_outlier);
+  detail::Refinement f(hand, eye, o,
+                       c0 ? *c0 : detail::correspond_with_gap(hand.stream, eye, tau0, hand.gap));
+  f.c = detail::drop_near_hand_outliers(hand, eye, std::move(f.c), tau0, &d.dropped_hand_outlier);
   d.eye_samples = eye.size();
   d.correspondences = cal.correspondences = f.c.eye_index.size();
   d.dropped_outside = f.c.dropped_outside;
@@ -311,6 +252,25 @@ Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
   d.total_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   detail::progress(o, "done", 1.0);
   return cal;
+}
+
+Result<Calibration> refine(const PoseStream& hand, const PoseStream& eye,
+                           const InitialGuess& initial, const CalibrateOptions& o) {
+  detail::check_options(o);
+  hand.validate();
+  eye.validate();
+  detail::require(std::isfinite(initial.time_offset), "initial time offset must be finite",
+                  initial.time_offset);
+  std::map<std::string, double> seconds;
+  detail::StageClock clock(&seconds);
+  const detail::HandLog log(hand, o);
+  clock.lap("correspond");
+  Result<Calibration> r = detail::refine_on(log, eye, initial, o);
+  if (r.ok()) {
+    for (const auto& [k, v] : seconds) r->diagnostics.stage_seconds[k] += v;
+    r->diagnostics.total_seconds += seconds["correspond"];
+  }
+  return r;
 }
 
 }  // namespace axxb::calibrate

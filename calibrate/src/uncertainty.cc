@@ -21,30 +21,48 @@ namespace axxb::calibrate::detail {
 // This neighbour sandwich and block_tau_std below are the estimate for residuals independent
 // beyond neighbouring samples (time_offset_std_iid); with correlated_covariance the Bartlett-
 // kernel sandwich over eye-time lags (hac.cc) widens it, and this one stays a floor.
-double sandwich_tau_variance(const HandModel& hand, const PoseStream& eye,
-                             const std::vector<std::size_t>& idx, const NoiseModel& noise,
-                             const std::vector<Vector6d>& vel, const Params& p) {
+// Eye samples per chunk of sample_scores: fixed (never derived from the thread count), so that H
+// is summed in the same order for any thread count.
+constexpr std::size_t kScoreChunk = 1024;
+
+SampleScores sample_scores(const HandModel& hand, const PoseStream& eye,
+                           const std::vector<std::size_t>& idx, const NoiseModel& noise,
+                           const std::vector<Vector6d>& vel, const Params& p, int threads) {
   const Se3d X = from_parameters(p.x), W = from_parameters(p.w);
-  Eigen::Matrix<double, 13, 13> H = Eigen::Matrix<double, 13, 13>::Zero();
-  std::vector<Eigen::Matrix<double, 13, 1>> g(idx.size());
-  std::vector<std::size_t> seg(idx.size());
-  for (std::size_t i = 0; i < idx.size(); ++i) {
-    const std::size_t k = idx[i];
-    seg[i] = invariants::segment_index(*hand.stream, eye.t[k] + p.tau[0]);
+  SampleScores s;
+  const std::size_t n = idx.size();
+  s.g.resize(n);
+  s.t.resize(n);
+  s.segment.resize(n);
+  const std::size_t chunks = (n + kScoreChunk - 1) / kScoreChunk;
+  std::vector<Eigen::Matrix<double, 13, 13>> H(chunks, Eigen::Matrix<double, 13, 13>::Zero());
+  parallel_for(chunks, threads, [&](std::size_t c) {
     Eigen::Matrix<double, 6, 13> J;
-    const Vector6d r = detail::eye_residual(hand, eye.pose[k].inverse(), eye.t[k], noise, vel[i], X,
-                                            W, p.tau[0], &J);
-    H += J.transpose() * J;
-    g[i] = J.transpose() * r;
-  }
+    for (std::size_t i = c * kScoreChunk; i < std::min(n, (c + 1) * kScoreChunk); ++i) {
+      const std::size_t k = idx[i];
+      s.t[i] = eye.t[k];
+      s.segment[i] = invariants::segment_index(*hand.stream, eye.t[k] + p.tau[0]);
+      const Vector6d r =
+          eye_residual(hand, eye.pose[k].inverse(), eye.t[k], noise, vel[i], X, W, p.tau[0], &J);
+      H[c].noalias() += J.transpose() * J;
+      s.g[i].noalias() = J.transpose() * r;
+    }
+  });
+  for (const auto& h : H) s.H += h;
+  return s;
+}
+
+double sandwich_tau_variance(const SampleScores& s) {
+  const std::vector<Eigen::Matrix<double, 13, 1>>& g = s.g;
+  const std::vector<std::size_t>& seg = s.segment;
   Eigen::Matrix<double, 13, 13> G = Eigen::Matrix<double, 13, 13>::Zero();
-  for (std::size_t i = 0; i < idx.size(); ++i) {
+  for (std::size_t i = 0; i < g.size(); ++i) {
     G += g[i] * g[i].transpose();
-    for (std::size_t j = i + 1; j < idx.size() && seg[j] <= seg[i] + 1; ++j) {
+    for (std::size_t j = i + 1; j < g.size() && seg[j] <= seg[i] + 1; ++j) {
       G += g[i] * g[j].transpose() + g[j] * g[i].transpose();
     }
   }
-  const Eigen::FullPivLU<Eigen::Matrix<double, 13, 13>> lu(H);
+  const Eigen::FullPivLU<Eigen::Matrix<double, 13, 13>> lu(s.H);
   if (!lu.isInvertible()) return std::numeric_limits<double>::quiet_NaN();
   const Eigen::Matrix<double, 13, 13> Hi = lu.inverse();
   return (Hi * G * Hi)(12, 12);
@@ -76,12 +94,13 @@ constexpr double kBlockStepTol = 1e-10;
 // kinks. It leaves out X and W's share (the sandwich has it). NaN for fewer than 4 blocks.
 double block_tau_std(const HandModel& hand, const PoseStream& eye,
                      const std::vector<std::size_t>& idx, const NoiseModel& noise,
-                     const std::vector<Vector6d>& vel, const Params& p) {
+                     const std::vector<Vector6d>& vel, const Params& p, int threads) {
   const std::size_t K = std::min(kMaxBlocks, idx.size() / kMinBlockSamples);
   if (K < kMinBlocks) return std::numeric_limits<double>::quiet_NaN();
   const Se3d X = from_parameters(p.x), W = from_parameters(p.w);
-  std::vector<double> tau_b, h_b;
-  for (std::size_t b = 0; b < K; ++b) {
+  // Each block's fit is its own (kept per block, collected in block order below).
+  std::vector<double> fit_tau(K), fit_h(K);
+  parallel_for(K, threads, [&](std::size_t b) {
     const std::size_t lo = b * idx.size() / K, hi = (b + 1) * idx.size() / K;
     double tau = p.tau[0], h = 0;
     for (int it = 0; it < kBlockIterations; ++it) {
@@ -100,9 +119,14 @@ double block_tau_std(const HandModel& hand, const PoseStream& eye,
       tau += step;
       if (std::abs(step) < kBlockStepTol) break;
     }
-    if (h > 0 && std::isfinite(tau)) {
-      tau_b.push_back(tau);
-      h_b.push_back(h);
+    fit_tau[b] = tau;
+    fit_h[b] = h;
+  });
+  std::vector<double> tau_b, h_b;
+  for (std::size_t b = 0; b < K; ++b) {
+    if (fit_h[b] > 0 && std::isfinite(fit_tau[b])) {
+      tau_b.push_back(fit_tau[b]);
+      h_b.push_back(fit_h[b]);
     }
   }
   if (tau_b.size() < kMinBlocks) return std::numeric_limits<double>::quiet_NaN();

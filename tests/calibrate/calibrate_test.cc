@@ -320,6 +320,47 @@ TEST(Calibrate, BadOptionsThrow) {
   one.t = {0};
   one.pose = {Se3d()};
   EXPECT_THROW((void)calibrate(one, to_stream(s.eye)), InvalidArgument);
+  o = {};
+  o.threads = -1;
+  EXPECT_THROW((void)calibrate(to_stream(s.hand), to_stream(s.eye), o), InvalidArgument);
+}
+
+// The sums over eye samples run over fixed chunks added in order and the halves are independent,
+// so every number of the answer is the same for any thread count (not merely close). The log is
+// long enough (2400 eye samples) for several chunks per stage, and noisy, with stamp jitter and
+// outliers, so that every path (robust loss, gate, jitter model, halves) runs.
+TEST(Calibrate, ThreadCountDoesNotChangeABit) {
+  sim::SimulationOptions so;
+  so.seed = 23;
+  so.hand.duration = so.eye.duration = 80;
+  so.eye.jitter_std = 0.002;
+  so.hand.outlier_fraction = 0.005;
+  const sim::SimulationResult& s = simulated("threads", so);
+  const PoseStream hand = to_stream(s.hand), eye = to_stream(s.eye);
+  std::vector<Calibration> c;
+  for (int threads : {1, 2, 3}) {
+    CalibrateOptions o;
+    o.threads = threads;
+    c.push_back(run(hand, eye, o));
+  }
+  for (std::size_t i = 1; i < c.size(); ++i) {
+    EXPECT_EQ(c[i].X.matrix(), c[0].X.matrix());
+    EXPECT_EQ(c[i].W.matrix(), c[0].W.matrix());
+    EXPECT_EQ(c[i].time_offset, c[0].time_offset);
+    EXPECT_EQ(c[i].time_offset_std, c[0].time_offset_std);
+    ASSERT_TRUE(c[i].covariance && c[0].covariance);
+    EXPECT_EQ(*c[i].covariance, *c[0].covariance);
+    EXPECT_EQ(*c[i].covariance_iid, *c[0].covariance_iid);
+    EXPECT_EQ(c[i].inliers, c[0].inliers);
+    ASSERT_TRUE(c[i].halves && c[0].halves);
+    EXPECT_EQ(c[i].halves->d2, c[0].halves->d2);
+    EXPECT_EQ(c[i].halves->tau_z, c[0].halves->tau_z);
+    ASSERT_EQ(c[i].diagnostics.stages.size(), c[0].diagnostics.stages.size());
+    for (std::size_t k = 0; k < c[0].diagnostics.stages.size(); ++k) {
+      EXPECT_EQ(c[i].diagnostics.stages[k].final_cost, c[0].diagnostics.stages[k].final_cost);
+      EXPECT_EQ(c[i].diagnostics.stages[k].iterations, c[0].diagnostics.stages[k].iterations);
+    }
+  }
 }
 
 }  // namespace

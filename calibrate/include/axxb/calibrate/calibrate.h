@@ -23,7 +23,8 @@
 //     (invariants/stream.h); W0 = chordal mean of Q_k X^-1 P(s_k + tau)^-1 (rotation: SVD
 //     projection of the summed matrices; translation: the mean); eye samples next to an outlier
 //     hand pose are left out (an interpolated spike is a wrong regressor, not a noisy residual);
-//  4. joint refinement with Ceres of (X, W, tau) on right-perturbation SE(3) manifolds: residual
+//  4. joint Levenberg-Marquardt refinement of (X, W, tau) on right-perturbation SE(3) manifolds:
+//  residual
 //     of eye sample k, with E_k = Q_k^-1 W P(s_k + tau) X,
 //       r_k = (log(R_{E_k}) / sigma_r(u_k), t_{E_k} / sigma_t(u_k)),
 //       sigma^2(u) = sigma_eye^2 + ((1 - u)^2 + u^2) sigma_hand^2,
@@ -37,10 +38,10 @@
 //     P(s_k + tau) interpolated inside the cost so that tau has a derivative. Three stages: a
 //     Cauchy loss with sigmas from the residual MAD; inliers = whitened |r_k| <= inlier_threshold
 //     with re-estimated sigmas; a final least-squares solve on the inliers. Covariances of X and
-//     W from ceres::Covariance, scaled by the a-posteriori variance factor (covariance_iid);
-//     tau's standard error from the sandwich estimator and block refits; by default all three
-//     widened for residuals correlated in time by a Bartlett-kernel sandwich of the scores
-//     (Calibration::covariance, time_offset_std; docs/uncertainty.md).
+//     W from the inverse information of the final stage, scaled by the a-posteriori variance factor
+//     (covariance_iid); tau's standard error from the sandwich estimator and block refits; by
+//     default all three widened for residuals correlated in time by a Bartlett-kernel sandwich of
+//     the scores (Calibration::covariance, time_offset_std; docs/uncertainty.md).
 //  4b. split-half agreement: both halves of the eye log refitted from the answer
 //     (Calibration::halves, CalibrateOptions::split_halves).
 //  5. residual RMS (rotation deg, translation in the input length unit) and inlier counts;
@@ -110,7 +111,7 @@ struct CalibrateOptions {
   /// probability 3.4e-4).
   double inlier_threshold = 5.0;
   int max_iterations = 100;
-  /// Compute the covariances of X and tau (ceres::Covariance).
+  /// Compute the covariances of X and tau (the inverse information of the final stage).
   bool compute_covariance = true;
   /// Let the covariances (Calibration::covariance, covariance_W, time_offset_std) account for
   /// residuals correlated in time: a Bartlett-kernel (Newey-West) sandwich of the final stage's
@@ -125,6 +126,10 @@ struct CalibrateOptions {
   /// and report their agreement in Calibration::halves (costs two refinements, no alignment
   /// or initial estimate: ~40-60 % of calibrate()'s time).
   bool split_halves = true;
+  /// Threads for the sums over eye samples of the refinement and for the two split halves
+  /// (std::thread); 0: std::thread::hardware_concurrency(). The answer is bit-identical for any
+  /// count (the sums run over fixed chunks added in order). Must be >= 0.
+  int threads = 0;
   /// Fewer correspondences than this (or inliers in the final stage): kTooFewSamples.
   std::size_t min_correspondences = 20;
   /// Lower bounds (rad, length unit) of the estimated noise sigmas used for whitening, so
@@ -198,7 +203,7 @@ struct CorrespondenceStage {
 /// "code: message" of an error ("" when there is none).
 std::string describe(const std::optional<Error>& error);
 
-/// One Ceres stage.
+/// One Levenberg-Marquardt stage of the refinement.
 struct RefineStage {
   std::string name;  ///< "robust", "inliers"
   std::string loss;
@@ -206,7 +211,7 @@ struct RefineStage {
   int iterations = 0;
   double initial_cost = 0, final_cost = 0;
   bool converged = false;
-  std::string termination;       ///< Ceres' message
+  std::string termination;       ///< why it stopped (tolerance reached, iteration cap)
   double sigma_rotation = 0;     ///< whitening used (rad)
   double sigma_translation = 0;  ///< whitening used (length unit)
 };
@@ -370,8 +375,9 @@ struct Calibration {
 /// initial routes refuse (the message holds both reasons) or the convention check's closed-form
 /// fit finds the motion degenerate; kInconsistent when a log is stored inverted (kCheck; the
 /// message names --invert-eye / --invert-hand) or no X can relate the motions; kSolverFailure
-/// when Ceres fails; kNotDetermined when a verdict check fails (the message lists each failed
-/// check with its advice; Calibration::verdict.refusal("X")), unless options.force.
+/// when the residuals are not finite at the start of a stage; kNotDetermined when a verdict check
+/// fails (the message lists each failed check with its advice; Calibration::verdict.refusal("X")),
+/// unless options.force.
 [[nodiscard]] Result<Calibration> calibrate(const PoseStream& hand, const PoseStream& eye,
                                             const CalibrateOptions& options = {});
 
