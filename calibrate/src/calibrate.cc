@@ -98,6 +98,7 @@ Result<Calibration> calibrate(const PoseStream& hand_in, const PoseStream& eye_i
   detail::progress(o, "time alignment", 0.0);
   invariants::TimeAlignmentOptions ao = o.alignment;
   ao.estimate_drift = false;
+  ao.threads = detail::thread_count(o);
   Result<invariants::TimeAlignment> al = invariants::estimate_time_offset(hand_in, eye_in, ao);
   if (!al.ok()) return with_context(al.error(), "time alignment");
   const double tau0 = al->offset;

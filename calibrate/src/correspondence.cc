@@ -109,6 +109,8 @@ Correspondences correspond(const PoseStream& hand, const PoseStream& eye, double
 Correspondences detail::correspond_with_gap(const PoseStream& hand, const PoseStream& eye,
                                             double tau, double gap) {
   Correspondences c;
+  c.eye_index.reserve(eye.size());
+  c.hand_pose.reserve(eye.size());
   invariants::StreamCursor cursor(hand);
   for (std::size_t k = 0; k < eye.size(); ++k) {
     const double th = eye.t[k] + tau;

@@ -20,6 +20,8 @@ namespace {
 // The eye samples of eye with first_half ? t < split : t >= split.
 PoseStream half_of(const PoseStream& eye, double split, bool first_half) {
   PoseStream h;
+  h.t.reserve(eye.size() / 2 + 1);
+  h.pose.reserve(eye.size() / 2 + 1);
   for (std::size_t k = 0; k < eye.size(); ++k) {
     if ((eye.t[k] < split) == first_half) {
       h.t.push_back(eye.t[k]);

@@ -6,11 +6,13 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <exception>
 #include <memory>
 #include <mutex>
 #include <numeric>
 #include <optional>
 #include <sstream>
+#include <thread>
 
 #include "axxb/invariants/zncc.h"
 
@@ -73,6 +75,29 @@ void validate_options(const TimeAlignmentOptions& o) {
   if (o.segments < 1) throw InvalidArgument("time alignment: segments must be >= 1");
   require_positive(o.min_segment_duration, "min_segment_duration");
   if (!(o.fft_threshold >= 0)) throw InvalidArgument("time alignment: fft_threshold must be >= 0");
+  if (o.threads < 1) throw InvalidArgument("time alignment: threads must be >= 1");
+}
+
+// a() and b(), on two threads when threads >= 2 (they must not share mutable state); an
+// exception of either is rethrown here.
+template <typename A, typename B>
+void side_by_side(int threads, A&& a, B&& b) {
+  if (threads < 2) {
+    a();
+    b();
+    return;
+  }
+  std::exception_ptr thrown;
+  std::thread t([&] {
+    try {
+      a();
+    } catch (...) {
+      thrown = std::current_exception();
+    }
+  });
+  b();  // if b throws, t still has to be joined
+  t.join();
+  if (thrown) std::rethrow_exception(thrown);
 }
 
 // Evaluates the windowed invariant g(s) of one stream at arbitrary times, with the gap mask.
@@ -193,10 +218,11 @@ class FftCorrelator {
   FftCorrelator(const FftCorrelator&) = delete;
   FftCorrelator& operator=(const FftCorrelator&) = delete;
 
-  // Spectrum of x zero-padded to n.
-  std::vector<std::complex<double>> spectrum(const std::vector<double>& x) {
+  // Spectrum of x zero-padded to n, x[i] = f(i) for i < m.
+  template <typename F>
+  std::vector<std::complex<double>> spectrum(std::size_t m, F&& f) {
     std::fill(real_.get(), real_.get() + n_, 0.0);
-    std::copy(x.begin(), x.end(), real_.get());
+    for (std::size_t i = 0; i < m; ++i) real_[i] = f(i);
     fftw_execute(forward_);
     std::vector<std::complex<double>> out(nc_);
     for (std::size_t k = 0; k < nc_; ++k) out[k] = {spec_[k][0], spec_[k][1]};
@@ -230,26 +256,35 @@ std::vector<double> zncc_fft(const SampledSignal& a, const SampledSignal& b, lon
   // Centre on the global means first: the per-lag variances are then differences of numbers of
   // the same size as the result, not of numbers mean^2 larger.
   const SignalStats sa = signal_stats(a), sb = signal_stats(b);
-  std::vector<double> a0(na), a1(na), a2(na), b0(nb), b1(nb), b2(nb);
-  for (std::size_t i = 0; i < na; ++i) {
-    const double m = a.valid[i] ? 1.0 : 0.0, x = a.valid[i] ? a.value[i] - sa.mean : 0.0;
-    a0[i] = m;
-    a1[i] = x;
-    a2[i] = x * x;
-  }
-  for (std::size_t j = 0; j < nb; ++j) {
-    const double m = b.valid[j] ? 1.0 : 0.0, y = b.valid[j] ? b.value[j] - sb.mean : 0.0;
-    b0[j] = m;
-    b1[j] = y;
-    b2[j] = y * y;
-  }
+  // Each signal's mask (0), centred value (1) and its square (2), written straight into the FFT
+  // buffer; the spectra are made in an order that frees each as soon as its last correlation is
+  // done (at most four at a time, instead of six spectra and six input copies: the largest
+  // allocation of calibrate on long logs).
+  const auto x_of = [](const SampledSignal& s, double mean, int power) {
+    return [&s, mean, power](std::size_t i) {
+      if (!s.valid[i]) return 0.0;
+      const double x = s.value[i] - mean;
+      return power == 0 ? 1.0 : (power == 1 ? x : x * x);
+    };
+  };
   const std::size_t n = good_fft_size(na + nb - 1);
   FftCorrelator fft(n);
-  const auto A0 = fft.spectrum(a0), A1 = fft.spectrum(a1), A2 = fft.spectrum(a2);
-  const auto B0 = fft.spectrum(b0), B1 = fft.spectrum(b1), B2 = fft.spectrum(b2);
-  const std::vector<double> cnt = fft.correlate(A0, B0), s_a = fft.correlate(A1, B0),
-                            s_aa = fft.correlate(A2, B0), s_b = fft.correlate(A0, B1),
-                            s_bb = fft.correlate(A0, B2), s_ab = fft.correlate(A1, B1);
+  std::vector<std::complex<double>> B0 = fft.spectrum(nb, x_of(b, sb.mean, 0));
+  std::vector<std::complex<double>> A0 = fft.spectrum(na, x_of(a, sa.mean, 0));
+  const std::vector<double> cnt = fft.correlate(A0, B0);
+  std::vector<std::complex<double>> A1 = fft.spectrum(na, x_of(a, sa.mean, 1));
+  const std::vector<double> s_a = fft.correlate(A1, B0);
+  std::vector<std::complex<double>> A2 = fft.spectrum(na, x_of(a, sa.mean, 2));
+  const std::vector<double> s_aa = fft.correlate(A2, B0);
+  A2 = {};
+  B0 = {};
+  std::vector<std::complex<double>> B1 = fft.spectrum(nb, x_of(b, sb.mean, 1));
+  const std::vector<double> s_b = fft.correlate(A0, B1);
+  const std::vector<double> s_ab = fft.correlate(A1, B1);
+  A1 = {};
+  B1 = {};
+  const std::vector<double> s_bb = fft.correlate(A0, fft.spectrum(nb, x_of(b, sb.mean, 2)));
+  A0 = {};
   // Variances below this are rounding noise of the FFT (absolute error ~ eps n max|x|^2).
   const double floor_a = 1e-10 * sa.std * sa.std, floor_b = 1e-10 * sb.std * sb.std;
   std::vector<double> c(static_cast<std::size_t>(lag_max - lag_min + 1));
@@ -863,10 +898,17 @@ Result<TimeAlignment> estimate_time_offset(const PoseStream& hand_in, const Pose
   std::vector<std::size_t> hand_removed;
   std::size_t eye_out = 0;
   if (options.outlier_threshold > 0) {
-    OutlierRejection h = reject_outlier_poses(hand_in, options.outlier_threshold, options.max_gap,
-                                              options.max_gap_factor);
-    OutlierRejection e = reject_outlier_poses(eye_in, options.outlier_threshold, options.max_gap,
-                                              options.max_gap_factor);
+    OutlierRejection h, e;
+    side_by_side(
+        options.threads,
+        [&] {
+          h = reject_outlier_poses(hand_in, options.outlier_threshold, options.max_gap,
+                                   options.max_gap_factor);
+        },
+        [&] {
+          e = reject_outlier_poses(eye_in, options.outlier_threshold, options.max_gap,
+                                   options.max_gap_factor);
+        });
     hand_removed = std::move(h.removed);
     eye_out = e.removed.size();
     hand_clean = std::move(h.kept);
@@ -880,10 +922,12 @@ Result<TimeAlignment> estimate_time_offset(const PoseStream& hand_in, const Pose
     }
     // kAuto: both invariants; the rotation angle is exact, |t| only for little rotation, so with
     // real rotation the rotation signal correlates better and wins on the peak value.
-    auto [hand_rot, hand_tra] = sample_both(hand, options);
-    auto [eye_rot, eye_tra] = sample_both(eye, options);
-    const Signals rot_signals{std::move(hand_rot), std::move(eye_rot)};
-    const Signals tra_signals{std::move(hand_tra), std::move(eye_tra)};
+    std::pair<SampledSignal, SampledSignal> hs, es;
+    side_by_side(
+        options.threads, [&] { hs = sample_both(hand, options); },
+        [&] { es = sample_both(eye, options); });
+    const Signals rot_signals{std::move(hs.first), std::move(es.first)};
+    const Signals tra_signals{std::move(hs.second), std::move(es.second)};
     Result<TimeAlignment> rot =
         align_with_signal(hand, eye, options, InvariantSignal::kRotation, &rot_signals);
     Result<TimeAlignment> tra =

@@ -126,9 +126,10 @@ struct CalibrateOptions {
   /// and report their agreement in Calibration::halves (costs two refinements, no alignment
   /// or initial estimate: ~40-60 % of calibrate()'s time).
   bool split_halves = true;
-  /// Threads for the sums over eye samples of the refinement and for the two split halves
-  /// (std::thread); 0: std::thread::hardware_concurrency(). The answer is bit-identical for any
-  /// count (the sums run over fixed chunks added in order). Must be >= 0.
+  /// Threads (std::thread) for the sums over eye samples of the refinement and its covariances,
+  /// the two split halves, and the per-stream work of the time alignment (calibrate() sets
+  /// alignment.threads to it); 0: std::thread::hardware_concurrency(). The answer is
+  /// bit-identical for any count (the sums run over fixed chunks added in order). Must be >= 0.
   int threads = 0;
   /// Fewer correspondences than this (or inliers in the final stage): kTooFewSamples.
   std::size_t min_correspondences = 20;

@@ -110,6 +110,10 @@ struct TimeAlignmentOptions {
   /// that touches it (~(D + 2 dt) / h samples) with a spike, and the ZNCC is not robust to spikes:
   /// 2% outliers made every trial fail without this step (measured).
   double outlier_threshold = 6.0;
+  /// Threads (std::thread) for the per-stream work (the outlier rejection and the invariant
+  /// signals of the hand and the eye log run side by side when >= 2); the result is the same for
+  /// any count. Must be >= 1.
+  int threads = 1;
 };
 
 /// The estimated offset (and drift) with diagnostics.
