@@ -170,6 +170,27 @@ std::string format(const char* what, double value, const char* test, double tol)
   return s.str();
 }
 
+// A taken step that decreased the cost this many times more than the quadratic model predicted
+// is extended: the model's curvature along it is too high. Seen with a 1 kHz hand log, where the
+// noise weights change within each 1 ms hand segment: every step fell 1.77x below the model and
+// shortened tau's step by only 0.76, so the stages took 40 + 36 iterations (7 + 3 at 200 Hz,
+// where the ratio stays near 1.1 and nothing changes).
+constexpr double kExtrapolationRatio = 1.5;
+// The longest extension, in multiples of the step (doubling: 2, 4, 8).
+constexpr double kMaxExtrapolation = 8;
+
+// Doubles the step dx from p while the cost keeps falling (up to kMaxExtrapolation dx); *q, *cand
+// hold the step taken (p + dx on entry) and its normal equations.
+void extrapolate(const Stage& st, const Params& p, const Vector13& dx, Params* q, Normal* cand) {
+  for (double alpha = 2; alpha <= kMaxExtrapolation; alpha *= 2) {
+    const Params longer = plus(p, alpha * dx);
+    Normal n = st.evaluate(longer);
+    if (!n.finite() || !(n.cost < cand->cost)) return;
+    *q = longer;
+    *cand = std::move(n);
+  }
+}
+
 // Levenberg-Marquardt from *p (Nielsen's damping update); fills the summary fields of out and
 // returns the normal equations at the final *p.
 Normal minimize(const Stage& st, int max_iterations, Params* p, StageOutput* out) {
@@ -211,16 +232,17 @@ Normal minimize(const Stage& st, int max_iterations, Params* p, StageOutput* out
                                      predicted / cur.cost, "<=", kFunctionTolerance);
       break;
     }
-    const Params q = plus(*p, dx);
-    const Normal cand = st.evaluate(q);
-    const double actual = cur.cost - cand.cost;
-    const double ratio = predicted > 0 ? actual / predicted : -1;
+    Params q = plus(*p, dx);
+    Normal cand = st.evaluate(q);
+    const double ratio = predicted > 0 ? (cur.cost - cand.cost) / predicted : -1;
     if (!cand.finite() || !(ratio > kMinRelativeDecrease)) {
       mu *= nu;
       nu *= 2;
       continue;
     }
+    if (ratio > kExtrapolationRatio) extrapolate(st, *p, dx, &q, &cand);
     *p = q;
+    const double actual = cur.cost - cand.cost;
     const double relative = std::abs(actual) / cur.cost;
     cur = cand;
     mu *= std::max(1.0 / 3.0, 1 - std::pow(2 * ratio - 1, 3));
