@@ -1,7 +1,8 @@
 # axxb::calibrate: the end-to-end pipeline from two unsynchronized pose logs to X, the time
 # offset and W (docs/math.md 9 and 10), one source file per stage (src/pipeline.h). Ceres is used
-# only in src/refinement.cc and src/eye_model.cc; the SE(3) manifold and the robust-loss builder
-# come from the internal axxb_ceres_support (internal/CMakeLists.txt).
+# only in src/eye_model.cc (the cost function the Jacobian tests check and its manifold); the
+# refinement solves its normal equations itself (src/least_squares.cc). The SE(3) manifold
+# comes from the internal axxb_ceres_support (internal/CMakeLists.txt).
 find_package(Ceres 2.1 REQUIRED)
 axxb_add_module(calibrate
   SOURCES
@@ -10,6 +11,7 @@ axxb_add_module(calibrate
     src/initial_estimate.cc
     src/noise_model.cc
     src/refinement.cc
+    src/least_squares.cc
     src/uncertainty.cc
     src/hac.cc
     src/halves.cc

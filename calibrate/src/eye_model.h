@@ -24,7 +24,6 @@ using lie::Se3d;
 // perturbation X exp(delta), delta = (omega, v)), so that GetCovarianceBlockInTangentSpace
 // returns the covariance of delta in axxb's convention. Ceres 2.1's EigenQuaternionManifold
 // perturbs on the left, which would put the covariance in the wrong frame.
-using ceres_support::ceres_loss;
 using ceres_support::from_parameters;
 using ceres_support::Se3RightManifold;
 using ceres_support::to_parameters;

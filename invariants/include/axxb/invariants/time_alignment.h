@@ -110,6 +110,10 @@ struct TimeAlignmentOptions {
   /// that touches it (~(D + 2 dt) / h samples) with a spike, and the ZNCC is not robust to spikes:
   /// 2% outliers made every trial fail without this step (measured).
   double outlier_threshold = 6.0;
+  /// Threads (std::thread) for the per-stream work (the outlier rejection and the invariant
+  /// signals of the hand and the eye log run side by side when >= 2); the result is the same for
+  /// any count. Must be >= 1.
+  int threads = 1;
 };
 
 /// The estimated offset (and drift) with diagnostics.
@@ -130,7 +134,11 @@ struct TimeAlignment {
   std::vector<double> segment_times;    ///< centres of the segments (s, eye clock)
   std::vector<double> segment_offsets;  ///< local offset estimate of each segment (s)
   std::size_t hand_outliers = 0;        ///< hand poses removed as outliers
-  std::size_t eye_outliers = 0;         ///< eye poses removed as outliers
+  /// Their indices into the hand log as given, ascending (reject_outlier_poses' `removed`): a
+  /// caller that needs the same rejection (calibrate's refinement) reuses it instead of a second
+  /// pass over a long hand log.
+  std::vector<std::size_t> hand_outlier_index;
+  std::size_t eye_outliers = 0;  ///< eye poses removed as outliers
 };
 
 /// The hand-clock time of an eye stamp s under an estimated clock model:
