@@ -64,9 +64,11 @@ constexpr double kInitialDamping = 1e-4;
 constexpr double kMinDiagonal = 1e-6;
 constexpr double kMaxDiagonal = 1e32;
 constexpr double kMinRelativeDecrease = 1e-3;
-// The covariance is refused as rank deficient when a singular value of the whitened Jacobian is
-// below this fraction of the largest (ceres::Covariance's DENSE_SVD test, 1e-14 squared).
-constexpr double kMinSingularRatio = 1e-28;
+// The covariance is refused as rank deficient when an eigenvalue of H = J^T J is below this
+// fraction of the largest: ceres::Covariance's DENSE_SVD test on the singular values of J
+// (1e-14), squared. H's eigenvalues resolve only to ~1e-16 of the largest, so in practice this
+// is the test that H is positive definite.
+constexpr double kMinEigenvalueRatio = 1e-28;
 
 using Matrix13 = Eigen::Matrix<double, 13, 13>;
 using Vector13 = Eigen::Matrix<double, 13, 1>;
@@ -268,7 +270,7 @@ void covariances(const Normal& n, bool with_tau, StageOutput* out) {
   if (es.info() != Eigen::Success) return;
   const Eigen::VectorXd ev = es.eigenvalues();
   if (!(ev.maxCoeff() > 0) || !(ev.minCoeff() > 0) ||
-      std::sqrt(ev.minCoeff() / ev.maxCoeff()) < kMinSingularRatio) {
+      ev.minCoeff() / ev.maxCoeff() < kMinEigenvalueRatio) {
     return;
   }
   const Eigen::MatrixXd C =
