@@ -333,6 +333,16 @@ class CalibrateTest(unittest.TestCase):
             self.skipTest(str(e))
         self.check(res)
 
+    def test_threads_do_not_change_a_bit(self):
+        hand, eye = self.logs()
+        one = axxb.calibrate(hand, eye, threads=1)
+        two = axxb.calibrate(hand, eye, threads=2)
+        np.testing.assert_array_equal(one["X"]["matrix"], two["X"]["matrix"])
+        self.assertEqual(one["time_offset"], two["time_offset"])
+        np.testing.assert_array_equal(one["covariance"], two["covariance"])
+        with self.assertRaises(ValueError):
+            axxb.calibrate(hand, eye, threads=-1)
+
     def test_paths(self):
         hand, eye = self.logs()
         with tempfile.TemporaryDirectory() as d:
