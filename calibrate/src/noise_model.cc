@@ -172,7 +172,7 @@ std::pair<double, double> mad_sigmas(const std::vector<Vector6d>& r,
 HandLog::HandLog(const PoseStream& hand, const CalibrateOptions& o,
                  const std::vector<std::size_t>* outliers)
     : stream(hand), model(hand), period(invariants::median_period(hand)) {
-  gap = o.max_gap > 0 ? o.max_gap : o.gap_factor * period;  // gap_threshold()
+  gap = gap_threshold(period, o.max_gap, o.gap_factor);
   if (o.alignment.outlier_threshold > 0) {
     std::vector<std::size_t> removed;
     if (!outliers) {
