@@ -4,6 +4,11 @@
 // their ratio, the RMS 95% bound the refusal is held to and how many trials the route's verdict
 // refuses (docs/benchmarks.md, "Calibration of the predicted error"; docs/math.md 6).
 //
+// A second table holds the reported covariance of the refined answer (BatchOptions::refine, the
+// route chosen by kAuto) to the same errors: its rotation sigma sqrt(tr C_ww) against the
+// observed RMS, and the mean Mahalanobis d2 / 6 of the 6-dof error with the share inside the 95%
+// ellipsoid (chi2_6(0.95) = 12.59).
+//
 // Usage: batch_prediction [--trials N] [--quick]
 // Every trial is solved with force = true (a refused answer is still measured) and the route
 // fixed by BatchOptions::method, so that each route's prediction is held to its own error.
@@ -33,6 +38,35 @@ struct Row {
   int refused = 0;  // trials whose verdict (for this route) fails: the unforced solve refuses
   Eigen::Vector3d eigenvalues = Eigen::Vector3d::Zero();  // mean over trials
 };
+
+// The refined answer's covariance held to its error (right perturbation X exp(e)).
+struct CovarianceRow {
+  std::vector<double> sigma, observed, d2, d2_rot;
+  int inside = 0, accepted = 0;
+};
+
+CovarianceRow run_refined(const BatchDataSpec& spec, int trials, std::uint64_t seed0) {
+  constexpr double kChi2_6_95 = 12.592;
+  CovarianceRow row;
+  for (int t = 0; t < trials; ++t) {
+    const auto d = axxb::testing::make_batch_data(spec, seed0 + static_cast<std::uint64_t>(t));
+    BatchOptions o;
+    o.force = true;
+    o.refine = true;
+    const auto r = axxb::batch::solve_batch(d.A, d.B, o);
+    if (!r || !r->covariance) continue;
+    const Eigen::Matrix<double, 6, 6>& C = *r->covariance;
+    const Eigen::Matrix<double, 6, 1> e = (d.X.inverse() * r->X).log();
+    row.sigma.push_back(std::sqrt(C.topLeftCorner<3, 3>().trace()));
+    row.observed.push_back(e.head<3>().norm());
+    row.d2.push_back(e.dot(C.ldlt().solve(e)));
+    const Eigen::Vector3d w = e.head<3>();
+    row.d2_rot.push_back(w.dot(C.topLeftCorner<3, 3>().ldlt().solve(w)));
+    row.inside += row.d2.back() <= kChi2_6_95 ? 1 : 0;
+    row.accepted += r->verdict.ok() ? 1 : 0;
+  }
+  return row;
+}
 
 Row run(const BatchDataSpec& spec, BatchMethod method, bool known_noise, int trials,
         std::uint64_t seed0) {
@@ -99,6 +133,10 @@ int main(int argc, char** argv) {
       "observed RMS | observed / predicted | 95%% bound RMS | refused |\n"
       "|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::uint64_t seed = 5000;
+  std::string refined_table =
+      "| stds / k | n | s | B dropped | reported rotation sigma RMS | observed RMS | observed / "
+      "reported | rotation: mean d2 / 3 | mean d2 / 6 | inside 95% | verdict ok "
+      "|\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Setting& st : settings) {
     for (const Shape& sh : shapes) {
       BatchDataSpec spec;
@@ -118,8 +156,22 @@ int main(int argc, char** argv) {
             r.refused, r.observed.size());
         std::fflush(stdout);
       }
+      const CovarianceRow c = run_refined(spec, trials, seed);
+      double mean_d2 = 0, mean_d2_rot = 0;
+      for (double x : c.d2) mean_d2 += x / (6.0 * static_cast<double>(c.d2.size()));
+      for (double x : c.d2_rot) mean_d2_rot += x / (3.0 * static_cast<double>(c.d2.size()));
+      const double sig = axxb::lie::rms(c.sigma), obs = axxb::lie::rms(c.observed);
+      char line[256];
+      std::snprintf(
+          line, sizeof line,
+          "| %s | %zu | %.3g | %.2f | %.3e | %.3e | %.2f | %.2f | %.2f | %.0f %% | %d/%zu |\n",
+          sh.name, st.n, st.s, st.drop, sig, obs, obs / sig, mean_d2_rot, mean_d2,
+          100.0 * c.inside / static_cast<double>(c.d2.size()), c.accepted, c.d2.size());
+      refined_table += line;
       seed += 1000;
     }
   }
+  std::printf("\nRefined answer (kAuto route, refine = true), its reported covariance:\n\n%s",
+              refined_table.c_str());
   return 0;
 }
