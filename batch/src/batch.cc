@@ -773,7 +773,7 @@ std::optional<Error> refusal_of(const std::optional<Error>& refusal, const Verdi
 }
 
 // 8. Optional refinement against both Batch equations (sol->X is the chosen candidate).
-std::optional<Error> refine_solution(const Side& a, const Side& b, double L,
+std::optional<Error> refine_solution(const Side& a, const Side& b, double L, const Mismatch& mm,
                                      const BatchOptions& options, BatchSolution* sol) {
   detail::RefineProblem p;
   p.M_A = a.stats.mean;
@@ -788,6 +788,8 @@ std::optional<Error> refine_solution(const Side& a, const Side& b, double L,
       (options.noise_A ? options.noise_A->bottomRightCorner<3, 3>().trace() : 0.0) +
       (options.noise_B ? options.noise_B->bottomRightCorner<3, 3>().trace() : 0.0);
   p.noise_ratio = (rot_noise > 0 && tra_noise > 0) ? std::sqrt(tra_noise / 3 / rot_noise) : L;
+  p.mean_noise = mm.nu;
+  p.sampling = mm.w;
   Result<detail::RefineResult> r = detail::refine(sol->X, p);
   if (!r) return r.error();
   sol->X = r->X;
@@ -848,7 +850,7 @@ Result<BatchSolution> solve_batch(const std::vector<Se3d>& A, const std::vector<
   if (std::optional<Error> e = refusal_of(refusal, sol.verdict, options, &dg)) return *e;
   sol.X = dg.candidates[0].X;
   if (options.refine) {
-    if (std::optional<Error> e = refine_solution(a, b, L, options, &sol)) return *e;
+    if (std::optional<Error> e = refine_solution(a, b, L, nl.mm, options, &sol)) return *e;
   }
   record_residuals(sol.X, a, b, nl.nu, &dg);
   return sol;

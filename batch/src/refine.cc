@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace axxb::batch::detail {
@@ -47,24 +48,37 @@ ceres::CostFunction* make_cost(const Se3d& X0, const RefineProblem& p) {
   f->M_B = p.M_B;
   f->Sigma_A = p.Sigma_A;
   f->Sigma_B = p.Sigma_B;
-  // First-order noise model with unit per-axis rotational noise and noise_ratio for
-  // translation: the mean residual has variance nu (1, 1, 1, r^2, r^2, r^2); covariance entry
-  // (i, j) of (1/n) sum (x eta^T + eta x^T) has variance nu (S_ii N_jj + S_jj N_ii), and
-  // 4 nu S_ii N_ii on the diagonal. The common factor nu cancels (a-posteriori factor below).
+  // First-order model of what makes the two sides' statistics differ (docs/math.md 6): sensor
+  // noise, per-axis variance nu (1, 1, 1, r^2, r^2, r^2) on the means, which enters covariance
+  // entry (i, j) of (1/n) sum (x eta^T + eta x^T) with variance nu (S_ii N_jj + S_jj N_ii)
+  // (4 nu S_ii N_ii on the diagonal); and the Wishart fluctuation w of motions in one set only,
+  // variance w S_ii on the means and w (S_ii S_jj + S_ij^2) on the covariance entries. The
+  // common level cancels (a-posteriori factor below); w / nu sets the balance of the two
+  // equations, which unit noise alone misjudges when unmatched motions dominate.
   const double r2 = p.noise_ratio * p.noise_ratio;
+  // Neither part known (no noise estimate, equal sets, unmatched_fraction 0): unit noise.
+  const double nu = p.mean_noise > 0 || p.sampling > 0 ? p.mean_noise : 1.0;
   Vector6d N;
   N << 1, 1, 1, r2, r2, r2;
-  for (int k = 0; k < 6; ++k) f->mean_weight(k) = 1 / std::sqrt(N(k));
-  // A floor on each variance keeps the weights finite for tiny or degenerate spreads.
-  const double floor = 1e-12 * (p.Sigma_A.diagonal().cwiseProduct(N).maxCoeff() + 1e-300);
+  N *= nu;
+  const Matrix6d& S = p.Sigma_A;
+  Vector6d mean_var;
+  Eigen::Matrix<double, 21, 1> cov_var;
   int idx = 0;
   for (int i = 0; i < 6; ++i) {
+    const double Sii = std::max(S(i, i), 0.0);
+    mean_var(i) = N(i) + p.sampling * Sii;
     for (int j = i; j < 6; ++j, ++idx) {
-      const double Sii = std::max(p.Sigma_A(i, i), 0.0), Sjj = std::max(p.Sigma_A(j, j), 0.0);
-      const double var = i == j ? 4 * Sii * N(i) : Sii * N(j) + Sjj * N(i);
-      f->cov_weight(idx) = std::sqrt(p.covariance_weight / (var + floor));
+      const double Sjj = std::max(S(j, j), 0.0);
+      const double noise = i == j ? 4 * Sii * N(i) : Sii * N(j) + Sjj * N(i);
+      cov_var(idx) = noise + p.sampling * (Sii * Sjj + S(i, j) * S(i, j));
     }
   }
+  // A floor on each variance keeps the weights finite for tiny or degenerate spreads.
+  const double floor = 1e-12 * std::max(mean_var.maxCoeff(), cov_var.maxCoeff()) +
+                       std::numeric_limits<double>::min();
+  f->mean_weight = (mean_var.array() + floor).rsqrt();
+  f->cov_weight = (p.covariance_weight / (cov_var.array() + floor)).sqrt();
   return new ceres::AutoDiffCostFunction<BatchCost, kResiduals, 6>(f);
 }
 

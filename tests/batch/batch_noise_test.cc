@@ -255,6 +255,40 @@ TEST(NoisyData, RefinementCovarianceIsCalibrated) {
   EXPECT_LT(m, 12);
 }
 
+// The refinement's weights carry the same mismatch model as the calibrated prediction (sensor
+// noise and the Wishart fluctuation of unmatched motions, refine.cc): with 10 % of B unmatched
+// the refined covariance holds the 6-dof error at mean d2 / 6 ~ 1.23 with 87 % inside the 95 %
+// ellipsoid (docs/benchmarks.md, "refined" table); weighted for sensor noise alone it gave
+// 1.66 and 72 % in the same cell.
+TEST(NoisyData, RefinementCovarianceCoversWithUnmatchedMotions) {
+  constexpr int kTrials = 100;
+  constexpr double kChi2_6_95 = 12.592;
+  double mean_d2 = 0;
+  int inside = 0;
+  for (int t = 0; t < kTrials; ++t) {
+    BatchDataSpec spec;
+    spec.n = 3000;
+    spec.k = 0.195;
+    spec.stds_shape = Eigen::Vector3d(1, 1.5, 2);
+    spec.noise_B = 0.01;
+    spec.drop_B = 0.1;
+    const auto d = make_batch_data(spec, 7000 + t);
+    BatchOptions o;
+    o.force = true;
+    o.refine = true;
+    const auto r = solve_batch(d.A, d.B, o);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    ASSERT_TRUE(r->covariance.has_value());
+    const Vector6d e = (d.X.inverse() * r->X).log();
+    const double d2 = e.dot(r->covariance->ldlt().solve(e));
+    mean_d2 += d2 / (6.0 * kTrials);
+    inside += d2 <= kChi2_6_95 ? 1 : 0;
+  }
+  EXPECT_GT(mean_d2, 0.6);
+  EXPECT_LT(mean_d2, 1.45);
+  EXPECT_GE(inside, 80);
+}
+
 // The calibrated prediction (docs/math.md 6) against the observed error on sets where 1% of B
 // is missing (the default unmatched_fraction): observed / predicted RMS within 0.7-1.4 for a
 // clearly anisotropic, a near-repeated and an isotropic spread, both routes, forced. The old

@@ -112,7 +112,9 @@ struct BatchOptions {
   /// in diagnostics.forced_reason). Too few motions, failed means and rotation about a single
   /// axis (t_X undetermined) are still errors.
   bool force = false;
-  /// Refine X on the group with Ceres against both Batch equations and return its covariance.
+  /// Refine X on the group with Ceres against both Batch equations, weighted by the calibrated
+  /// prediction's mismatch model (docs/math.md 6, "Refinement and its covariance"), and return
+  /// its covariance.
   bool refine = false;
   /// Relative weight of the covariance equation against the mean equation in the refinement.
   double refine_covariance_weight = 1.0;
