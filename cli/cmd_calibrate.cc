@@ -23,6 +23,7 @@ namespace {
 
 struct CalibrateCliOptions {
   PoseInput hand, eye;
+  std::string bag;  // --bag FILE: --hand and --eye are sources in it
   std::string out;
   double max_offset = std::numeric_limits<double>::infinity();
   double window = 0.5;
@@ -43,7 +44,10 @@ int run_calibrate(const CalibrateCliOptions& o) {
   if (o.report == "-") throw InvalidArgument("--report needs a file name (the report is HTML)");
   std::vector<FileArg> outputs = {{"--out", o.out}};
   if (!o.report.empty()) outputs.push_back({"--report", o.report});
-  check_files({{"--hand", o.hand.path}, {"--eye", o.eye.path}}, outputs);
+  std::vector<FileArg> inputs = {{"--bag", o.bag}};
+  if (o.bag.empty()) inputs = {{"--hand", o.hand.path}, {"--eye", o.eye.path}};
+  check_files(inputs, outputs);
+  const std::string hand_name = input_name(o.hand), eye_name = input_name(o.eye);
   calibrate::CalibrateOptions co;
   co.window = o.window;
   co.alignment.window = o.alignment_window;
@@ -65,11 +69,11 @@ int run_calibrate(const CalibrateCliOptions& o) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
   // The poses move into the streams (one copy of each log in memory; hl and el keep their
   // warnings for the JSON).
-  calibrate::PoseStream hand = stamped_stream(std::move(hl), o.hand.path);
+  calibrate::PoseStream hand = stamped_stream(std::move(hl), hand_name);
   // Eye-to-hand: the solver's hand log is T_gripper_base (axxb/io/setup.h).
   const io::Setup setup = io::parse_setup(o.setup);
   io::hand_log_for_solver(setup, &hand.pose);
-  const calibrate::PoseStream eye = stamped_stream(std::move(el), o.eye.path);
+  const calibrate::PoseStream eye = stamped_stream(std::move(el), eye_name);
   co.conventions = calibrate::parse_convention_mode(o.conventions);
   co.caller_inverted_hand = o.hand.invert;
   co.caller_inverted_eye = o.eye.invert;
@@ -82,8 +86,8 @@ int run_calibrate(const CalibrateCliOptions& o) {
   if (!o.report.empty()) {
     progress.update("report", 1.0);
     report::ReportInfo info;
-    info.hand_name = o.hand.path;
-    info.eye_name = o.eye.path;
+    info.hand_name = hand_name;
+    info.eye_name = eye_name;
     html = report::html_report(report::compute_report_data(hand, eye, c, co), c, info);
   }
   progress.finish();  // erase the line before any warning or result is printed
@@ -103,8 +107,8 @@ int run_calibrate(const CalibrateCliOptions& o) {
 
   // The JSON shared with the Python module (report/calibration_json.h).
   report::CalibrationJsonInputs in;
-  in.hand_path = o.hand.path;
-  in.eye_path = o.eye.path;
+  in.hand_path = hand_name;
+  in.eye_path = eye_name;
   in.hand_flag = o.hand.invert;
   in.eye_flag = o.eye.invert;
   in.input_warnings = hl.warnings;
@@ -122,9 +126,14 @@ void setup_calibrate(CLI::App& app) {
       "refinement (docs/math.md 7)");
   auto o = std::make_shared<CalibrateCliOptions>();
   sub->add_option("--hand", o->hand.path,
-                  "Hand log P(t) = T_base_hand (TUM or CSV t,x,y,z,qx,qy,qz,qw)")
+                  "Hand log P(t) = T_base_hand (TUM or CSV t,x,y,z,qx,qy,qz,qw); with --bag a "
+                  "source in the bag, e.g. base_link:tool0")
       ->required();
-  sub->add_option("--eye", o->eye.path, "Eye log Q(s) = T_world_eye (TUM or CSV)")->required();
+  sub->add_option("--eye", o->eye.path,
+                  "Eye log Q(s) = T_world_eye (TUM or CSV); with --bag a source in the bag, "
+                  "e.g. /camera/pose")
+      ->required();
+  add_bag_option(sub, &o->bag, {&o->hand, &o->eye}, "--hand and --eye");
   add_pose_format_options(sub, &o->hand, "hand", "the hand log");
   add_pose_format_options(sub, &o->eye, "eye", "the eye log");
   add_out_option(sub, &o->out);

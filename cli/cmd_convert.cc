@@ -1,6 +1,7 @@
 // `axxb convert IN OUT --to FORMAT`: rewrite a pose log in another layout (TUM, xyzquat, KITTI
 // 3x4, 4x4), with the reader's repairs (sorting, duplicate stamps, normalization) applied and
-// reported, and optionally every pose inverted.
+// reported, and optionally every pose inverted. `axxb convert --bag BAG SOURCE OUT` extracts one
+// log from a ROS 1 bag (SOURCE: a pose topic or PARENT:CHILD, axxb/io/rosbag.h).
 #include <memory>
 #include <string>
 
@@ -13,6 +14,7 @@ namespace {
 
 struct ConvertOptions {
   PoseInput input;
+  std::string bag;  // --bag FILE: IN is a source in it
   std::string out;
   std::string to = "tum";
   double rate = 0;
@@ -21,29 +23,31 @@ struct ConvertOptions {
 int run_convert(const ConvertOptions& o) {
   const io::PoseFormat to = io::parse_format_name(o.to);
   if (to == io::PoseFormat::kAuto) throw InvalidArgument("--to needs a format, not auto");
-  check_files({{"IN", o.input.path}}, {{"OUT", o.out}});
+  check_files({o.bag.empty() ? FileArg{"IN", o.input.path} : FileArg{"--bag", o.bag}},
+              {{"OUT", o.out}});
+  const std::string name = input_name(o.input);
   const io::PoseLog log = read_poses(o.input);
   if (o.rate > 0 && (to != io::PoseFormat::kTum8 || log.has_stamps)) {
-    throw InvalidArgument("--rate applies only when IN has no stamps and --to is tum; " +
-                          o.input.path + (log.has_stamps ? " has stamps" : "") +
+    throw InvalidArgument("--rate applies only when IN has no stamps and --to is tum; " + name +
+                          (log.has_stamps ? " has stamps" : "") +
                           (to != io::PoseFormat::kTum8 ? " (--to " + o.to + ")" : ""));
   }
   std::vector<double> stamps = log.stamps;
   if (to == io::PoseFormat::kTum8 && !log.has_stamps) {
     if (!(o.rate > 0)) {
-      throw InvalidArgument(o.input.path + ": has no stamps (format " +
-                            io::format_name(log.format) +
+      throw InvalidArgument(name + ": has no stamps (format " + io::format_name(log.format) +
                             "); give --rate HZ to stamp pose i at i / HZ seconds");
     }
     stamps.resize(log.poses.size());
     for (size_t i = 0; i < stamps.size(); ++i) stamps[i] = static_cast<double>(i) / o.rate;
   }
   if (to != io::PoseFormat::kTum8 && log.has_stamps) {
-    warn(o.input.path + ": the " + io::format_name(to) + " format has no stamps; " +
+    warn(name + ": the " + io::format_name(to) + " format has no stamps; " +
          std::to_string(log.poses.size()) + " stamps were dropped");
   }
-  std::vector<std::string> comments = {std::string("converted by axxb convert from ") +
-                                       o.input.path + " (format " + io::format_name(log.format) +
+  const std::string what = o.bag.empty() ? o.input.path + " (format " + io::format_name(log.format)
+                                         : o.bag + " (ROS 1 bag, source " + o.input.path;
+  std::vector<std::string> comments = {"converted by axxb convert from " + what +
                                        (o.input.invert ? ", every pose inverted" : "") + ")"};
   const std::string text = io::format_pose_text(log.poses, stamps, to, comments);
   if (o.out == "-") {
@@ -60,9 +64,13 @@ void setup_convert(CLI::App& app) {
       "Rewrite a pose log in another layout (numbers in shortest round-trip form), applying "
       "the reader's repairs");
   auto o = std::make_shared<ConvertOptions>();
-  sub->add_option("IN", o->input.path, "Input pose file (any supported layout)")->required();
+  sub->add_option("IN", o->input.path,
+                  "Input pose file (any supported layout); with --bag a source in the bag: a "
+                  "pose topic or PARENT:CHILD")
+      ->required();
   sub->add_option("OUT", o->out, "Output file (written atomically), or - for stdout")->required();
   add_pose_format_options(sub, &o->input, "", "IN");
+  add_bag_option(sub, &o->bag, {&o->input}, "IN");
   sub->add_option("--to", o->to, "Output layout: tum, xyzquat, kitti or matrix")
       ->default_val("tum");
   sub->add_option("--rate", o->rate,

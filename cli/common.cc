@@ -19,6 +19,7 @@
 #include <optional>
 #include <sstream>
 
+#include "axxb/io/rosbag.h"
 #include "axxb/io/rostopic.h"
 #include "commands.h"
 
@@ -188,11 +189,58 @@ void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string&
                       "(T_PARENT_CHILD, stamped by header.stamp, ns)");
 }
 
+void add_bag_option(CLI::App* sub, std::string* bag, const std::vector<PoseInput*>& inputs,
+                    const std::string& what) {
+  sub->add_option("--bag", *bag,
+                  "Read " + what +
+                      " from this ROS 1 bag (format 2.0; chunks uncompressed, bz2 or lz4): each "
+                      "is then a topic of geometry_msgs/PoseStamped, PoseWithCovarianceStamped, "
+                      "TransformStamped or nav_msgs/Odometry (stamped by header.stamp), or "
+                      "PARENT:CHILD, T_PARENT_CHILD from /tf and /tf_static (chained; at most "
+                      "one moving edge)");
+  for (PoseInput* input : inputs) input->bag = bag;
+}
+
+bool from_bag(const PoseInput& input) { return input.bag != nullptr && !input.bag->empty(); }
+
+std::string input_name(const PoseInput& input) {
+  return from_bag(input) ? *input.bag + " (" + input.path + ")" : input.path;
+}
+
+namespace {
+
+// A bag's messages carry their own layout, stamps and frames: the file options would be
+// silently ignored, so they are refused.
+void check_bag_options(const PoseInput& input) {
+  const std::string name = "--bag source " + input.path;
+  if (input.format != "auto") throw InvalidArgument(name + ": a format does not apply to a bag");
+  if (input.time_unit != "auto") {
+    throw InvalidArgument(name + ": bag stamps are secs and nsecs; no time unit applies");
+  }
+  if (input.quaternion_order != "xyzw" || input.jpl) {
+    throw InvalidArgument(name +
+                          ": bag quaternions are Hamilton x y z w; no quaternion option "
+                          "applies");
+  }
+  if (!input.frame.empty()) {
+    throw InvalidArgument(name + ": " + input.frame_flag +
+                          " is for rostopic CSV; in a bag the source itself is PARENT:CHILD");
+  }
+}
+
+}  // namespace
+
 io::PoseLog read_poses(const PoseInput& input, int min_poses) {
   io::ReadOptions opt;
-  opt.format = io::parse_format_name(input.format);
   opt.invert = input.invert;
   opt.min_poses = min_poses;
+  if (from_bag(input)) {
+    check_bag_options(input);
+    io::PoseLog log = io::read_rosbag_poses(*input.bag, input.path, opt);
+    for (const std::string& w : log.warnings) warn(w);
+    return log;
+  }
+  opt.format = io::parse_format_name(input.format);
   opt.quaternion_order = io::parse_quaternion_order(input.quaternion_order);
   opt.jpl = input.jpl;
   if (!input.frame.empty()) {

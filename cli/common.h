@@ -95,14 +95,32 @@ struct PoseInput {
   bool jpl = false;
   std::string frame;       ///< PARENT:CHILD of a rostopic tf CSV; empty for pose files
   std::string frame_flag;  ///< the flag that sets `frame`, for messages
+  /// The subcommand's --bag FILE (add_bag_option), if it has one. When it is set and not empty,
+  /// `path` is a source inside that ROS 1 bag (a topic or PARENT:CHILD, axxb/io/rosbag.h), not
+  /// a file name.
+  const std::string* bag = nullptr;
 };
 void add_pose_format_options(CLI::App* sub, PoseInput* input, const std::string& prefix,
                              const std::string& what);
 
+/// Adds `--bag FILE` (a ROS 1 bag, format 2.0) to `sub`, stored in *bag; each of `inputs` then
+/// reads its source from the bag when it is given (PoseInput::bag).
+void add_bag_option(CLI::App* sub, std::string* bag, const std::vector<PoseInput*>& inputs,
+                    const std::string& what);
+
+/// True when `input` is read from a bag (PoseInput::bag set and not empty).
+bool from_bag(const PoseInput& input);
+
+/// The name of an input in messages and in the result's JSON: its path, or for a bag source
+/// "BAG (SOURCE)".
+std::string input_name(const PoseInput& input);
+
 /// Reads a pose file with the options of `input` (io::read_pose_file; the path "-" reads
-/// standard input as it arrives, named "<stdin>" in messages); prints each reader
-/// warning with warn() and also returns them in PoseLog::warnings. Throws io::ParseError or
-/// InvalidArgument (unknown format name): exit 2.
+/// standard input as it arrives, named "<stdin>" in messages), or with from_bag(input) its
+/// source in the bag (io::read_rosbag_poses; then only the invert option applies, and a
+/// format, time unit, quaternion order, JPL or frame option given with it is refused); prints
+/// each reader warning with warn() and also returns them in PoseLog::warnings. Throws
+/// io::ParseError or InvalidArgument (unknown format name): exit 2.
 io::PoseLog read_poses(const PoseInput& input, int min_poses = 1);
 
 /// A stamped pose log as a stream (for `calibrate` and `align`). Throws InvalidArgument (exit 2)

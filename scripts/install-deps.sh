@@ -8,6 +8,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libeigen3-dev libceres-dev libsundials-dev libsdp-dev liblapack-dev libblas-dev
       libcli11-dev nlohmann-json3-dev libfftw3-dev)
+pkgs+=(libbz2-dev liblz4-dev)  # the ROS 1 bag reader (axxb/io/rosbag.h): bz2 and lz4 chunks
 pkgs+=(ccache)  # compiler cache: cheap rebuilds of the build trees
 pkgs+=(lld)     # linker (CMakeLists.txt AXXB_LLD): the sanitizer build links in 40 % of GNU ld's time
 if [[ ${1:-} != --cli ]]; then
