@@ -130,7 +130,18 @@ class Cursor {
     std::memcpy(&x, &bits, sizeof x);
     return x;
   }
-  std::string_view str(const char* what) { return take(u32(what), what); }
+  std::string_view str(const char* what) { return take(length(what), what); }
+  // A u32 length that must fit in the bytes after it; a failure names the length's own byte.
+  std::uint32_t length(const char* what) {
+    const std::size_t at = pos_;
+    const std::uint32_t n = u32(what);
+    if (n > left()) {
+      fail(std::string(what) + " of " + std::to_string(n) + " bytes runs past the " +
+               std::to_string(left()) + " bytes left (truncated or corrupt bag)",
+           at);
+    }
+    return n;
+  }
   static std::uint64_t le(std::string_view b) {
     std::uint64_t v = 0;
     for (std::size_t k = b.size(); k-- > 0;) v = v << 8 | static_cast<unsigned char>(b[k]);
@@ -168,8 +179,8 @@ struct Record {
 
 Record next_record(Cursor& c) {
   const std::size_t start = c.pos();
-  Cursor header = c.sub(c.u32("record header length"), "record header");
-  Cursor data = c.sub(c.u32("record data length"), "record data");
+  Cursor header = c.sub(c.length("record header"), "record header");
+  Cursor data = c.sub(c.length("record data"), "record data");
   Fields fields = parse_fields(header);
   const auto op = fields.find("op");
   if (op == fields.end() || op->second.size() != 1) {
