@@ -1,8 +1,13 @@
-"""Tests of scripts/rosbag_to_tum.py: a ROS 1 bag written by Debian's python3-rosbag, with the
-hand as a two-link tf chain (base_link -> flange moving on /tf, flange -> tool0 on /tf_static) and
-the eye as a geometry_msgs/PoseStamped topic, converts to TUM logs that calibrate to the same X and
-time offset as the bundled robot-arm TUM files they were made from (to 1e-6), and the refusals
-name what the bag holds. Run by ctest with the system python3; AXXB_EXE is the axxb executable.
+"""Tests of the two ways axxb reads ROS 1 bags, on bags written by Debian's python3-rosbag with
+the hand as a two-link tf chain (base_link -> flange moving on /tf, flange -> tool0 on /tf_static)
+and the eye as a geometry_msgs/PoseStamped topic, made from the bundled robot-arm TUM files:
+  * RosbagToTumTest: scripts/rosbag_to_tum.py converts the bag to TUM logs that calibrate to the
+    same X and time offset as the TUM files (to 1e-6); its refusals name what the bag holds.
+  * AxxbBagTest: axxb's own reader (`axxb calibrate --bag`, `axxb convert --bag`) on bags with
+    uncompressed, bz2 and lz4 chunks: the same X and time offset as the TUM files (to 1e-6), the
+    same logs (stamps the same doubles, poses to 1e-12, and the very rows the script's TUM file
+    gives), and refusals (unknown topic or frame, truncated or missing bag: exit 2, naming it).
+Run by ctest with the system python3; AXXB_EXE is the axxb executable.
 """
 
 import json
@@ -78,8 +83,8 @@ def transform(stamp, parent, child, t, q):
     return m
 
 
-def write_bag(path, hand, eye):
-    with rosbag.Bag(path, "w") as bag:
+def write_bag(path, hand, eye, compression="none"):
+    with rosbag.Bag(path, "w", compression=compression) as bag:
         first = ros_time(hand[0][0])
         static = TFMessage([transform(first, "flange", "tool0", *FLANGE_TOOL)])
         bag.write("/tf_static", static, first)
@@ -101,8 +106,8 @@ def convert(bag, source, out):
     return subprocess.run([sys.executable, SCRIPT, bag, source, out], capture_output=True, text=True)
 
 
-def calibrate(hand, eye):
-    r = subprocess.run([AXXB, "calibrate", "--hand", hand, "--eye", eye, "--quiet"],
+def calibrate(hand, eye, *extra):
+    r = subprocess.run([AXXB, "calibrate", "--hand", hand, "--eye", eye, "--quiet"] + list(extra),
                        capture_output=True, text=True)
     if r.returncode != 0:
         raise AssertionError("axxb calibrate exit %d: %s" % (r.returncode, r.stderr))
@@ -156,6 +161,98 @@ class RosbagToTumTest(unittest.TestCase):
         r = convert(self.path("missing.bag"), "/camera/pose", self.path("x.tum"))
         self.assertEqual(r.returncode, 2)
         self.assertFalse(os.path.exists(self.path("x.tum")))
+
+
+def axxb(*args):
+    return subprocess.run([AXXB] + list(args), capture_output=True, text=True)
+
+
+def data_lines(path):
+    with open(path) as f:
+        return [line for line in f if not line.startswith("#")]
+
+
+class AxxbBagTest(unittest.TestCase):
+    COMPRESSIONS = ("none", "bz2", "lz4")
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.hand = read_tum(os.path.join(DATA, "hand.tum"))
+        cls.eye = read_tum(os.path.join(DATA, "eye.tum"))
+        cls.bags = {}
+        for c in cls.COMPRESSIONS:
+            cls.bags[c] = os.path.join(cls.tmp.name, "run_%s.bag" % c)
+            write_bag(cls.bags[c], cls.hand, cls.eye, compression=c)
+        cls.tum = calibrate(os.path.join(DATA, "hand.tum"), os.path.join(DATA, "eye.tum"))
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def path(self, name):
+        return os.path.join(self.tmp.name, name)
+
+    def test_calibrates_like_the_tum_files(self):
+        for c, bag in self.bags.items():
+            with self.subTest(compression=c):
+                a = calibrate("base_link:tool0", "/camera/pose", "--bag", bag)
+                dx = np.abs(np.array(a["X"]["matrix"]) - np.array(self.tum["X"]["matrix"])).max()
+                self.assertLess(dx, 1e-6)
+                self.assertLess(abs(a["time_offset"] - self.tum["time_offset"]), 1e-6)
+                self.assertEqual(a["hand"], "%s (base_link:tool0)" % bag)
+
+    def test_convert_reproduces_the_logs(self):
+        for c, bag in self.bags.items():
+            for source, ref, name in (("/camera/pose", self.eye, "eye"),
+                                      ("base_link:tool0", self.hand, "hand")):
+                with self.subTest(compression=c, source=source):
+                    out = self.path("%s_%s.tum" % (name, c))
+                    r = axxb("convert", "--bag", bag, source, out)
+                    self.assertEqual(r.returncode, 0, r.stderr)
+                    got = read_tum(out)
+                    self.assertEqual(len(got), len(ref))
+                    for (s, t, q), (s0, t0, q0) in zip(got, ref):
+                        # The same double axxb reads from the TUM file's exact decimal stamp.
+                        self.assertEqual(float(s), float(s0))
+                        self.assertLess(np.abs(t - t0).max(), 1e-12)
+                        self.assertLess(min(np.abs(q - q0).max(), np.abs(q + q0).max()), 1e-12)
+
+    def test_same_rows_as_the_script(self):
+        for source, name in (("/camera/pose", "eye"), ("base_link:tool0", "hand")):
+            script = self.path("%s_script.tum" % name)
+            self.assertEqual(convert(self.bags["lz4"], source, script).returncode, 0)
+            self.assertEqual(axxb("convert", script, script + ".axxb").returncode, 0)
+            r = axxb("convert", "--bag", self.bags["lz4"], source, self.path(name + "_bag.tum"))
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertEqual(data_lines(script + ".axxb"), data_lines(self.path(name + "_bag.tum")))
+
+    def test_refusals_name_the_problem(self):
+        bag, out = self.bags["bz2"], self.path("x.tum")
+        r = axxb("convert", "--bag", bag, "/no/such/topic", out)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("/camera/pose (geometry_msgs/PoseStamped)", r.stderr)
+        r = axxb("calibrate", "--bag", bag, "--hand", "base_link:camera", "--eye", "/camera/pose")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("no tf chain from base_link to camera", r.stderr)
+        self.assertIn("base_link:flange, flange:tool0", r.stderr)
+        with open(bag, "rb") as f:
+            data = f.read()
+        cut = self.path("cut.bag")
+        with open(cut, "wb") as f:
+            f.write(data[: len(data) // 2])
+        r = axxb("convert", "--bag", cut, "/camera/pose", out)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("axxb: error: %s: the index position" % cut, r.stderr)
+        self.assertIn("truncated bag", r.stderr)
+        r = axxb("convert", "--bag", self.path("missing.bag"), "/camera/pose", out)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("missing.bag: cannot open", r.stderr)
+        r = axxb("calibrate", "--bag", bag, "--hand", "base_link:tool0", "--eye", "/camera/pose",
+                 "--eye-format", "tum")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("a format does not apply to a bag", r.stderr)
+        self.assertFalse(os.path.exists(out))
 
 
 if __name__ == "__main__":
