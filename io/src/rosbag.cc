@@ -205,9 +205,12 @@ std::string_view text_field(const Fields& f, const char* name, const Cursor& whe
   return it->second;
 }
 
-// The bag file, read by offset (pread): only the header, the index and the chunks needed.
+// The bag, read by offset (pread): only the header, the index and the chunks needed. Or bytes
+// already in memory (parse_rosbag), read the same way.
 class BagFile {
  public:
+  BagFile(std::string_view bytes, std::string name)
+      : path_(std::move(name)), memory_(bytes), in_memory_(true), size_(bytes.size()) {}
   explicit BagFile(const std::string& path) : path_(path) {
     fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd_ < 0) throw IoError(path, "cannot open: " + std::string(std::strerror(errno)));
@@ -218,7 +221,9 @@ class BagFile {
     }
     size_ = static_cast<std::uint64_t>(st.st_size);
   }
-  ~BagFile() { ::close(fd_); }
+  ~BagFile() {
+    if (fd_ >= 0) ::close(fd_);
+  }
   BagFile(const BagFile&) = delete;
   BagFile& operator=(const BagFile&) = delete;
   std::uint64_t size() const { return size_; }
@@ -230,6 +235,9 @@ class BagFile {
   // n bytes at `at`; the caller has checked them against size(), so a short read means the
   // file shrank while it was read.
   std::string read(std::uint64_t at, std::uint64_t n) const {
+    if (in_memory_) {
+      return std::string(memory_.substr(static_cast<std::size_t>(at), static_cast<std::size_t>(n)));
+    }
     std::string out(static_cast<std::size_t>(n), '\0');
     for (std::uint64_t got = 0; got < n;) {
       const ssize_t r =
@@ -264,6 +272,8 @@ class BagFile {
     return n;
   }
   std::string path_;
+  std::string_view memory_;
+  bool in_memory_ = false;
   int fd_ = -1;
   std::uint64_t size_ = 0;
 };
@@ -860,9 +870,10 @@ std::vector<RosbagTopic> list_rosbag_topics(const std::string& path) {
   return out;
 }
 
-PoseLog read_rosbag_poses(const std::string& path, const std::string& source,
-                          const ReadOptions& options) {
-  const BagFile f(path);
+namespace {
+
+PoseLog read_source(const BagFile& f, const std::string& source, const ReadOptions& options) {
+  const std::string& path = f.path();
   const BagIndex index = read_index(f);
   const std::map<std::string, std::string> types = topic_types(index, path);
   const auto topic = types.find(source);
@@ -875,6 +886,18 @@ PoseLog read_rosbag_poses(const std::string& path, const std::string& source,
   throw ParseError(path, 0,
                    quoted(source) + " is not a topic of the bag (topics: " + list_topics(types) +
                        ") nor a PARENT:CHILD frame pair");
+}
+
+}  // namespace
+
+PoseLog read_rosbag_poses(const std::string& path, const std::string& source,
+                          const ReadOptions& options) {
+  return read_source(BagFile(path), source, options);
+}
+
+PoseLog parse_rosbag(std::string_view bytes, const std::string& name, const std::string& source,
+                     const ReadOptions& options) {
+  return read_source(BagFile(bytes, name), source, options);
 }
 
 }  // namespace axxb::io

@@ -25,3 +25,6 @@ foreach(f auto:kAuto tum:kTum8 csv:kTum8 xyzquat:kXyzQuat7 kitti:kKitti12 matrix
   target_compile_definitions(fuzz_pose_${short} PRIVATE AXXB_FUZZ_FORMAT=${enumerator})
 endforeach()
 axxb_add_fuzzer(fuzz_format_name fuzz_format_name.cc)
+# The ROS 1 bag reader (--bag); seeds from make_rosbag_seeds.py, each under the 4096-byte
+# -max_len of scripts/test-all.sh. An eighth target keeps the fuzz stage at four rounds of two.
+axxb_add_fuzzer(fuzz_rosbag fuzz_rosbag.cc)

@@ -38,16 +38,11 @@ std::string data_path(const std::string& name) {
 
 std::string bag_bytes(const std::string& name) { return axxb::io::read_file(data_path(name)); }
 
-std::string temp_bag(const std::string& bytes, const std::string& name = "damaged.bag") {
-  const std::string path = ::testing::TempDir() + "/" + name;
-  std::ofstream(path, std::ios::binary) << bytes;
-  return path;
-}
-
-// The ParseError message of reading `source` from `bytes`, or "" when the read succeeds.
+// The ParseError message of reading `source` from `bytes` (in memory, named damaged.bag), or ""
+// when the read succeeds.
 std::string error_of(const std::string& bytes, const std::string& source = "/camera/pose") {
   try {
-    axxb::io::read_rosbag_poses(temp_bag(bytes), source);
+    axxb::io::parse_rosbag(bytes, "damaged.bag", source);
   } catch (const ParseError& e) {
     return e.what();
   }
@@ -131,7 +126,7 @@ TEST(Rosbag, UnknownSourcesNameWhatTheBagHolds) {
 TEST(Rosbag, RefusesAMissingFileAndABadVersionLine) {
   EXPECT_THROW(axxb::io::read_rosbag_poses(data_path("no_such.bag"), "/camera/pose"),
                axxb::io::IoError);
-  EXPECT_THAT(error_of(""), HasSubstr("not a ROS 1 bag"));
+  EXPECT_THAT(error_of(""), HasSubstr("damaged.bag: not a ROS 1 bag"));
   EXPECT_THAT(error_of("t x y z\n1 2 3 4\n"), HasSubstr("not a ROS 1 bag"));
   std::string v13 = bag_bytes("tiny_none.bag");
   v13.replace(0, kMagicBytes, "#ROSBAG V1.3\n");
@@ -227,30 +222,24 @@ TEST(Rosbag, RefusesAWrongMd5sumAndABadStamp) {
 }
 
 // Every byte flipped in turn: the reader reads or throws ParseError, nothing else (a crash, a
-// sanitizer report, another exception type or a huge allocation fails the test). One file,
-// patched in place with pwrite: rewriting the whole file per byte took minutes of I/O.
+// sanitizer report, another exception type or a huge allocation fails the test).
 TEST(Rosbag, NoSingleDamagedByteEscapesAsAnythingButParseError) {
   for (const char* name : {"tiny_none.bag", "tiny_bz2.bag", "tiny_lz4.bag"}) {
-    const std::string bytes = bag_bytes(name);
-    const std::string path = temp_bag(bytes);
-    const int fd = ::open(path.c_str(), O_WRONLY);
-    ASSERT_GE(fd, 0);
+    std::string bytes = bag_bytes(name);
     int refused = 0;
     for (std::size_t i = 0; i < bytes.size(); ++i) {
       // The bag header record's padding (spaces up to the first chunk) is never read.
       if (i == kPaddingStart) i = kFirstChunk;
-      const char damaged = static_cast<char>(~bytes[i]);
-      ASSERT_EQ(::pwrite(fd, &damaged, 1, static_cast<off_t>(i)), 1);
+      bytes[i] = static_cast<char>(~bytes[i]);
       for (const char* source : {"/camera/pose", "base_link:tool0"}) {
         try {
-          axxb::io::read_rosbag_poses(path, source);
+          axxb::io::parse_rosbag(bytes, name, source);
         } catch (const ParseError&) {
           ++refused;
         }
       }
-      ASSERT_EQ(::pwrite(fd, &bytes[i], 1, static_cast<off_t>(i)), 1);
+      bytes[i] = static_cast<char>(~bytes[i]);
     }
-    ::close(fd);
     EXPECT_GT(refused, 0) << name;
   }
 }

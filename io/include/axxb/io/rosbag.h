@@ -27,6 +27,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "axxb/io/pose_io.h"
@@ -73,5 +74,10 @@ std::vector<RosbagTopic> list_rosbag_topics(const std::string& path);
 /// chain with more than one moving edge (named), no messages, and the pose reader's refusals.
 PoseLog read_rosbag_poses(const std::string& path, const std::string& source,
                           const ReadOptions& options = {});
+
+/// As read_rosbag_poses, from the bytes of a whole bag already in memory (e.g. a fuzzer's
+/// input); `name` is used in messages as the file name.
+PoseLog parse_rosbag(std::string_view bytes, const std::string& name, const std::string& source,
+                     const ReadOptions& options = {});
 
 }  // namespace axxb::io
