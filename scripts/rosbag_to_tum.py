@@ -12,9 +12,10 @@ SOURCE is either
 
 Each line is "t tx ty tz qx qy qz qw" (TUM), t = header.stamp in seconds written exactly
 (secs.nsecs, no rounding), the quaternion as stored (Hamilton, x y z w). Frames in the file's
-header comment. Needs Debian's python3-rosbag (run with the system python3). axxb does not read
-bags itself: Debian 12's ROS 1 rosbag C++ headers need ROS 1's pluginlib, and Debian 12's
-pluginlib-dev is ROS 2's. Exit 0 ok, 1 the source is not in the bag, 2 bad arguments.
+header comment. Needs Debian's python3-rosbag (run with the system python3). axxb also reads
+bags itself by the same rules (`axxb calibrate --bag`, `axxb convert --bag`; io/include/axxb/io/
+rosbag.h); this script is for those who prefer TUM files. Exit 0 ok, 1 the source is not in the
+bag, 2 bad arguments.
 """
 import sys
 

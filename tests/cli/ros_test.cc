@@ -1,6 +1,7 @@
 // End-to-end tests of the OpenCV / ROS user's path in the CLI (docs/coming_from_opencv.md,
 // docs/setups.md): the result formats that drop into ROS tools (easy_handeye, ros2, ros1, urdf),
-// --setup eye-in-hand|eye-to-hand on exact data, and the --pairs auto default on data/usda_ds1.
+// --setup eye-in-hand|eye-to-hand on exact data, the --pairs auto default on data/usda_ds1, and
+// --bag (ROS 1 bags read directly) on the small bags of tests/io/data/.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -408,6 +409,45 @@ TEST(CliRos, UsdaInvertedEyeIsRefusedByTheTranslationTest) {
   const Se3d X = pose_of(j["X"]);
   EXPECT_LT(rot_err(X, usda_reference()) * 180 / M_PI, kUsdaRotTolDeg);
   EXPECT_LT((X.translation() - usda_reference().translation()).norm(), kUsdaTransTolM);
+}
+
+const std::string kBags = std::string(AXXB_SOURCE_DIR) + "/tests/io/data/";
+
+// convert --bag: the topic and the tf chain of tests/io/data/make_bags.py's bags as TUM rows.
+TEST(CliRos, ConvertBagWritesTheSourceAsTum) {
+  Scratch s;
+  const CliRun topic = s.run("convert --bag " + kBags + "tiny_lz4.bag /camera/pose -");
+  ASSERT_EQ(topic.code, 0) << topic.err;
+  EXPECT_THAT(topic.out, HasSubstr("(ROS 1 bag, source /camera/pose)"));
+  EXPECT_THAT(topic.out, HasSubstr("\n100.000000007 0 0 0 0 0 0 1\n"));
+  const CliRun chain = s.run("convert --bag " + kBags + "tiny_bz2.bag base_link:tool0 -");
+  ASSERT_EQ(chain.code, 0) << chain.err;
+  EXPECT_THAT(chain.out, HasSubstr("\n103.000000007 0 0 0.8 0 0 0 1\n"));
+  const CliRun inverted =
+      s.run("convert --bag " + kBags + "tiny_none.bag base_link:tool0 - --invert");
+  EXPECT_THAT(inverted.out, HasSubstr("\n103.000000007 -0 -0 -0.8 0 0 0 1\n"));
+}
+
+// --bag refusals exit 2 with the project's `axxb: error: FILE: reason`.
+TEST(CliRos, BagRefusals) {
+  Scratch s;
+  const std::string bag = kBags + "tiny_none.bag";
+  CliRun r = s.run("convert --bag " + bag + " /nope " + s.path("o.tum"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("axxb: error: " + bag + ": '/nope' is not a topic of the bag"));
+  r = s.run("calibrate --bag " + bag + " --hand base_link:camera --eye /camera/pose");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("its tf edges: base_link:flange, flange:tool0"));
+  r = s.run("calibrate --bag " + s.path("none.bag") + " --hand a:b --eye /camera/pose");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("none.bag: cannot open"));
+  r = s.run("calibrate --bag " + bag +
+            " --hand base_link:tool0 --eye /camera/pose --hand-frame a:b");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--hand-frame is for rostopic CSV"));
+  r = s.run("convert --bag " + bag + " /camera/pose " + bag);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("output is the same file as input"));
 }
 
 }  // namespace
