@@ -176,9 +176,8 @@ HandLog::HandLog(const PoseStream& hand, const CalibrateOptions& o,
   if (o.alignment.outlier_threshold > 0) {
     std::vector<std::size_t> removed;
     if (!outliers) {
-      removed = invariants::reject_outlier_poses(hand, o.alignment.outlier_threshold,
-                                                 o.alignment.max_gap, o.alignment.max_gap_factor)
-                    .removed;
+      removed = invariants::outlier_pose_indices(hand, o.alignment.outlier_threshold,
+                                                 o.alignment.max_gap, o.alignment.max_gap_factor);
     }
     const std::vector<std::size_t>& r = outliers ? *outliers : removed;
     if (!r.empty()) outlier.assign(hand.size(), 0);

@@ -111,8 +111,8 @@ std::pair<double, double> typical_step(const PoseStream& s, double gap) {
 }
 }  // namespace
 
-OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold, double max_gap,
-                                      double max_gap_factor) {
+std::vector<std::size_t> outlier_pose_indices(const PoseStream& stream, double threshold,
+                                              double max_gap, double max_gap_factor) {
   stream.validate();
   if (!(threshold > 0) || !std::isfinite(threshold)) {
     throw InvalidArgument("reject_outlier_poses: threshold must be positive and finite");
@@ -120,14 +120,15 @@ OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold
   if (!(max_gap >= 0) || !std::isfinite(max_gap) || !(max_gap_factor > 0)) {
     throw InvalidArgument("reject_outlier_poses: bad max_gap or max_gap_factor");
   }
-  OutlierRejection out;
   // The first pass reads the input itself; a copy (kept) is made only of what a pass keeps.
+  PoseStream kept;
+  std::vector<std::size_t> removed;
   bool copied = false;
   std::vector<std::size_t> index(stream.size());
   for (std::size_t k = 0; k < index.size(); ++k) index[k] = k;
   const double gap = max_gap > 0 ? max_gap : max_gap_factor * median_period(stream);
   for (int pass = 0; pass < 3; ++pass) {
-    const PoseStream& s = copied ? out.kept : stream;
+    const PoseStream& s = copied ? kept : stream;
     const std::size_t n = s.size();
     if (n < 5) break;
     std::vector<double> r(n, 0.0), q(n, 0.0);
@@ -183,19 +184,43 @@ OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold
     next_index.reserve(n);
     for (std::size_t k = 0; k < n; ++k) {
       if (drop[k]) {
-        out.removed.push_back(index[k]);
+        removed.push_back(index[k]);
       } else {
         next.t.push_back(s.t[k]);
         next.pose.push_back(s.pose[k]);
         next_index.push_back(index[k]);
       }
     }
-    out.kept = std::move(next);
+    kept = std::move(next);
     copied = true;
     index = std::move(next_index);
   }
-  if (!copied) out.kept = stream;
-  std::sort(out.removed.begin(), out.removed.end());
+  std::sort(removed.begin(), removed.end());
+  return removed;
+}
+
+PoseStream without_samples(const PoseStream& stream, const std::vector<std::size_t>& removed) {
+  PoseStream out;
+  const std::size_t n = stream.size() - std::min(removed.size(), stream.size());
+  out.t.reserve(n);
+  out.pose.reserve(n);
+  std::size_t r = 0;
+  for (std::size_t k = 0; k < stream.size(); ++k) {
+    if (r < removed.size() && removed[r] == k) {
+      ++r;
+      continue;
+    }
+    out.t.push_back(stream.t[k]);
+    out.pose.push_back(stream.pose[k]);
+  }
+  return out;
+}
+
+OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold, double max_gap,
+                                      double max_gap_factor) {
+  OutlierRejection out;
+  out.removed = outlier_pose_indices(stream, threshold, max_gap, max_gap_factor);
+  out.kept = without_samples(stream, out.removed);
   return out;
 }
 

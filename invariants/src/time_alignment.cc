@@ -894,28 +894,27 @@ Result<TimeAlignment> estimate_time_offset(const PoseStream& hand_in, const Pose
   if (!(options.outlier_threshold >= 0) || !std::isfinite(options.outlier_threshold)) {
     throw InvalidArgument("time alignment: outlier_threshold must be finite and >= 0");
   }
+  // Copies of the streams are made only when a pose is rejected: on long logs the hand stream is
+  // the largest allocation of calibrate.
   PoseStream hand_clean, eye_clean;
-  std::vector<std::size_t> hand_removed;
-  std::size_t eye_out = 0;
+  std::vector<std::size_t> hand_removed, eye_removed;
   if (options.outlier_threshold > 0) {
-    OutlierRejection h, e;
     side_by_side(
         options.threads,
         [&] {
-          h = reject_outlier_poses(hand_in, options.outlier_threshold, options.max_gap,
-                                   options.max_gap_factor);
+          hand_removed = outlier_pose_indices(hand_in, options.outlier_threshold, options.max_gap,
+                                              options.max_gap_factor);
+          if (!hand_removed.empty()) hand_clean = without_samples(hand_in, hand_removed);
         },
         [&] {
-          e = reject_outlier_poses(eye_in, options.outlier_threshold, options.max_gap,
-                                   options.max_gap_factor);
+          eye_removed = outlier_pose_indices(eye_in, options.outlier_threshold, options.max_gap,
+                                             options.max_gap_factor);
+          if (!eye_removed.empty()) eye_clean = without_samples(eye_in, eye_removed);
         });
-    hand_removed = std::move(h.removed);
-    eye_out = e.removed.size();
-    hand_clean = std::move(h.kept);
-    eye_clean = std::move(e.kept);
   }
-  const PoseStream& hand = options.outlier_threshold > 0 ? hand_clean : hand_in;
-  const PoseStream& eye = options.outlier_threshold > 0 ? eye_clean : eye_in;
+  const std::size_t eye_out = eye_removed.size();
+  const PoseStream& hand = hand_removed.empty() ? hand_in : hand_clean;
+  const PoseStream& eye = eye_removed.empty() ? eye_in : eye_clean;
   Result<TimeAlignment> result = [&]() -> Result<TimeAlignment> {
     if (options.signal != InvariantSignal::kAuto) {
       return align_with_signal(hand, eye, options, options.signal);

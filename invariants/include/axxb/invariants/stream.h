@@ -75,6 +75,16 @@ struct OutlierRejection {
 OutlierRejection reject_outlier_poses(const PoseStream& stream, double threshold = 6.0,
                                       double max_gap = 0, double max_gap_factor = 3.0);
 
+/// The `removed` indices of reject_outlier_poses (ascending), without the copy of the stream: a
+/// long log is then not held twice when nothing is rejected (1.8M hand poses are ~190 MB). Same
+/// rule, same preconditions and throws.
+std::vector<std::size_t> outlier_pose_indices(const PoseStream& stream, double threshold = 6.0,
+                                              double max_gap = 0, double max_gap_factor = 3.0);
+
+/// The stream without the samples at `removed` (ascending indices into it, as
+/// outlier_pose_indices returns them).
+PoseStream without_samples(const PoseStream& stream, const std::vector<std::size_t>& removed);
+
 /// Sequential interpolation for non-decreasing query times: amortized O(1) per query instead of
 /// O(log n). Results are identical to interpolate(). The stream must outlive the cursor.
 class StreamCursor {
