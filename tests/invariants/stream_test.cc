@@ -119,6 +119,17 @@ TEST(PoseStream, RejectOutlierPosesRemovesSpikes) {
   EXPECT_EQ(r.kept.size() + r.removed.size(), s.size());
   EXPECT_NO_THROW(r.kept.validate());
   EXPECT_THROW(reject_outlier_poses(s, 0.0), InvalidArgument);
+  // The copy-free form the pipeline uses: the same indices; without_samples keeps the rest in
+  // order (the sample after each removed one follows the one before it).
+  EXPECT_EQ(outlier_pose_indices(s), r.removed);
+  const PoseStream w = without_samples(s, r.removed);
+  ASSERT_EQ(w.size(), r.kept.size());
+  for (std::size_t k = 0, j = 0; k < s.size(); ++k) {
+    if (std::binary_search(r.removed.begin(), r.removed.end(), k)) continue;
+    EXPECT_EQ(w.t[j], s.t[k]);
+    EXPECT_TRUE(w.pose[j].matrix() == s.pose[k].matrix());
+    ++j;
+  }
 }
 
 // A noise-free stop-and-go stream: still for 60 % of its samples, then smooth motion. The static
