@@ -196,8 +196,9 @@ void add_bag_option(CLI::App* sub, std::string* bag, const std::vector<PoseInput
                       " from this ROS 1 bag (format 2.0; chunks uncompressed, bz2 or lz4): each "
                       "is then a topic of geometry_msgs/PoseStamped, PoseWithCovarianceStamped, "
                       "TransformStamped or nav_msgs/Odometry (stamped by header.stamp), or "
-                      "PARENT:CHILD, T_PARENT_CHILD from /tf and /tf_static (chained; at most "
-                      "one moving edge)");
+                      "PARENT:CHILD, T_PARENT_CHILD from /tf and /tf_static (chained as tf2 "
+                      "does: the other moving edges interpolated at the stamps of the one with "
+                      "the fewest transforms)");
   for (PoseInput* input : inputs) input->bag = bag;
 }
 

@@ -15,9 +15,11 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <set>
@@ -781,37 +783,210 @@ bool find_chain(const std::vector<Edge>& edges, const std::string& parent, const
   return true;
 }
 
-// The rows of T_parent_child along `path`: one per transform of its moving edge.
-std::vector<Row> chain_rows(const std::vector<Edge>& edges, const Path& path,
-                            const std::string& path_name, const std::string& source) {
-  std::vector<std::size_t> moving;
-  for (const auto& [edge, inverted] : path) {
-    if (!constant(edges[edge])) moving.push_back(edge);
+// A stamp in nanoseconds: exact, for ordering, matching and the interpolation fraction.
+std::int64_t nanoseconds(const Stamped& s) {
+  return static_cast<std::int64_t>(s.secs) * kNanosecondsPerSecond + s.nsecs;
+}
+
+// The gap rule as the messages state it, from the constants.
+std::string gap_rule() {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "max(%g s, %lld median intervals)", kMinInterpolationGapNs / 1e9,
+                static_cast<long long>(kInterpolationGapIntervals));
+  return buf;
+}
+
+std::string stamp_text(std::int64_t ns) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%lld.%09lld", static_cast<long long>(ns / kNanosecondsPerSecond),
+                static_cast<long long>(ns % kNanosecondsPerSecond));
+  return buf;
+}
+
+// A moving edge's transforms by stamp, one per stamp (the first read of a repeated stamp, as
+// tf2's cache keeps it), and the longest span between two neighbours it interpolates across.
+struct Timeline {
+  std::vector<std::int64_t> stamps;
+  std::vector<Rigid> values;
+  std::int64_t max_gap = 0;
+};
+
+Timeline timeline(const Edge& e) {
+  std::vector<std::pair<std::int64_t, Rigid>> v;
+  v.reserve(e.values.size());
+  for (const auto& [message, stamped] : e.values)
+    v.emplace_back(nanoseconds(*stamped), rigid(*stamped));
+  std::stable_sort(v.begin(), v.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  Timeline tl;
+  for (const auto& [t, T] : v) {
+    if (!tl.stamps.empty() && tl.stamps.back() == t) continue;
+    tl.stamps.push_back(t);
+    tl.values.push_back(T);
   }
-  if (moving.size() > 1) {
-    std::string names;
-    for (std::size_t e : moving) names += (names.empty() ? "" : ", ") + edge_name(edges[e]);
-    throw ParseError(path_name, 0,
-                     "the chain " + source + " has " + std::to_string(moving.size()) +
-                         " moving edges (" + names +
-                         "); only one can move: record their composite");
+  std::vector<std::int64_t> steps;
+  for (std::size_t k = 1; k < tl.stamps.size(); ++k)
+    steps.push_back(tl.stamps[k] - tl.stamps[k - 1]);
+  std::int64_t median = 0;
+  if (!steps.empty()) {
+    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+    median = steps[steps.size() / 2];
   }
-  const Edge& clock = edges[moving.empty() ? path.front().first : moving.front()];
-  const std::size_t n = moving.empty() ? 1 : clock.values.size();
+  // Saturated: stamps span up to 2^32 s, ten times which does not fit in int64 nanoseconds.
+  const std::int64_t most = std::numeric_limits<std::int64_t>::max();
+  tl.max_gap = std::max(kMinInterpolationGapNs, median > most / kInterpolationGapIntervals
+                                                    ? most
+                                                    : kInterpolationGapIntervals * median);
+  return tl;
+}
+
+// Rotation by slerp on the shortest arc, translation linearly: tf2's TimeCache::interpolate.
+// The angle comes from atan2 of |a - b| and |a + b|, accurate for the tiny angles between
+// neighbouring transforms where acos of the dot product loses half its digits.
+Rigid interpolate(const Rigid& a, const Rigid& b, double r) {
+  std::array<double, 4> qb = b.q;
+  double dot = 0;
+  for (int i = 0; i < 4; ++i) dot += a.q[i] * qb[i];
+  if (dot < 0) {
+    for (double& x : qb) x = -x;
+  }
+  double minus = 0, plus = 0;
+  for (int i = 0; i < 4; ++i) {
+    minus += (a.q[i] - qb[i]) * (a.q[i] - qb[i]);
+    plus += (a.q[i] + qb[i]) * (a.q[i] + qb[i]);
+  }
+  const double angle = 2 * std::atan2(std::sqrt(minus), std::sqrt(plus));
+  Rigid out;
+  for (int i = 0; i < 3; ++i) out.t[i] = (1 - r) * a.t[i] + r * b.t[i];
+  if (angle == 0) {
+    out.q = a.q;
+    return out;
+  }
+  const double s = std::sin(angle);
+  const double wa = std::sin((1 - r) * angle) / s, wb = std::sin(r * angle) / s;
+  for (int i = 0; i < 4; ++i) out.q[i] = wa * a.q[i] + wb * qb[i];
+  return out;
+}
+
+enum class Lookup { kFound, kOutside, kGap };
+
+// The edge's transform at `t`: exactly its own at a matching stamp, else interpolated between
+// its neighbours; never extrapolated, nor across a gap longer than tl.max_gap.
+Lookup look_up(const Timeline& tl, std::int64_t t, Rigid* out) {
+  const auto it = std::lower_bound(tl.stamps.begin(), tl.stamps.end(), t);
+  if (it == tl.stamps.end()) return Lookup::kOutside;
+  const auto k = static_cast<std::size_t>(it - tl.stamps.begin());
+  if (*it == t) {
+    *out = tl.values[k];
+    return Lookup::kFound;
+  }
+  if (k == 0) return Lookup::kOutside;
+  const std::int64_t t0 = tl.stamps[k - 1], t1 = tl.stamps[k];
+  if (t1 - t0 > tl.max_gap) return Lookup::kGap;
+  *out = interpolate(tl.values[k - 1], tl.values[k], double(t - t0) / double(t1 - t0));
+  return Lookup::kFound;
+}
+
+// The rows of a chain and what was dropped: rows[i] is transform clock_index[i] of the clock.
+struct ChainRows {
   std::vector<Row> rows;
-  rows.reserve(n);
+  std::vector<std::size_t> clock_index;
+  std::size_t clock = 0;  // the edge whose stamps the rows have
+  std::vector<std::size_t> moving;
+  std::size_t outside = 0, gaps = 0;  // rows dropped: out of another edge's range, in a gap
+  std::set<std::size_t> outside_edges, gap_edges;
+};
+
+// The edge giving the output stamps: the moving edge with the fewest transforms (every row then
+// has a transform of its own on the sparsest edge, the others interpolated between denser
+// neighbours), ties to the one nearest PARENT; the first edge when none moves.
+std::size_t clock_edge(const std::vector<Edge>& edges, const Path& path,
+                       const std::vector<std::size_t>& moving) {
+  if (moving.empty()) return path.front().first;
+  std::size_t best = moving.front();
+  for (std::size_t e : moving) {
+    if (edges[e].values.size() < edges[best].values.size()) best = e;
+  }
+  return best;
+}
+
+// T_parent_child along `path` at each stamp of the clock edge (once, at the first edge's last
+// stamp, when no edge moves): constant edges give their last transform, the clock its own, the
+// other moving edges theirs at the clock's stamp (look_up).
+ChainRows chain_rows(const std::vector<Edge>& edges, const Path& path) {
+  ChainRows c;
+  std::map<std::size_t, Timeline> timelines;
+  for (const auto& [edge, inverted] : path) {
+    if (!constant(edges[edge])) c.moving.push_back(edge);
+  }
+  c.clock = clock_edge(edges, path, c.moving);
+  for (std::size_t e : c.moving) {
+    if (e != c.clock) timelines.emplace(e, timeline(edges[e]));
+  }
+  const Edge& clock = edges[c.clock];
+  const std::size_t n = c.moving.empty() ? 1 : clock.values.size();
   for (std::size_t k = 0; k < n; ++k) {
-    const auto& [message, stamped] = moving.empty() ? clock.values.back() : clock.values[k];
+    const std::size_t index = c.moving.empty() ? clock.values.size() - 1 : k;
+    const auto& [message, stamped] = clock.values[index];
+    const std::int64_t t = nanoseconds(*stamped);
     Rigid T;
+    Lookup found = Lookup::kFound;
     for (const auto& [edge, inverted] : path) {
       const Edge& e = edges[edge];
-      const Rigid tr =
-          rigid(*(&e == &clock && !moving.empty() ? e.values[k] : e.values.back()).second);
+      Rigid tr = rigid(*e.values.back().second);
+      if (edge == c.clock) tr = rigid(*stamped);
+      const auto tl = timelines.find(edge);
+      if (tl != timelines.end()) {
+        const Lookup l = look_up(tl->second, t, &tr);
+        if (l == Lookup::kOutside) c.outside_edges.insert(edge);
+        if (l == Lookup::kGap) c.gap_edges.insert(edge);
+        if (l != Lookup::kFound && found == Lookup::kFound) found = l;
+      }
       T = compose(T, inverted ? invert(tr) : tr);
     }
-    rows.push_back(Row{stamped->secs, stamped->nsecs, T, message});
+    if (found == Lookup::kOutside) ++c.outside;
+    if (found == Lookup::kGap) ++c.gaps;
+    if (found != Lookup::kFound) continue;
+    c.rows.push_back(Row{stamped->secs, stamped->nsecs, T, message});
+    c.clock_index.push_back(index);
   }
-  return rows;
+  return c;
+}
+
+std::string edge_list(const std::vector<Edge>& edges, const std::set<std::size_t>& which) {
+  std::string out;
+  for (std::size_t e : which) out += (out.empty() ? "" : ", ") + edge_name(edges[e]);
+  return out;
+}
+
+// Each moving edge with its stamp range, for the refusal of a chain whose rows all dropped.
+std::string ranges(const std::vector<Edge>& edges, const ChainRows& c) {
+  std::string out;
+  for (std::size_t e : c.moving) {
+    const Timeline tl = timeline(edges[e]);
+    out += (out.empty() ? "" : ", ") + edge_name(edges[e]) + " " + stamp_text(tl.stamps.front()) +
+           " to " + stamp_text(tl.stamps.back()) + " s" + (e == c.clock ? " (the clock)" : "");
+  }
+  return out;
+}
+
+// The warnings for the rows chain_rows dropped, one line per reason with its count.
+void warn_dropped(const std::vector<Edge>& edges, const ChainRows& c, const std::string& path,
+                  std::vector<std::string>* warnings) {
+  const std::string of = " of the " + std::to_string(c.rows.size() + c.outside + c.gaps) +
+                         " stamps of " + edge_name(edges[c.clock]) + " (the chain's clock)";
+  if (c.outside > 0) {
+    warnings->push_back(path + ": " + std::to_string(c.outside) + of +
+                        " lie outside the time range of moving edge(s) " +
+                        edge_list(edges, c.outside_edges) +
+                        " and were dropped (tf does not extrapolate)");
+  }
+  if (c.gaps > 0) {
+    warnings->push_back(path + ": " + std::to_string(c.gaps) + of + " fall between transforms of " +
+                        edge_list(edges, c.gap_edges) + " more than " + gap_rule() +
+                        " apart and were dropped "
+                        "(interpolating across the gap would invent motion)");
+  }
 }
 
 PoseLog read_frames(const BagFile& f, const BagIndex& index, std::string parent, std::string child,
@@ -847,7 +1022,20 @@ PoseLog read_frames(const BagFile& f, const BagIndex& index, std::string parent,
         "no tf chain from " + parent + " to " + child + " in the bag (its tf edges: " +
             (list.empty() ? std::string("none, no /tf or /tf_static messages") : list) + ")");
   }
-  return to_log(chain_rows(edges, path, f.path(), source), f.path(), source, options);
+  const ChainRows c = chain_rows(edges, path);
+  if (c.rows.empty()) {
+    throw ParseError(f.path(), 0,
+                     "the chain " + source +
+                         " has no stamp of its clock inside the time ranges of "
+                         "its other moving edges, with no gap over " +
+                         gap_rule() + " (tf does not extrapolate): " + ranges(edges, c));
+  }
+  PoseLog log = to_log(c.rows, f.path(), source, options);
+  for (int& line : log.lines) line = static_cast<int>(c.clock_index[line - 1]) + 1;
+  std::vector<std::string> warnings;
+  warn_dropped(edges, c, f.path(), &warnings);
+  log.warnings.insert(log.warnings.begin(), warnings.begin(), warnings.end());
+  return log;
 }
 
 }  // namespace

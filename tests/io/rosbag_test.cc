@@ -3,7 +3,9 @@
 // poses and stamps it reads, and its refusals of damaged copies (truncated, a bad version line,
 // length fields past the end of the file or chunk, a bad index position, unknown compression,
 // corrupt compressed data, a wrong md5sum, a bad stamp), and that no single damaged byte makes it
-// do anything but read or throw ParseError.
+// do anything but read or throw ParseError. On chain.bag: tf chains with several moving edges,
+// composed at one edge's stamps with the others interpolated, never extrapolated nor across a
+// gap.
 #include "axxb/io/rosbag.h"
 
 #include <fcntl.h>
@@ -11,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -98,6 +101,112 @@ TEST(Rosbag, ChainsTheTfTreeWithTheStaticEdge) {
     // No moving edge: one pose.
     EXPECT_EQ(axxb::io::read_rosbag_poses(data_path(name), "flange:tool0").poses.size(), 1u);
   }
+}
+
+// The transforms of chain.bag (make_bags.py says what it holds).
+Eigen::Isometry3d rigid(const Eigen::Vector3d& t, const Eigen::Vector3d& axis, double angle) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
+  T.translation() = t;
+  return T;
+}
+
+const Eigen::Vector3d kX = Eigen::Vector3d::UnitX(), kY = Eigen::Vector3d::UnitY(),
+                      kZ = Eigen::Vector3d::UnitZ();
+
+double chain_stamp(std::int64_t ns) {
+  const std::string text = std::to_string(ns / 1000000000) + "." +
+                           std::to_string(1000000000 + ns % 1000000000).substr(1);
+  return std::strtod(text.c_str(), nullptr);
+}
+
+// |pose - expected| over the rotation matrix and translation entries.
+double distance(const axxb::lie::Se3d& pose, const Eigen::Isometry3d& expected) {
+  return std::max((pose.rotation() - expected.linear()).cwiseAbs().maxCoeff(),
+                  (pose.translation() - expected.translation()).cwiseAbs().maxCoeff());
+}
+
+PoseLog read_chain(const std::string& source) {
+  return axxb::io::read_rosbag_poses(data_path("chain.bag"), source);
+}
+
+TEST(Rosbag, ChainsTwoMovingEdgesWithTheSameStamps) {
+  // base -> link1 -> link2 both moving on /tf at the same stamps, as robot_state_publisher
+  // publishes joints; link2 -> tool0 on /tf_static. No interpolation: the exact product.
+  const PoseLog log = read_chain("base:tool0");
+  const PoseLog back = read_chain("tool0:base");
+  ASSERT_EQ(log.poses.size(), 12u);
+  ASSERT_EQ(back.poses.size(), 12u);
+  const Eigen::Vector3d u(0.3, 0.4, 0.866);
+  const Eigen::Isometry3d tool = rigid({0, 0, 0.12}, kY, 0.5);
+  for (int k = 0; k < 12; ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(log.stamps[k], chain_stamp(10000000000 + k * 100000000LL));
+    const Eigen::Isometry3d expected = rigid({0.1 * k, -0.05 * k, 0.4}, u, 0.2 + 0.1 * k) *
+                                       rigid({0.25, 0.01 * k, 0}, kX, -0.15 * k) * tool;
+    EXPECT_LT(distance(log.poses[k], expected), 1e-12);
+    EXPECT_LT(distance(back.poses[k], expected.inverse()), 1e-12);
+    EXPECT_EQ(log.lines[k], k + 1);
+  }
+  EXPECT_TRUE(log.warnings.empty());
+}
+
+TEST(Rosbag, InterpolatesTheDenserMovingEdgeAtTheSparserOnesStamps) {
+  // fast_base -> fast at 100 Hz, fast -> slow at 37 Hz from 50 ms earlier to 11 ms later: the
+  // output has slow's stamps (fewer transforms) inside fast's range. fast moves linearly in time
+  // about a fixed axis, so slerp and lerp between its neighbours reproduce the motion itself, and
+  // the expected pose is the motion at the stamp: only rounding remains (1e-16 per operation,
+  // a few dozen operations: measured 6e-16; 1e-12 leaves room). Interpolating the quaternions
+  // linearly and normalizing is off by 1e-8 to 2e-8 here (measured), taking the nearest
+  // transform by up to about 1e-2 (5 ms at 2 rad/s).
+  const PoseLog log = read_chain("fast_base:tip");
+  ASSERT_EQ(log.poses.size(), 11u);  // j = 2..12 of 0..13
+  for (std::size_t i = 0; i < log.poses.size(); ++i) {
+    const int j = static_cast<int>(i) + 2;
+    SCOPED_TRACE(j);
+    const std::int64_t ns = 19950000000LL + std::llround(j * 1e9 / 37);
+    EXPECT_EQ(log.stamps[i], chain_stamp(ns));
+    const double s = (ns - 20000000000LL) / 1e9;
+    const Eigen::Isometry3d expected =
+        rigid({0.1 + 0.3 * s, -0.2 * s, 0.05}, Eigen::Vector3d(1, 2, 2), 0.5 + 2 * s) *
+        rigid({0.02 * j, 0, 0.1}, kZ, 0.4 * j) * rigid({0.03, 0, 0}, kZ, 0);
+    EXPECT_LT(distance(log.poses[i], expected), 1e-12);
+    EXPECT_EQ(log.lines[i], j + 1);  // the clock's transform
+  }
+  ASSERT_EQ(log.warnings.size(), 1u);
+  EXPECT_THAT(log.warnings[0],
+              HasSubstr("chain.bag: 3 of the 14 stamps of fast:slow (the chain's clock) lie "
+                        "outside the time range of moving edge(s) fast_base:fast and were "
+                        "dropped (tf does not extrapolate)"));
+}
+
+TEST(Rosbag, DropsStampsInAGapOfAMovingEdge) {
+  // g0 -> g1 at 100 Hz with 0.91 s missing (over max(0.5 s, 10 x 10 ms)); g1 -> g2 at 10 Hz:
+  // 9 of its stamps fall in the gap, 1 after g1's last transform, 2 remain.
+  const PoseLog log = read_chain("g0:g2");
+  ASSERT_EQ(log.poses.size(), 2u);
+  EXPECT_EQ(log.stamps[0], chain_stamp(30005000000LL));
+  EXPECT_EQ(log.stamps[1], chain_stamp(31005000000LL));
+  EXPECT_LT(distance(log.poses[1], rigid({0.1005, 0, 0}, kZ, 1.005) * rigid({0, 0.1, 0}, kX, 1.0)),
+            1e-12);
+  ASSERT_EQ(log.warnings.size(), 2u);
+  EXPECT_THAT(log.warnings[0], HasSubstr("1 of the 12 stamps of g1:g2 (the chain's clock) lie "
+                                         "outside the time range of moving edge(s) g0:g1"));
+  EXPECT_THAT(log.warnings[1],
+              HasSubstr("9 of the 12 stamps of g1:g2 (the chain's clock) fall between "
+                        "transforms of g0:g1 more than max(0.5 s, 10 median intervals) apart and "
+                        "were dropped"));
+  static_assert(axxb::io::kMinInterpolationGapNs == 500000000, "the messages above");
+}
+
+TEST(Rosbag, RefusesAChainWithNoCommonTime) {
+  const std::string bytes = bag_bytes("chain.bag");
+  EXPECT_THAT(error_of(bytes, "x0:x2"),
+              HasSubstr("damaged.bag: the chain x0:x2 has no stamp of its clock inside the time "
+                        "ranges of its other moving edges"));
+  EXPECT_THAT(error_of(bytes, "x0:x2"),
+              HasSubstr("(tf does not extrapolate): x0:x1 40.000000000 to 40.200000000 s, x1:x2 "
+                        "50.000000000 to 50.100000000 s (the clock)"));
 }
 
 TEST(Rosbag, ListsTopicsFromTheIndex) {

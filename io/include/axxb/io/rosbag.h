@@ -38,6 +38,15 @@ namespace axxb::io {
 /// grows past it only by its last message). Larger claims are refused, never allocated.
 inline constexpr std::uint64_t kMaxRosbagChunkBytes = std::uint64_t{1} << 30;
 
+/// A moving edge of a tf chain is interpolated between two neighbouring transforms only when they
+/// are at most max(kMinInterpolationGapNs, kInterpolationGapIntervals x the edge's median
+/// interval) apart: a few lost messages or a late publisher stay well inside it, a paused driver
+/// or a recorder that lost a second does not, and interpolating across that would invent a
+/// motion the robot never made. The floor keeps an edge whose median interval is tiny (bursts of
+/// transforms microseconds apart) from refusing ordinary jitter.
+inline constexpr std::int64_t kMinInterpolationGapNs = 500000000;  // 0.5 s
+inline constexpr std::int64_t kInterpolationGapIntervals = 10;
+
 /// One topic of a bag: its name, message type and message count (from the index).
 struct RosbagTopic {
   std::string name;
@@ -55,15 +64,31 @@ std::vector<RosbagTopic> list_rosbag_topics(const std::string& path);
 ///  * "PARENT:CHILD" (not starting with '/'): T_PARENT_CHILD from the transforms on /tf and
 ///    /tf_static (frame names compared without leading '/'), chained through the tf tree when
 ///    the frames are not one edge apart (the first path a breadth-first search from PARENT
-///    finds). At most one edge of the chain may move; an edge is constant when it came on
-///    /tf_static or all its transforms are equal, and constant edges contribute their last
-///    transform. The log has one pose per transform of the moving edge, at its header.stamp
-///    (one pose, at the first edge's last stamp, when no edge moves). This is the rule of
-///    scripts/rosbag_to_tum.py; transforms are not interpolated.
+///    finds), as tf2's BufferCore::lookupTransform does at each output stamp:
+///     - an edge is constant when it came on /tf_static or all its transforms are equal; constant
+///       edges contribute their last transform;
+///     - the output stamps are those of one moving edge, the clock: the moving edge with the
+///       fewest transforms, ties to the one nearest PARENT (robot_state_publisher stamps all
+///       joints alike, so then every edge has a transform at each stamp). One pose per transform
+///       of the clock, at its header.stamp (one pose, at the first edge's last stamp, when no
+///       edge moves);
+///     - every other moving edge gives its transform at that stamp: exactly its own when one has
+///       that stamp (no arithmetic, so exact-stamp bags compose bit for bit), else interpolated
+///       between its two neighbours by tf2's rule (rotation by slerp on the shortest arc,
+///       translation linearly, the fraction from nanosecond stamps). Of transforms with one
+///       stamp the first read counts, as in tf2's cache;
+///     - never extrapolated: a stamp outside another moving edge's first..last stamp is dropped,
+///       and so is one whose neighbours on an edge are further apart than the gap rule above;
+///       PoseLog::warnings counts them (one line per reason). No stamp left is a ParseError
+///       naming the moving edges and their time ranges;
+///     - the edges are composed from PARENT to CHILD, an edge traversed child to parent
+///       inverted (after its interpolation).
+///    scripts/rosbag_to_tum.py follows the same rules.
 /// The rows then go through the pose reader's checks and repairs as TUM rows would
 /// (parse_pose_text with format kTum8 and seconds; options: min_poses, invert, repair_stamps,
 /// the quaternion tolerances; format, time_unit, quaternion_order and jpl do not apply).
-/// PoseLog::lines holds the 1-based index of each pose's message (or transform) in that order.
+/// PoseLog::lines holds the 1-based index of each pose's message (or the clock's transform) in
+/// that order.
 /// Throws ParseError naming the file: a missing or unreadable file (IoError), no "#ROSBAG V2.0"
 /// line, an unindexed bag, a record or field whose length runs past the bytes left (the message
 /// names the byte offset, and for chunk contents the offset in the decompressed chunk), an
@@ -71,7 +96,8 @@ std::vector<RosbagTopic> list_rosbag_topics(const std::string& path);
 /// not parse as its type or whose md5sum is not the type's, a stamp with nsecs >= 1e9; a source
 /// that is neither a topic of the bag (the message lists its topics and types) nor a frame pair,
 /// a topic of another type, a frame pair with no tf chain (the message lists the tf edges), a
-/// chain with more than one moving edge (named), no messages, and the pose reader's refusals.
+/// chain none of whose stamps can be looked up (above), no messages, and the pose reader's
+/// refusals.
 PoseLog read_rosbag_poses(const std::string& path, const std::string& source,
                           const ReadOptions& options = {});
 
