@@ -7,16 +7,24 @@ SOURCE is either
   * a topic of geometry_msgs/PoseStamped, PoseWithCovarianceStamped, TransformStamped or
     nav_msgs/Odometry (one pose per message; header.stamp), or
   * PARENT:CHILD, a transform looked up in /tf and /tf_static: T_PARENT_CHILD, chained through the
-    tf tree when the two frames are not one edge apart. At most one edge of the chain may move
-    (the others come from /tf_static, or are constant); the log then has the moving edge's stamps.
+    tf tree when the two frames are not one edge apart, as tf2's lookupTransform does at each
+    stamp. Edges on /tf_static or with all transforms equal are constant (their last value). The
+    log has the stamps of the moving edge with the fewest transforms (ties: the one nearest
+    PARENT); every other moving edge gives its own transform at a matching stamp, else one
+    interpolated between its two neighbours (rotation by slerp on the shortest arc, translation
+    linearly: tf2's rule). Stamps outside another moving edge's time range (no extrapolation), or
+    whose neighbours on it are more than max(0.5 s, 10 x its median interval) apart (a gap:
+    interpolating would invent motion), are dropped with a warning that counts them.
 
 Each line is "t tx ty tz qx qy qz qw" (TUM), t = header.stamp in seconds written exactly
 (secs.nsecs, no rounding), the quaternion as stored (Hamilton, x y z w). Frames in the file's
 header comment. Needs Debian's python3-rosbag (run with the system python3). axxb also reads
-bags itself by the same rules (`axxb calibrate --bag`, `axxb convert --bag`; io/include/axxb/io/
-rosbag.h); this script is for those who prefer TUM files. Exit 0 ok, 1 the source is not in the
-bag, 2 bad arguments.
+bags itself by the same rules, giving the same rows (`axxb calibrate --bag`, `axxb convert
+--bag`; io/include/axxb/io/rosbag.h); this script is for those who prefer TUM files. Exit 0 ok,
+1 the source is not in the bag (or a chain has no stamp left), 2 bad arguments.
 """
+import bisect
+import math
 import sys
 
 try:
@@ -24,6 +32,13 @@ try:
 except ImportError:
     sys.exit("rosbag_to_tum: error: needs python3-rosbag (apt-get install python3-rosbag) and "
              "the system python3 (/usr/bin/python3)")
+
+# The gap rule (io/include/axxb/io/rosbag.h names and explains it): a moving edge is not
+# interpolated between transforms more than max(MIN_GAP_NS, GAP_INTERVALS x its median interval)
+# apart.
+MIN_GAP_NS = 500000000
+GAP_INTERVALS = 10
+GAP_RULE = "max(0.5 s, 10 median intervals)"
 
 POSE_TYPES = ("geometry_msgs/PoseStamped", "geometry_msgs/PoseWithCovarianceStamped",
               "geometry_msgs/TransformStamped", "nav_msgs/Odometry")
@@ -36,6 +51,15 @@ def fail(code, message):
 
 def stamp(s):
     return "%d.%09d" % (s.secs, s.nsecs)
+
+
+def stamp_text(ns):
+    return "%d.%09d" % divmod(ns, 10**9)
+
+
+def nanoseconds(text):
+    secs, nsecs = text.split(".")
+    return int(secs) * 10**9 + int(nsecs)
 
 
 def pose_of(msg_type, m):
@@ -111,6 +135,91 @@ def chain(edges, parent, child):
     return seen.get(child)
 
 
+def timeline(values):
+    """A moving edge's transforms by stamp: ([ns], [transform], largest gap interpolated across).
+    Of transforms with one stamp the first read counts, as in tf2's cache."""
+    stamps, trs = [], []
+    for s, tr in sorted(values, key=lambda v: nanoseconds(v[0])):
+        if not stamps or stamps[-1] != nanoseconds(s):
+            stamps.append(nanoseconds(s))
+            trs.append(tr)
+    steps = sorted(b - a for a, b in zip(stamps, stamps[1:]))
+    median = steps[len(steps) // 2] if steps else 0
+    return stamps, trs, max(MIN_GAP_NS, GAP_INTERVALS * median)
+
+
+def interpolate(a, b, r):
+    """tf2's rule: slerp on the shortest arc, translation linearly (axxb's arithmetic, in order)."""
+    qa, qb = a[1], b[1]
+    if sum(x * y for x, y in zip(qa, qb)) < 0:
+        qb = tuple(-x for x in qb)
+    minus = sum((x - y) * (x - y) for x, y in zip(qa, qb))
+    plus = sum((x + y) * (x + y) for x, y in zip(qa, qb))
+    angle = 2 * math.atan2(math.sqrt(minus), math.sqrt(plus))
+    t = tuple((1 - r) * x + r * y for x, y in zip(a[0], b[0]))
+    if angle == 0:
+        return (t, qa)
+    s = math.sin(angle)
+    wa, wb = math.sin((1 - r) * angle) / s, math.sin(r * angle) / s
+    return (t, tuple(wa * x + wb * y for x, y in zip(qa, qb)))
+
+
+def look_up(line, t):
+    """The edge's transform at ns t, or "outside" / "gap" (never extrapolated)."""
+    stamps, trs, max_gap = line
+    k = bisect.bisect_left(stamps, t)
+    if k == len(stamps):
+        return "outside"
+    if stamps[k] == t:
+        return trs[k]
+    if k == 0:
+        return "outside"
+    if stamps[k] - stamps[k - 1] > max_gap:
+        return "gap"
+    return interpolate(trs[k - 1], trs[k], (t - stamps[k - 1]) / (stamps[k] - stamps[k - 1]))
+
+
+def warn(message):
+    sys.stderr.write("rosbag_to_tum: warning: %s\n" % message)
+
+
+def chain_rows(edges, path, stamps, clock, moving):
+    """T along path at each (stamp, transform) of the clock, and the rows dropped:
+    {"outside" | "gap": [count, edges that caused it]}."""
+    lines = {k: timeline(edges[k]) for k in moving if k != clock}
+    rows, dropped = [], {"outside": [0, []], "gap": [0, []]}
+    for s, own in stamps:
+        T, why = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)), None
+        for key, inv in path:
+            tr = own if key == clock else edges[key][-1][1]
+            if key in lines:
+                tr = look_up(lines[key], nanoseconds(s))
+                if isinstance(tr, str):
+                    why = why or tr
+                    if key not in dropped[tr][1]:
+                        dropped[tr][1].append(key)
+                    continue
+            T = compose(T, invert(tr) if inv else tr)
+        if why:
+            dropped[why][0] += 1
+        else:
+            rows.append((s, T[0], T[1]))
+    return rows, dropped
+
+
+def warn_dropped(dropped, of, order):
+    """One warning per reason, counting the rows; edges named in order of first appearance."""
+    texts = {"outside": " lie outside the time range of moving edge(s) %s and were dropped (tf "
+                        "does not extrapolate)",
+             "gap": " fall between transforms of %s more than " + GAP_RULE + " apart and were "
+                    "dropped (interpolating across the gap would invent motion)"}
+    for why in ("outside", "gap"):
+        count, keys = dropped[why]
+        if count:
+            names = ", ".join("%s:%s" % k for k in sorted(keys, key=order.index))
+            warn(str(count) + of + texts[why] % names)
+
+
 def read_frames(bag, parent, child):
     edges, static = read_tf(bag)
     path = chain(edges, parent, child)
@@ -123,17 +232,21 @@ def read_frames(bag, parent, child):
         return key in static or len(values) == 1
 
     moving = [k for k, _ in path if not constant(k)]
-    if len(moving) > 1:
-        fail(1, "the chain %s:%s has %d moving edges (%s); only one can move: record their "
-             "composite" % (parent, child, len(moving), ", ".join("%s:%s" % k for k in moving)))
-    stamps = [s for s, _ in edges[moving[0]]] if moving else [edges[path[0][0]][-1][0]]
-    rows = []
-    for i, s in enumerate(stamps):
-        T = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
-        for key, inv in path:
-            tr = edges[key][i][1] if key in moving else edges[key][-1][1]
-            T = compose(T, invert(tr) if inv else tr)
-        rows.append((s, T[0], T[1]))
+    # The clock: the moving edge with the fewest transforms, the first (nearest PARENT) of ties.
+    clock = min(moving, key=lambda k: len(edges[k])) if moving else path[0][0]
+    stamps = edges[clock] if moving else edges[clock][-1:]
+    rows, dropped = chain_rows(edges, path, stamps, clock, moving)
+    if not rows:
+        ranges = []
+        for k in moving:
+            ns = timeline(edges[k])[0]
+            ranges.append("%s:%s %s to %s s%s" % (k + (stamp_text(ns[0]), stamp_text(ns[-1]),
+                                                    " (the clock)" if k == clock else "")))
+        fail(1, "the chain %s:%s has no stamp of its clock inside the time ranges of its other "
+             "moving edges, with no gap over %s (tf does not extrapolate): %s"
+             % (parent, child, GAP_RULE, ", ".join(ranges)))
+    of = " of the %d stamps of %s:%s (the chain's clock)" % ((len(stamps),) + clock)
+    warn_dropped(dropped, of, list(edges))
     return rows
 
 

@@ -7,6 +7,10 @@ and the eye as a geometry_msgs/PoseStamped topic, made from the bundled robot-ar
     uncompressed, bz2 and lz4 chunks: the same X and time offset as the TUM files (to 1e-6), the
     same logs (stamps the same doubles, poses to 1e-12, and the very rows the script's TUM file
     gives), and refusals (unknown topic or frame, truncated or missing bag: exit 2, naming it).
+    And with the hand split into two moving edges at the same stamps, as robot_state_publisher
+    publishes an arm's joints (base_link -> link1 -> tool0): the same X and time offset; on it
+    and on tests/io/data/chain.bag (moving edges at different rates, a gap) the very rows the
+    script gives.
 Run by ctest with the system python3; AXXB_EXE is the axxb executable.
 """
 
@@ -102,6 +106,31 @@ def write_bag(path, hand, eye, compression="none"):
             bag.write("/camera/pose", m, m.header.stamp)
 
 
+def joint(k):
+    """A time-varying transform M_k for splitting the hand into two moving edges."""
+    axis = np.array([0.2, -0.5, 0.8]) / np.linalg.norm([0.2, -0.5, 0.8])
+    a = 0.3 + 0.01 * k
+    return (np.array([0.1, 0.05 * np.sin(k / 10), 0.2]), np.r_[axis * np.sin(a / 2), np.cos(a / 2)])
+
+
+def write_arm_bag(path, hand, eye):
+    """The hand as base_link -> link1 = T_base_tool M_k and link1 -> tool0 = M_k^-1, both on /tf in
+    one message per stamp; their product is the hand pose (to rounding)."""
+    with rosbag.Bag(path, "w") as bag:
+        for k, (s, t, q) in enumerate(hand):
+            m = joint(k)
+            stamp = ros_time(s)
+            bag.write("/tf", TFMessage([transform(stamp, "base_link", "link1", *compose((t, q), m)),
+                                        transform(stamp, "link1", "tool0", *inverse(*m))]), stamp)
+        for s, t, q in eye:
+            p = PoseStamped()
+            p.header.stamp, p.header.frame_id = ros_time(s), "world"
+            p.pose.position.x, p.pose.position.y, p.pose.position.z = t
+            o = p.pose.orientation
+            o.x, o.y, o.z, o.w = q
+            bag.write("/camera/pose", p, p.header.stamp)
+
+
 def convert(bag, source, out):
     return subprocess.run([sys.executable, SCRIPT, bag, source, out], capture_output=True, text=True)
 
@@ -185,6 +214,8 @@ class AxxbBagTest(unittest.TestCase):
             cls.bags[c] = os.path.join(cls.tmp.name, "run_%s.bag" % c)
             write_bag(cls.bags[c], cls.hand, cls.eye, compression=c)
         cls.tum = calibrate(os.path.join(DATA, "hand.tum"), os.path.join(DATA, "eye.tum"))
+        cls.arm = os.path.join(cls.tmp.name, "arm.bag")
+        write_arm_bag(cls.arm, cls.hand, cls.eye)
 
     @classmethod
     def tearDownClass(cls):
@@ -226,6 +257,35 @@ class AxxbBagTest(unittest.TestCase):
             r = axxb("convert", "--bag", self.bags["lz4"], source, self.path(name + "_bag.tum"))
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertEqual(data_lines(script + ".axxb"), data_lines(self.path(name + "_bag.tum")))
+
+    def test_two_moving_edges_calibrate_like_the_tum_files(self):
+        a = calibrate("base_link:tool0", "/camera/pose", "--bag", self.arm)
+        dx = np.abs(np.array(a["X"]["matrix"]) - np.array(self.tum["X"]["matrix"])).max()
+        self.assertLess(dx, 1e-6)
+        self.assertLess(abs(a["time_offset"] - self.tum["time_offset"]), 1e-6)
+
+    def test_same_chain_rows_as_the_script_with_several_moving_edges(self):
+        chain = os.path.join(ROOT, "tests", "io", "data", "chain.bag")
+        for bag, source in ((self.arm, "base_link:tool0"), (chain, "base:tool0"),
+                            (chain, "fast_base:tip"), (chain, "tip:fast_base"), (chain, "g0:g2")):
+            with self.subTest(bag=bag, source=source):
+                script = self.path("chain_script.tum")
+                r = convert(bag, source, script)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertEqual(axxb("convert", script, script + ".axxb").returncode, 0)
+                out = self.path("chain_bag.tum")
+                r2 = axxb("convert", "--bag", bag, source, out)
+                self.assertEqual(r2.returncode, 0, r2.stderr)
+                self.assertEqual(data_lines(script + ".axxb"), data_lines(out))
+                # The same drop counts (axxb prefixes the bag's name).
+                for line in r.stderr.splitlines():
+                    self.assertIn(line.replace("rosbag_to_tum: warning: ", ""), r2.stderr)
+        r = convert(chain, "x0:x2", self.path("x.tum"))
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("x0:x1 40.000000000 to 40.200000000 s", r.stderr)
+        r = axxb("convert", "--bag", chain, "x0:x2", self.path("x.tum"))
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("x0:x1 40.000000000 to 40.200000000 s", r.stderr)
 
     def test_refusals_name_the_problem(self):
         bag, out = self.bags["bz2"], self.path("x.tum")
