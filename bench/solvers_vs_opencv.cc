@@ -38,9 +38,9 @@
 // forms ALL n(n-1)/2 pairs i < j, with Hgij = Hg[j]^-1 Hg[i] and Hcij = Hc[j] Hc[i]^-1, i.e. the
 // motions A_ji = P_j^-1 P_i, B_ji = Q_j^-1 Q_i (the inverses of axxb's A_ij, B_ij, the same
 // equations). So the axxb methods get the same input as OpenCV, the absolute poses, through
-// solve_poses(method, P, Q, PairMode::kAll): the same n(n-1)/2 pairs (formed inside the timed
-// call, except by park-martin, which never forms them). For N = 1000 that is 499500 motions;
-// OpenCV's Andreff then builds and SVD-solves a 5994000 x 12 system and Daniilidis a
+// solve_poses(method_named(method), P, Q, PairMode::kAll): the same n(n-1)/2 pairs (formed inside
+// the timed call, except by park-martin, which never forms them). For N = 1000 that is 499500
+// motions; OpenCV's Andreff then builds and SVD-solves a 5994000 x 12 system and Daniilidis a
 // 2997000 x 8 one.
 //
 // ml from poses is the maximum-likelihood estimate of exactly the noise model above (X and the
@@ -455,7 +455,7 @@ void print_goals(const std::vector<CellResult>& cells) {
     };
     const int reps = n <= 10 ? 200 : (n <= 100 ? 5 : 1);
     const double from_poses = time_us(reps, [&] {
-      if (!axxb::solvers::solve_poses("park-martin", d.P, d.Q, axxb::solvers::PairMode::kAll))
+      if (!axxb::solvers::solve_poses(Method::kParkMartin, d.P, d.Q, axxb::solvers::PairMode::kAll))
         std::abort();
     });
     const double given = time_us(reps, [&] {

@@ -66,7 +66,8 @@ double all_pair_count(std::size_t n) {
 
 // The --pairs mode --pairs auto stands for on n poses: "all" or "window".
 std::string resolve_auto_pairs(std::size_t n, const std::string& method) {
-  const bool pose_path = method == "park-martin" || method == "ml";
+  const std::optional<solvers::Method> m = solvers::parse_method(method);
+  const bool pose_path = m == solvers::Method::kParkMartin || m == solvers::Method::kMl;
   return all_pair_count(n) <= (pose_path ? kAutoMaxPosePairs : kAutoMaxMotions) ? "all" : "window";
 }
 
@@ -203,8 +204,9 @@ void check_option_use(const SolveCliOptions& o, const CLI::App* sub, bool motion
 // Refuses (exit 2) paired logs whose --pairs mode would form more than limits::kMaxMotionPairs
 // motions (park-martin on all pairs never forms them: solvers::solve_poses).
 void check_pair_count(std::size_t n, const SolveCliOptions& o, const std::string& method) {
+  const std::optional<solvers::Method> m = solvers::parse_method(method);
   if (o.pairs == "consecutive" || o.pairs == "window" ||
-      (o.pairs == "all" && (method == "park-martin" || method == "ml")))
+      (o.pairs == "all" && (m == solvers::Method::kParkMartin || m == solvers::Method::kMl)))
     return;
   const double pairs = 0.5 * static_cast<double>(n) * (static_cast<double>(n) - 1);
   if (pairs > limits::kMaxMotionPairs) {
@@ -402,11 +404,14 @@ Json solve_paired(const SolveCliOptions& o, const SolveInputs& in, const std::st
   so.loss = *parse_robust_loss(o.loss);  // one of the --loss choices (setup_solve checks)
   const solvers::PairMode mode =
       in.pairs == "all" ? solvers::PairMode::kAll : solvers::PairMode::kConsecutive;
-  const solvers::HandEyeSolution s = unwrap(
-      in.from_poses
-          ? solvers::solve_poses_in_data_units(method, in.Pc, in.Qc, mode, so, !o.sigma.empty())
-          : solvers::solve(method, in.A, in.B, so),
-      method);
+  // The name parsed here, after the inputs were read (an unknown name: exit 2, the message of
+  // solvers::method_named).
+  const solvers::Method m = solvers::method_named(method);
+  const solvers::HandEyeSolution s =
+      unwrap(in.from_poses
+                 ? solvers::solve_poses_in_data_units(m, in.Pc, in.Qc, mode, so, !o.sigma.empty())
+                 : solvers::solve(m, in.A, in.B, so),
+             method);
   progress->finish();
   return solution_json(s, in.n_pairs);
 }

@@ -21,7 +21,7 @@ int main() {
   for (const double sigma : {0.0, 1e-3, 5e-3}) {
     const std::vector<lie::Se3d> A = examples::hand_motions(500, rng);
     const std::vector<lie::Se3d> B = examples::eye_motions(A, X, sigma, rng);
-    const Result<solvers::HandEyeSolution> pm = solvers::solve("park-martin", A, B);
+    const Result<solvers::HandEyeSolution> pm = solvers::solve(solvers::Method::kParkMartin, A, B);
     std::vector<lie::Se3d> B_shuffled = B;
     std::shuffle(B_shuffled.begin(), B_shuffled.end(), rng);
     const Result<batch::BatchSolution> bt = batch::solve_batch(A, B_shuffled);

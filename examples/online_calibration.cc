@@ -31,7 +31,7 @@ int main() {
     }
   }
   const Result<lie::Se3d> final_x = online.converge();
-  const Result<solvers::HandEyeSolution> pm = solvers::solve("park-martin", A, B);
+  const Result<solvers::HandEyeSolution> pm = solvers::solve(solvers::Method::kParkMartin, A, B);
   if (!final_x || !pm) {
     std::printf("refused: %s\n", (!final_x ? final_x.error().message : pm.error().message).c_str());
     return 1;

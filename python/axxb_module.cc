@@ -179,10 +179,11 @@ py::object solve(const py::handle& A_obj, const py::handle& B_obj,
   }
   solvers::SolveOptions so;
   so.force = force;
+  const solvers::Method m = solvers::method_named(method);  // the name parsed at the boundary
   solvers::HandEyeSolution s;
   {
     py::gil_scoped_release release;
-    s = unwrap(solvers::solve(method, A, B, so));
+    s = unwrap(solvers::solve(m, A, B, so));
   }
   return solver_answer(s, return_result);
 }
@@ -203,11 +204,12 @@ py::object solve_poses(const py::handle& P_obj, const py::handle& Q_obj, const s
   so.force = force;
   const solvers::PairMode mode =
       pairs == "all" ? solvers::PairMode::kAll : solvers::PairMode::kConsecutive;
+  const solvers::Method m = solvers::method_named(method);  // the name parsed at the boundary
   solvers::HandEyeSolution s;
   {
     py::gil_scoped_release release;
     // As the CLI: daniilidis in the data's length unit (axxb/solvers/units.h).
-    s = unwrap(solvers::solve_poses_in_data_units(method, P, Q, mode, so, false));
+    s = unwrap(solvers::solve_poses_in_data_units(m, P, Q, mode, so, false));
   }
   return solver_answer(s, return_result);
 }
@@ -498,9 +500,11 @@ std::vector<lie::Se3d> cv_poses(const py::handle& R_obj, const py::handle& t_obj
 }
 
 // cv2's HandEyeCalibrationMethod (its integer value or its short name) or an axxb method name.
-std::string cv_method_name(const py::handle& method) {
-  static const char* const kByCvValue[] = {"tsai-lenz", "park-martin", "horaud-dornaika", "andreff",
-                                           "daniilidis"};  // CALIB_HAND_EYE_* = 0..4
+solvers::Method cv_method(const py::handle& method) {
+  using solvers::Method;
+  static const Method kByCvValue[] = {Method::kTsaiLenz, Method::kParkMartin,
+                                      Method::kHoraudDornaika, Method::kAndreff,
+                                      Method::kDaniilidis};  // CALIB_HAND_EYE_* = 0..4
   if (py::isinstance<py::int_>(method)) {
     const long v = method.cast<long>();
     if (v < 0 || v > 4) {
@@ -513,12 +517,10 @@ std::string cv_method_name(const py::handle& method) {
     throw InvalidArgument("method must be a cv2.CALIB_HAND_EYE_* value or a method name");
   }
   const std::string name = method.cast<std::string>();
-  if (name == "tsai") return "tsai-lenz";
-  if (name == "park") return "park-martin";
-  if (name == "horaud") return "horaud-dornaika";
-  for (const solvers::MethodInfo& m : solvers::methods()) {
-    if (m.name == name) return name;
-  }
+  if (name == "tsai") return Method::kTsaiLenz;
+  if (name == "park") return Method::kParkMartin;
+  if (name == "horaud") return Method::kHoraudDornaika;
+  if (const std::optional<Method> m = solvers::parse_method(name)) return *m;
   throw InvalidArgument("unknown method '" + name +
                         "': use a cv2.CALIB_HAND_EYE_* value, tsai, park, horaud, andreff, "
                         "daniilidis or a name from axxb.methods()");
@@ -574,7 +576,7 @@ py::tuple rt_tuple(const lie::Se3d& H) {
 // returns the solution, and W (group mean of Q_k X^-1 P_k^-1) in *W.
 // The convention check runs on the logs as the solver sees them (after the setup's inversion).
 // *P is left as the solver saw it, for the residuals.
-solvers::HandEyeSolution cv_solve(const std::string& method, io::Setup setup,
+solvers::HandEyeSolution cv_solve(solvers::Method method, io::Setup setup,
                                   std::vector<lie::Se3d>* P, const std::vector<lie::Se3d>& Q,
                                   bool check_conventions, const std::string& hand_args,
                                   const std::string& eye_args, lie::Se3d* W) {
@@ -628,7 +630,7 @@ py::object calibrate_hand_eye(const py::handle& R_g2b, const py::handle& t_g2b,
                               const py::handle& R_t2c, const py::handle& t_t2c,
                               const py::handle& method_arg, const std::string& setup_name,
                               bool return_result, bool check_conventions) {
-  const std::string method = cv_method_name(method_arg);
+  const solvers::Method method = cv_method(method_arg);
   const io::Setup setup = io::parse_setup(setup_name);
   std::vector<lie::Se3d> P = cv_poses(R_g2b, t_g2b, "R_gripper2base", "t_gripper2base");
   std::vector<lie::Se3d> Q = cv_poses(R_t2c, t_t2c, "R_target2cam", "t_target2cam");
@@ -657,7 +659,7 @@ py::object calibrate_robot_world_hand_eye(const py::handle& R_w2c, const py::han
         "cv2.CALIB_ROBOT_WORLD_HAND_EYE_SHAH / _LI have no axxb implementation: omit method (ml "
         "fits Q = W P X over X and W jointly) or pass a name from axxb.methods()");
   }
-  const std::string method = cv_method_name(method_arg);
+  const solvers::Method method = cv_method(method_arg);
   std::vector<lie::Se3d> Q = cv_poses(R_w2c, t_w2c, "R_world2cam", "t_world2cam");
   std::vector<lie::Se3d> P = cv_poses(R_b2g, t_b2g, "R_base2gripper", "t_base2gripper");
   for (lie::Se3d& H : Q) H = H.inverse();  // T_cam_world -> T_world_cam

@@ -38,7 +38,7 @@ void fit(const std::vector<lie::Se3d>& A, const std::vector<lie::Se3d>& B, doubl
   solvers::SolveOptions unjudged;
   unjudged.run_verdict = false;
   unjudged.compute_covariance = false;
-  Result<solvers::HandEyeSolution> s = solvers::solve("park-martin", A, B, unjudged);
+  Result<solvers::HandEyeSolution> s = solvers::solve(solvers::Method::kParkMartin, A, B, unjudged);
   if (!s.ok()) {
     h->error = s.error();
     return;

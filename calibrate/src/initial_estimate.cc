@@ -128,7 +128,7 @@ CorrespondenceStage correspondence_stage(const PoseStream& eye, const Correspond
   solvers::SolveOptions seed;
   seed.run_verdict = false;
   seed.compute_covariance = false;
-  Result<solvers::HandEyeSolution> pm = solvers::solve("park-martin", PA, PB, seed);
+  Result<solvers::HandEyeSolution> pm = solvers::solve(solvers::Method::kParkMartin, PA, PB, seed);
   if (!pm.ok()) {
     cs.error = pm.error();
     return cs;

@@ -63,15 +63,14 @@ Result<HandEyeSolution> finish_with_translation(const std::string& method, const
 
 Result<HandEyeSolution> seed_solution(const char* method, const std::vector<Se3d>& A,
                                       const std::vector<Se3d>& B, const SolveOptions& options) {
-  if (options.seed_method == "ml" || options.seed_method == "horaud-nonlinear") {
+  const std::string seed_name = to_string(options.seed_method);
+  if (options.seed_method == Method::kMl || options.seed_method == Method::kHoraudNonlinear) {
     throw InvalidArgument(std::string(method) +
-                          ": seed_method must be a closed-form method, not '" +
-                          options.seed_method + "'");
+                          ": seed_method must be a closed-form method, not '" + seed_name + "'");
   }
   Result<HandEyeSolution> seed = solve_method(options.seed_method, A, B, options);
   if (!seed) {
-    return with_context(seed.error(),
-                        std::string(method) + ": seed " + options.seed_method + " failed");
+    return with_context(seed.error(), std::string(method) + ": seed " + seed_name + " failed");
   }
   return seed;
 }

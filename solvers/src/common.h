@@ -60,7 +60,7 @@ void add_residual_diagnostics(const std::vector<lie::Se3d>& A, const std::vector
                                                               const SolveOptions& options);
 
 /// The closed-form estimate that seeds the Ceres methods (options.seed_method). Throws
-/// InvalidArgument when seed_method names a Ceres method or an unknown method.
+/// InvalidArgument when seed_method is a Ceres method (kMl, kHoraudNonlinear).
 [[nodiscard]] Result<HandEyeSolution> seed_solution(const char* method,
                                                     const std::vector<lie::Se3d>& A,
                                                     const std::vector<lie::Se3d>& B,
@@ -92,15 +92,14 @@ std::optional<Error> weighted_solve(
     const std::function<std::optional<Error>(double, double, HandEyeSolution*)>& solve,
     const std::function<lie::Se3d()>& current, double* sr, double* st, HandEyeSolution* out);
 
-/// The named method alone: no residual covariance, no verdict (what solve() adds). For the
+/// The method alone: no residual covariance, no verdict (what solve() adds). For the
 /// seeds of the iterative methods and solve_poses, which judge the answer themselves.
-[[nodiscard]] Result<HandEyeSolution> solve_method(const std::string& method,
-                                                   const std::vector<lie::Se3d>& A,
+[[nodiscard]] Result<HandEyeSolution> solve_method(Method method, const std::vector<lie::Se3d>& A,
                                                    const std::vector<lie::Se3d>& B,
                                                    const SolveOptions& options);
 
 /// solve_poses without the covariance and the verdict (poses.cc), as solve_method.
-[[nodiscard]] Result<HandEyeSolution> solve_poses_method(const std::string& method,
+[[nodiscard]] Result<HandEyeSolution> solve_poses_method(Method method,
                                                          const std::vector<lie::Se3d>& P,
                                                          const std::vector<lie::Se3d>& Q,
                                                          PairMode mode,
@@ -118,41 +117,3 @@ void attach_noise(const ResidualCovariance& c, HandEyeSolution* s);
 void note_skipped(int skipped, std::size_t n, double min_angle, HandEyeSolution* out);
 
 }  // namespace axxb::solvers::detail
-
-namespace axxb::solvers {
-
-// --- The global methods of Ma and Chirikjian's review, Sections 3.6.2-3.6.3, reached through
-// solve() (registry.cc). Both run check_motions first, measure translations in units of the RMS
-// motion translation L (csdp_problem.h: global_length_scale) and solve with CSDP (serialized: CSDP
-// is not re-entrant). ---
-
-/// Heller, Henrion and Pajdla 2014 (docs/math.md 13 (i); Ma and Chirikjian's review, Section 3.6.2,
-/// Eqs. 35-36): the global minimizer of (1/n) sum_i |R_A R_X - R_X R_B|_F^2 + |R_A t_X + t_A - R_X
-/// t_B - t_X|^2 / L^2 over SE(3) (Eq. 35's |A X - X B|_F^2 with translations in units of L),
-/// without initial guess: t_X eliminated in closed form, then the order-1 (Shor) SDP relaxation in
-/// Y ~ (vec R, 1)(vec R, 1)^T with R^T R = I, R R^T = I and right-handedness, solved by CSDP; R_X
-/// from Y's leading eigenvector (SO(3) projection, then Newton on the same cost), t_X from Eq. 12.
-/// Diagnostics: "cost", "sdp_primal_objective", "sdp_dual_objective" (a lower bound on the global
-/// minimum), "sdp_relative_gap", "eigenvalue_1", "eigenvalue_2", "rank_ratio" (lambda_2 /
-/// lambda_1), "relaxation_tight" (rank_ratio <= 1e-5; always 1 in a returned solution),
-/// "optimality_gap_bound" (cost - lower bound), "length_scale", "newton_iterations",
-/// "newton_rotation_change" (rad). Relaxation not tight: refused, kAmbiguous when the rounded X
-/// attains the lower bound (several global minimizers), kSolverFailure otherwise.
-[[nodiscard]] Result<HandEyeSolution> heller_global(const std::vector<lie::Se3d>& A,
-                                                    const std::vector<lie::Se3d>& B,
-                                                    const SolveOptions& options = {});
-
-/// Zhao 2011 (docs/math.md 13 (j); Ma and Chirikjian's review, Section 3.6.3, Eq. 40): min delta
-/// s.t. |C_i x - d_i| <= delta, x = (vec R_X, t_X), with C_i, d_i of Eq. 29 (lie::kronecker_system,
-/// translations / L), as an SOCP (one 13x13 arrow LMI per pair) solved by CSDP; R_X = SO(3)
-/// projection of vec R (Eq. 32), then t_X re-solved by the same L-infinity criterion for that R_X.
-/// The scale of vec R is fixed only by the translation rows: refused (kDegenerateMotion) when the
-/// SOCP shrinks |vec R| / sqrt(3) below 0.5. Diagnostics: "delta" (optimum of Eq. 40, a lower bound
-/// on the max residual of any X), "delta_final" (max residual at the returned X), "duality_gap",
-/// "translation_duality_gap", "primal_objective", "dual_objective", "rotation_scale",
-/// "length_scale".
-[[nodiscard]] Result<HandEyeSolution> zhao_linf(const std::vector<lie::Se3d>& A,
-                                                const std::vector<lie::Se3d>& B,
-                                                const SolveOptions& options = {});
-
-}  // namespace axxb::solvers

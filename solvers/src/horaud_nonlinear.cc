@@ -101,7 +101,7 @@ Result<HandEyeSolution> horaud_nonlinear(const std::vector<Se3d>& A, const std::
   out.diagnostics["initial_cost"] = summary.initial_cost;
   out.diagnostics["final_cost"] = summary.final_cost;
   out.diagnostics["iterations"] = static_cast<double>(summary.iterations.size());
-  out.notes.push_back("seeded by " + options.seed_method);
+  out.notes.push_back("seeded by " + std::string(to_string(options.seed_method)));
   return out;
 }
 

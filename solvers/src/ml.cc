@@ -83,9 +83,9 @@ void check_ml_options(const SolveOptions& options) {
   if (options.loss != RobustLoss::kNone && !(options.loss_scale > 0)) {
     throw InvalidArgument("ml: loss_scale must be positive");
   }
-  if (options.seed_method == "ml" || options.seed_method == "horaud-nonlinear") {
+  if (options.seed_method == Method::kMl || options.seed_method == Method::kHoraudNonlinear) {
     throw InvalidArgument("ml: seed_method must be a closed-form method, not '" +
-                          options.seed_method + "'");
+                          std::string(to_string(options.seed_method)) + "'");
   }
 }
 
@@ -164,7 +164,7 @@ Result<HandEyeSolution> ml(const std::vector<Se3d>& A, const std::vector<Se3d>& 
   out.diagnostics["whitened_rms"] = std::sqrt(wss / (6.0 * static_cast<double>(A.size())));
   out.diagnostics["sigma_rotation"] = sr;
   out.diagnostics["sigma_translation"] = st;
-  out.notes.push_back("seeded by " + options.seed_method +
+  out.notes.push_back("seeded by " + std::string(to_string(options.seed_method)) +
                       (estimate ? "; sigmas estimated from the residuals" : ""));
   return out;
 }

@@ -236,7 +236,8 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   Result<HandEyeSolution> seed =
       detail::solve_poses_method(options.seed_method, P, Q, mode, options);
   if (!seed) {
-    return with_context(seed.error(), "ml: seed " + options.seed_method + " failed");
+    return with_context(seed.error(),
+                        "ml: seed " + std::string(to_string(options.seed_method)) + " failed");
   }
   // W0: chordal mean of Q_i X^-1 P_i^-1 (rotation: SVD projection of the summed matrices).
   const Se3d Xi = seed->X.inverse();
@@ -294,7 +295,8 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   out.diagnostics["sigma_translation"] = st;
   out.notes.push_back(
       "pose model Q_i = W P_i X exp(eta_i) (W estimated and marginalized), seeded by " +
-      options.seed_method + (estimate ? "; sigmas estimated from the residuals" : ""));
+      std::string(to_string(options.seed_method)) +
+      (estimate ? "; sigmas estimated from the residuals" : ""));
   return out;
 }
 
@@ -302,20 +304,20 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
 
 namespace detail {
 
-Result<HandEyeSolution> solve_poses_method(const std::string& method, const std::vector<Se3d>& P,
+Result<HandEyeSolution> solve_poses_method(Method method, const std::vector<Se3d>& P,
                                            const std::vector<Se3d>& Q, PairMode mode,
                                            const SolveOptions& options) {
   require_same_size(P, Q, "solve_poses");
-  if (method == "park-martin" && mode == PairMode::kAll)
+  if (method == Method::kParkMartin && mode == PairMode::kAll)
     return park_martin_all_pairs(P, Q, options);
-  if (method == "ml") return ml_poses(P, Q, mode, options);
+  if (method == Method::kMl) return ml_poses(P, Q, mode, options);
   const MotionPairs m = relative_motions(P, Q, mode);
   return solve_method(method, m.A, m.B, options);
 }
 
 }  // namespace detail
 
-Result<HandEyeSolution> solve_poses(const std::string& method, const std::vector<Se3d>& P,
+Result<HandEyeSolution> solve_poses(Method method, const std::vector<Se3d>& P,
                                     const std::vector<Se3d>& Q, PairMode mode,
                                     const SolveOptions& options) {
   Result<HandEyeSolution> r = detail::solve_poses_method(method, P, Q, mode, options);

@@ -1,4 +1,6 @@
-// The method table behind `axxb methods` and the name dispatch behind `axxb solve --method M`.
+// The method table behind `axxb methods`, the names of Method and the dispatch of solve().
+
+#include <stdexcept>
 
 #include "common.h"
 
@@ -16,46 +18,69 @@ struct Entry {
 
 const std::vector<Entry>& entries() {
   static const std::vector<Entry> table = {
-      {{"shiu-ahmad", "two-motion closed form via the one-parameter rotation families",
+      {{Method::kShiuAhmad, "shiu-ahmad",
+        "two-motion closed form via the one-parameter rotation families",
         "Shiu and Ahmad 1989, IEEE Trans. Robotics and Automation 5(1)", "3.1, Eqs. 5-9"},
        &shiu_ahmad},
-      {{"park-martin", "rotation from the polar factor of sum beta alpha^T, then least squares t",
+      {{Method::kParkMartin, "park-martin",
+        "rotation from the polar factor of sum beta alpha^T, then least squares t",
         "Park and Martin 1994, IEEE Trans. Robotics and Automation 10(5)", "3.2, Eqs. 10-12"},
        &park_martin},
-      {{"chou-kamel", "quaternion null spaces (SVD per pair), t from the lines of Eq. 17",
+      {{Method::kChouKamel, "chou-kamel",
+        "quaternion null spaces (SVD per pair), t from the lines of Eq. 17",
         "Chou and Kamel 1991, Int. J. Robotics Research 10(3)", "3.3.1, Eqs. 13-17"},
        &chou_kamel},
-      {{"horaud-dornaika", "unit quaternion as the smallest eigenvector of sum Q_i^T Q_i",
+      {{Method::kHoraudDornaika, "horaud-dornaika",
+        "unit quaternion as the smallest eigenvector of sum Q_i^T Q_i",
         "Horaud and Dornaika 1995, Int. J. Robotics Research 14(3)", "3.3.2, Eqs. 18-20"},
        &horaud_dornaika},
-      {{"tsai-lenz", "modified Rodrigues parameters, linear least squares (OpenCV's default)",
+      {{Method::kTsaiLenz, "tsai-lenz",
+        "modified Rodrigues parameters, linear least squares (OpenCV's default)",
         "Tsai and Lenz 1989, IEEE Trans. Robotics and Automation 5(3)", "ref. [1]"},
        &tsai_lenz},
-      {{"daniilidis", "dual quaternions: 2-d null space of the stacked S_i, sign-aligned pairs",
+      {{Method::kDaniilidis, "daniilidis",
+        "dual quaternions: 2-d null space of the stacked S_i, sign-aligned pairs",
         "Daniilidis 1999, Int. J. Robotics Research 18(3)", "3.4, Eqs. 21-28"},
        &daniilidis},
-      {{"andreff", "Kronecker null space of I9 - R_B (x) R_A, with observability analysis",
+      {{Method::kAndreff, "andreff",
+        "Kronecker null space of I9 - R_B (x) R_A, with observability analysis",
         "Andreff, Horaud and Espiau 2001, Int. J. Robotics Research 20(3)", "3.5, Eqs. 29-33"},
        &andreff},
-      {{"horaud-nonlinear", "simultaneous rotation and translation least squares (Ceres)",
+      {{Method::kHoraudNonlinear, "horaud-nonlinear",
+        "simultaneous rotation and translation least squares (Ceres)",
         "Horaud and Dornaika 1995, Int. J. Robotics Research 14(3)", "3.6.1, Eq. 34"},
        &horaud_nonlinear},
-      {{"heller-global",
+      {{Method::kHellerGlobal, "heller-global",
         "global L2 optimum, no initial guess: Shor SDP relaxation (CSDP) with certificate",
         "Heller, Henrion and Pajdla 2014, ICRA (hand-eye by global polynomial optimization)",
         "3.6.2, Eqs. 35-36"},
        &heller_global},
-      {{"zhao-linf", "L-infinity (minimax) Kronecker system as a second-order cone program (CSDP)",
+      {{Method::kZhaoLinf, "zhao-linf",
+        "L-infinity (minimax) Kronecker system as a second-order cone program (CSDP)",
         "Zhao 2011, ICRA (hand-eye calibration using convex optimization)", "3.6.3, Eqs. 39-40"},
        &zhao_linf},
-      {{"ml", "maximum likelihood on SE(3) with robust loss and covariance (Ceres)",
+      {{Method::kMl, "ml", "maximum likelihood on SE(3) with robust loss and covariance (Ceres)",
         "axxb (residual log(B^-1 X^-1 A X), right perturbations); cf. review Eq. 4", "3.6, Eq. 4"},
        &ml},
-      {{"gradient", "online gradient flow on SE(3), integrated with CVODE, pair by pair",
+      {{Method::kGradient, "gradient",
+        "online gradient flow on SE(3), integrated with CVODE, pair by pair",
         "Ackerman, Cheng, Boctor and Chirikjian 2014, ICRA, pp. 4900-4905", "3.7, Eqs. 42-46"},
        &gradient},
   };
   return table;
+}
+
+/// The table's row of method: every Method has one, in enum order (checked once, so that a
+/// method added to the enum but not to the table fails the first call, not a lookup).
+const Entry& entry(Method method) {
+  static const bool ordered = [] {
+    for (std::size_t i = 0; i < entries().size(); ++i) {
+      if (static_cast<std::size_t>(entries()[i].info.method) != i) return false;
+    }
+    return true;
+  }();
+  if (!ordered) throw std::logic_error("solvers registry: table not in Method order");
+  return entries().at(static_cast<std::size_t>(method));
 }
 
 }  // namespace
@@ -69,22 +94,34 @@ const std::vector<MethodInfo>& methods() {
   return list;
 }
 
-namespace detail {
+const char* to_string(Method method) { return entry(method).info.name.c_str(); }
 
-Result<HandEyeSolution> solve_method(const std::string& method, const std::vector<lie::Se3d>& A,
-                                     const std::vector<lie::Se3d>& B, const SolveOptions& options) {
-  require_same_size(A, B, "solve");
+std::optional<Method> parse_method(std::string_view name) {
   for (const Entry& e : entries()) {
-    if (e.info.name == method) return e.fn(A, B, options);
+    if (e.info.name == name) return e.info.method;
   }
+  return std::nullopt;
+}
+
+Method method_named(std::string_view name) {
+  if (const std::optional<Method> m = parse_method(name)) return *m;
   std::string names;
   for (const Entry& e : entries()) names += (names.empty() ? "" : ", ") + e.info.name;
-  throw InvalidArgument("unknown hand-eye method '" + method + "'; known methods: " + names);
+  throw InvalidArgument("unknown hand-eye method '" + std::string(name) +
+                        "'; known methods: " + names);
+}
+
+namespace detail {
+
+Result<HandEyeSolution> solve_method(Method method, const std::vector<lie::Se3d>& A,
+                                     const std::vector<lie::Se3d>& B, const SolveOptions& options) {
+  require_same_size(A, B, "solve");
+  return entry(method).fn(A, B, options);
 }
 
 }  // namespace detail
 
-Result<HandEyeSolution> solve(const std::string& method, const std::vector<lie::Se3d>& A,
+Result<HandEyeSolution> solve(Method method, const std::vector<lie::Se3d>& A,
                               const std::vector<lie::Se3d>& B, const SolveOptions& options) {
   Result<HandEyeSolution> r = detail::solve_method(method, A, B, options);
   if (!r.ok() || (!options.run_verdict && !options.compute_covariance)) return r;

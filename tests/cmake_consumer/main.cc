@@ -19,7 +19,7 @@ int main() {
     A.push_back(lie::Se3d::exp(mu + s.cwiseProduct(stats::standard_normal_vector<6>(rng))));
     B.push_back(X.inverse() * A.back() * X);  // exact: A_i X = X B_i
   }
-  const Result<solvers::HandEyeSolution> pm = solvers::solve("park-martin", A, B);
+  const Result<solvers::HandEyeSolution> pm = solvers::solve(solvers::Method::kParkMartin, A, B);
   std::shuffle(B.begin(), B.end(), rng);
   const Result<batch::BatchSolution> bt = batch::solve_batch(A, B);
   if (!pm || !bt) {

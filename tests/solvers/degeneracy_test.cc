@@ -36,7 +36,7 @@ TEST_P(EveryMethodRefuses, TooFewMotions) {
   std::vector<Se3d> A = testing::motions_with_angles({0.8}, rng);
   for (std::size_t n : {0, 1}) {
     A.resize(n);
-    Result<HandEyeSolution> s = solve(GetParam(), A, eye_motions(A, X, rng));
+    Result<HandEyeSolution> s = solve(method_named(GetParam()), A, eye_motions(A, X, rng));
     ASSERT_FALSE(s.ok());
     EXPECT_EQ(s.error().code, ErrorCode::kTooFewSamples) << s.error().message;
     EXPECT_TRUE(contains(s.error().message, "at least 2 motions")) << s.error().message;
@@ -46,7 +46,8 @@ TEST_P(EveryMethodRefuses, TooFewMotions) {
 TEST_P(EveryMethodRefuses, PureTranslations) {
   std::mt19937 rng(2);
   const std::vector<Se3d> A = pure_translations();
-  Result<HandEyeSolution> s = solve(GetParam(), A, eye_motions(A, random_x(rng), rng));
+  Result<HandEyeSolution> s =
+      solve(method_named(GetParam()), A, eye_motions(A, random_x(rng), rng));
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().code, ErrorCode::kDegenerateMotion);
   EXPECT_TRUE(contains(s.error().message, "pure translations")) << s.error().message;
@@ -57,7 +58,8 @@ TEST_P(EveryMethodRefuses, ParallelRotationAxes) {
   std::mt19937 rng(3);
   const Eigen::Vector3d n = testing::random_unit(rng);
   const std::vector<Se3d> A = single_axis(n);
-  Result<HandEyeSolution> s = solve(GetParam(), A, eye_motions(A, random_x(rng), rng));
+  Result<HandEyeSolution> s =
+      solve(method_named(GetParam()), A, eye_motions(A, random_x(rng), rng));
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().code, ErrorCode::kDegenerateMotion);
   EXPECT_TRUE(contains(s.error().message, "parallel")) << s.error().message;
@@ -69,7 +71,8 @@ TEST_P(EveryMethodRefuses, TooLittleRotationForTheNoise) {
   const std::vector<Se3d> A = testing::motions_with_angles({1e-3, 2e-3, 1.5e-3, 1e-3}, rng);
   SolveOptions o;
   o.rotation_noise = 1e-2;
-  Result<HandEyeSolution> s = solve(GetParam(), A, eye_motions(A, random_x(rng), rng), o);
+  Result<HandEyeSolution> s =
+      solve(method_named(GetParam()), A, eye_motions(A, random_x(rng), rng), o);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().code, ErrorCode::kDegenerateMotion);
   EXPECT_TRUE(contains(s.error().message, "too little rotation")) << s.error().message;
@@ -77,7 +80,8 @@ TEST_P(EveryMethodRefuses, TooLittleRotationForTheNoise) {
   // rotational curvature scales as theta^2 ~ 1e-6: it would need pseudo-time ~1e8.
   if (GetParam() == "gradient") return;
   o.rotation_noise = 1e-6;
-  EXPECT_TRUE(solve(GetParam(), A, eye_motions(A, random_x(rng), rng), o).ok()) << GetParam();
+  EXPECT_TRUE(solve(method_named(GetParam()), A, eye_motions(A, random_x(rng), rng), o).ok())
+      << GetParam();
 }
 
 std::vector<std::string> names() {

@@ -52,7 +52,7 @@ TEST_P(EveryMethod, ExactOnExactDataWithAnglesFromSmallTo170Degrees) {
     const Se3d X = random_x(rng);
     std::vector<Se3d> A = motions_with_angles(spread_angles(12, 0.01, 170 * kDeg), rng);
     const std::vector<Se3d> B = eye_motions(A, X, rng);
-    Result<HandEyeSolution> s = solve(GetParam(), A, B);
+    Result<HandEyeSolution> s = solve(method_named(GetParam()), A, B);
     ASSERT_TRUE(s.ok()) << GetParam() << " seed " << seed << ": " << s.error().message;
     EXPECT_LE(rotation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
     EXPECT_LE(translation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
@@ -72,7 +72,7 @@ TEST_P(EveryMethod, MinimalCaseTwoMotionsWithNonParallelAxes) {
     std::vector<Se3d> A = {Se3d(lie::So3d::exp(0.7 * n1), Eigen::Vector3d(0.2, -0.1, 0.4)),
                            Se3d(lie::So3d::exp(1.9 * n2), Eigen::Vector3d(-0.3, 0.5, 0.1))};
     const std::vector<Se3d> B = eye_motions(A, X, rng);
-    Result<HandEyeSolution> s = solve(GetParam(), A, B, options_for(GetParam(), X));
+    Result<HandEyeSolution> s = solve(method_named(GetParam()), A, B, options_for(GetParam(), X));
     ASSERT_TRUE(s.ok()) << GetParam() << ": " << s.error().message;
     EXPECT_LE(rotation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
     EXPECT_LE(translation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
@@ -85,7 +85,7 @@ TEST_P(EveryMethod, RelativeRotationsBeyond120Degrees) {
     const Se3d X = random_x(rng);
     std::vector<Se3d> A = motions_with_angles(spread_angles(8, 125 * kDeg, 178 * kDeg), rng);
     const std::vector<Se3d> B = eye_motions(A, X, rng);
-    Result<HandEyeSolution> s = solve(GetParam(), A, B, options_for(GetParam(), X));
+    Result<HandEyeSolution> s = solve(method_named(GetParam()), A, B, options_for(GetParam(), X));
     ASSERT_TRUE(s.ok()) << GetParam() << ": " << s.error().message;
     EXPECT_LE(rotation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
     EXPECT_LE(translation_error(X, s->X), kExact) << GetParam() << " seed " << seed;
@@ -102,7 +102,7 @@ TEST_P(EveryMethod, ErrorShrinksWithMoreNoisyData) {
       const Se3d X = random_x(rng);
       std::vector<Se3d> A = motions_with_angles(spread_angles(n, 0.3, 2.5), rng);
       const std::vector<Se3d> B = eye_motions(A, X, rng, 1e-3, 1e-3);
-      Result<HandEyeSolution> s = solve(GetParam(), A, B);
+      Result<HandEyeSolution> s = solve(method_named(GetParam()), A, B);
       if (!s.ok()) ADD_FAILURE() << GetParam() << ": " << s.error().message;
       if (!s.ok()) return 1.0;
       e += std::pow(rotation_error(X, s->X), 2) + std::pow(translation_error(X, s->X), 2);
@@ -142,17 +142,38 @@ TEST(Solvers, CallerErrorsThrow) {
   std::mt19937 rng(1);
   std::vector<Se3d> A = motions_with_angles({0.5, 1.0, 1.5}, rng);
   std::vector<Se3d> B = eye_motions(A, random_x(rng), rng);
-  EXPECT_THROW((void)solve("no-such-method", A, B), InvalidArgument);
   B.pop_back();
-  EXPECT_THROW((void)solve("park-martin", A, B), InvalidArgument);
+  EXPECT_THROW((void)solve(Method::kParkMartin, A, B), InvalidArgument);
   EXPECT_THROW((void)relative_motions(A, B), InvalidArgument);
   SolveOptions o;
-  o.seed_method = "ml";
+  o.seed_method = Method::kMl;
   B = eye_motions(A, random_x(rng), rng);
   EXPECT_THROW((void)ml(A, B, o), InvalidArgument);
   o = SolveOptions{};
   o.sigma_rotation = -1;  // 0 means "estimate from the residuals" (solvers.h)
   EXPECT_THROW((void)ml(A, B, o), InvalidArgument);
+}
+
+// Names are parsed once, at the boundary: every Method round-trips through its name, and an
+// unknown name is nullopt (parse_method) or the CLI's and Python's InvalidArgument.
+TEST(Solvers, MethodNamesRoundTrip) {
+  for (const MethodInfo& m : methods()) {
+    EXPECT_EQ(m.name, to_string(m.method));
+    EXPECT_EQ(parse_method(m.name), m.method) << m.name;
+    EXPECT_EQ(method_named(m.name), m.method) << m.name;
+  }
+  EXPECT_EQ(methods().size(), 12u);
+  EXPECT_FALSE(parse_method("no-such-method").has_value());
+  EXPECT_FALSE(parse_method("Park-Martin").has_value());  // exact, lower case
+  try {
+    (void)method_named("no-such-method");
+    ADD_FAILURE() << "no throw";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown hand-eye method 'no-such-method'; known "
+                                         "methods: shiu-ahmad, park-martin"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(Solvers, RelativeMotionsFromAbsolutePoses) {
@@ -239,7 +260,7 @@ TEST(Solvers, SmallMotionsAreSkippedForAxesButStillWork) {
   std::vector<Se3d> A = motions_with_angles({0.5, 1.2, 2.0, 1e-9, 0.8}, rng);
   const std::vector<Se3d> B = eye_motions(A, X, rng);
   for (const char* m : {"horaud-dornaika", "chou-kamel", "shiu-ahmad", "tsai-lenz"}) {
-    Result<HandEyeSolution> s = solve(m, A, B);
+    Result<HandEyeSolution> s = solve(method_named(m), A, B);
     ASSERT_TRUE(s.ok()) << m;
     EXPECT_LE(rotation_error(X, s->X), kExact) << m;
     EXPECT_LE(translation_error(X, s->X), kExact) << m;

@@ -86,7 +86,7 @@ TEST(GlobalMethods, AreListedAndDispatchedBySolve) {
   const Se3d X = random_x(rng);
   const std::vector<Se3d> A = motions_with_angles({0.5, 1.0, 1.5}, rng);
   for (const char* name : kGlobal) {
-    Result<HandEyeSolution> s = solve(name, A, eye_motions(A, X, rng));
+    Result<HandEyeSolution> s = solve(method_named(name), A, eye_motions(A, X, rng));
     ASSERT_TRUE(s.ok()) << name << ": " << s.error().message;
     EXPECT_EQ(s->method, name);
     EXPECT_LE(rotation_error(X, s->X), kSdpExact) << name;
@@ -100,7 +100,7 @@ TEST(GlobalMethods, ExactOnExactDataWithAnglesFromSmallTo170Degrees) {
     const std::vector<Se3d> A = motions_with_angles(spread_angles(12, 0.01, 170 * kDeg), rng);
     const std::vector<Se3d> B = eye_motions(A, X, rng);
     for (const char* name : kGlobal) {
-      Result<HandEyeSolution> s = solve(name, A, B);
+      Result<HandEyeSolution> s = solve(method_named(name), A, B);
       ASSERT_TRUE(s.ok()) << name << " seed " << seed << ": " << s.error().message;
       EXPECT_LE(rotation_error(X, s->X), kSdpExact) << name << " seed " << seed;
       EXPECT_LE(translation_error(X, s->X), kSdpExact) << name << " seed " << seed;
@@ -119,7 +119,7 @@ TEST(GlobalMethods, ExactForXNearAndAtHalfTurns) {
     const std::vector<Se3d> A = motions_with_angles(spread_angles(8, 0.3, 3.0), rng);
     const std::vector<Se3d> B = eye_motions(A, X, rng);
     for (const char* name : kGlobal) {
-      Result<HandEyeSolution> s = solve(name, A, B);
+      Result<HandEyeSolution> s = solve(method_named(name), A, B);
       ASSERT_TRUE(s.ok()) << name << " delta " << delta << ": " << s.error().message;
       EXPECT_LE(rotation_error(X, s->X), kSdpExact) << name << " delta " << delta;
       EXPECT_LE(translation_error(X, s->X), kSdpExact) << name << " delta " << delta;
@@ -140,7 +140,7 @@ TEST(GlobalMethods, ExactOnMinimalTwoMotionsAndOnRelativeRotationsBeyond120Degre
     for (const std::vector<Se3d>* A : {&two, &wide}) {
       const std::vector<Se3d> B = eye_motions(*A, X, rng);
       for (const char* name : kGlobal) {
-        Result<HandEyeSolution> s = solve(name, *A, B);
+        Result<HandEyeSolution> s = solve(method_named(name), *A, B);
         ASSERT_TRUE(s.ok()) << name << ": " << s.error().message;
         EXPECT_LE(rotation_error(X, s->X), kSdpExact) << name << " n " << A->size();
         EXPECT_LE(translation_error(X, s->X), kSdpExact) << name << " n " << A->size();
@@ -187,7 +187,7 @@ TEST(HellerGlobal, NoisyDataCostIsAtMostThatOfParkMartinAndMlAndTheCertificateIs
     EXPECT_LE(d.at("optimality_gap_bound"), 1e-6) << "seed " << seed;
     // Global optimality: no other estimate does better on the same objective (rounding aside).
     for (const char* other : {"park-martin", "ml", "andreff", "daniilidis"}) {
-      Result<HandEyeSolution> o = solve(other, A, B);
+      Result<HandEyeSolution> o = solve(method_named(other), A, B);
       ASSERT_TRUE(o.ok()) << other;
       EXPECT_LE(cost, heller_cost(A, B, o->X, L) + 1e-13) << other << " seed " << seed;
     }
@@ -220,7 +220,7 @@ TEST(ZhaoLinf, NoisyDataMaxResidualIsAtMostThatOfParkMartin) {
     EXPECT_LE(std::abs(d.at("translation_duality_gap")), 1e-6);
     EXPECT_NEAR(d.at("rotation_scale"), 1.0, 0.1);
     for (const char* other : {"park-martin", "andreff", "heller-global"}) {
-      Result<HandEyeSolution> o = solve(other, A, B);
+      Result<HandEyeSolution> o = solve(method_named(other), A, B);
       ASSERT_TRUE(o.ok()) << other;
       const double theirs = linf_objective(A, B, o->X, L);
       EXPECT_LE(d.at("delta"), theirs + 1e-9) << other << " seed " << seed;
@@ -260,7 +260,8 @@ TEST(GlobalMethods, ResultsAreEquivariantUnderAChangeOfLengthUnit) {
     Bmm.emplace_back(B[i].so3(), 1000 * B[i].translation());
   }
   for (const char* name : kGlobal) {
-    Result<HandEyeSolution> m = solve(name, A, B), mm = solve(name, Amm, Bmm);
+    Result<HandEyeSolution> m = solve(method_named(name), A, B),
+                            mm = solve(method_named(name), Amm, Bmm);
     ASSERT_TRUE(m.ok() && mm.ok()) << name;
     // Same problem after scaling by L: equal up to CSDP's path (heller-global: to rounding).
     EXPECT_LE(rotation_error(m->X, mm->X), 1e-8) << name;
@@ -280,16 +281,16 @@ TEST(GlobalMethods, RefuseDegenerateData) {
                                           Se3d(So3d(), Eigen::Vector3d(0.1, -0.1, 0.4))};
   const std::vector<Se3d> one = motions_with_angles({0.8}, rng);
   for (const char* name : kGlobal) {
-    Result<HandEyeSolution> s = solve(name, parallel, eye_motions(parallel, X, rng));
+    Result<HandEyeSolution> s = solve(method_named(name), parallel, eye_motions(parallel, X, rng));
     ASSERT_FALSE(s.ok()) << name;
     EXPECT_EQ(s.error().code, ErrorCode::kDegenerateMotion) << name;
     EXPECT_TRUE(contains(s.error().message, "parallel")) << s.error().message;
     EXPECT_TRUE(contains(s.error().message, name)) << s.error().message;
-    s = solve(name, translations, eye_motions(translations, X, rng));
+    s = solve(method_named(name), translations, eye_motions(translations, X, rng));
     ASSERT_FALSE(s.ok()) << name;
     EXPECT_EQ(s.error().code, ErrorCode::kDegenerateMotion) << name;
     EXPECT_TRUE(contains(s.error().message, "pure translations")) << s.error().message;
-    s = solve(name, one, eye_motions(one, X, rng));
+    s = solve(method_named(name), one, eye_motions(one, X, rng));
     ASSERT_FALSE(s.ok()) << name;
     EXPECT_EQ(s.error().code, ErrorCode::kTooFewSamples) << name;
   }
@@ -351,7 +352,7 @@ TEST(GlobalMethods, PrintNothingEvenWithAParamCsdpInTheWorkingDirectory) {
   const std::vector<Se3d> B = eye_motions(A, X, rng);
   ::testing::internal::CaptureStdout();
   std::vector<Result<HandEyeSolution>> results;
-  for (const char* name : kGlobal) results.push_back(solve(name, A, B));
+  for (const char* name : kGlobal) results.push_back(solve(method_named(name), A, B));
   std::fflush(stdout);
   const std::string printed = ::testing::internal::GetCapturedStdout();
   EXPECT_EQ(chdir(old_dir), 0);
@@ -376,10 +377,10 @@ TEST(GlobalMethods, ConcurrentCallsGiveTheSerialResults) {
   }
   for (const char* name : kGlobal) {
     std::vector<Se3d> serial, parallel(4);
-    for (int k = 0; k < 4; ++k) serial.push_back(solve(name, As[k], Bs[k])->X);
+    for (int k = 0; k < 4; ++k) serial.push_back(solve(method_named(name), As[k], Bs[k])->X);
     std::vector<std::thread> threads;
     for (int k = 0; k < 4; ++k) {
-      threads.emplace_back([&, k] { parallel[k] = solve(name, As[k], Bs[k])->X; });
+      threads.emplace_back([&, k] { parallel[k] = solve(method_named(name), As[k], Bs[k])->X; });
     }
     for (std::thread& t : threads) t.join();
     for (int k = 0; k < 4; ++k) {

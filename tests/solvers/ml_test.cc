@@ -97,7 +97,7 @@ TEST(Ml, RobustLossRejectsOutliers) {
   for (int i = 0; i < 40; i += 8)
     B[i] = B[i] * Se3d::exp((Vector6d() << 0.2, 0, 0, 0.1, 0, 0).finished());
   SolveOptions o;
-  o.seed_method = "andreff";
+  o.seed_method = Method::kAndreff;
   Result<HandEyeSolution> plain = ml(A, B, o);
   o.loss = RobustLoss::kCauchy;
   Result<HandEyeSolution> robust = ml(A, B, o);

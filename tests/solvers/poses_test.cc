@@ -49,7 +49,7 @@ TEST(SolvePoses, ParkMartinAllPairsEqualsTheMotionPath) {
     const PoseLogs L = make_logs(40, s, s, rng);
     const MotionPairs m = relative_motions(L.P, L.Q, PairMode::kAll);
     Result<HandEyeSolution> direct = park_martin(m.A, m.B);
-    Result<HandEyeSolution> fused = solve_poses("park-martin", L.P, L.Q, PairMode::kAll);
+    Result<HandEyeSolution> fused = solve_poses(Method::kParkMartin, L.P, L.Q, PairMode::kAll);
     ASSERT_TRUE(direct.ok() && fused.ok());
     EXPECT_LE(rotation_error(direct->X, fused->X), 1e-12) << s;
     EXPECT_LE((direct->X.translation() - fused->X.translation()).norm(), 1e-12) << s;
@@ -69,7 +69,7 @@ TEST(SolvePoses, EveryMethodIsExactOnExactPoses) {
   const PoseLogs L = make_logs(12, 0, 0, rng);
   for (const MethodInfo& m : methods()) {
     for (PairMode mode : {PairMode::kConsecutive, PairMode::kAll}) {
-      Result<HandEyeSolution> s = solve_poses(m.name, L.P, L.Q, mode);
+      Result<HandEyeSolution> s = solve_poses(m.method, L.P, L.Q, mode);
       ASSERT_TRUE(s.ok()) << m.name << ": " << s.error().message;
       EXPECT_LE(rotation_error(L.X, s->X), 1e-9) << m.name;
       EXPECT_LE(translation_error(L.X, s->X), 1e-9) << m.name;
@@ -89,8 +89,8 @@ TEST(SolvePoses, PoseModelMlIsEfficientAndItsCovarianceCalibrated) {
   const int trials = 60;
   for (int k = 0; k < trials; ++k) {
     const PoseLogs L = make_logs(15, s, s, rng);
-    Result<HandEyeSolution> ml = solve_poses("ml", L.P, L.Q, PairMode::kAll, o);
-    Result<HandEyeSolution> park = solve_poses("park-martin", L.P, L.Q, PairMode::kAll, o);
+    Result<HandEyeSolution> ml = solve_poses(Method::kMl, L.P, L.Q, PairMode::kAll, o);
+    Result<HandEyeSolution> park = solve_poses(Method::kParkMartin, L.P, L.Q, PairMode::kAll, o);
     ASSERT_TRUE(ml.ok() && park.ok() && ml->covariance);
     const Vector6d e = (ml->X.inverse() * L.X).log();
     nees += e.dot(ml->covariance->ldlt().solve(e));
@@ -114,15 +114,17 @@ TEST(SolvePoses, DegeneratePosesAreRefusedWithTheReason) {
     L.Q[i] = L.W * L.P[i] * L.X;
   }
   for (const char* m : {"park-martin", "ml"}) {
-    Result<HandEyeSolution> s = solve_poses(m, L.P, L.Q, PairMode::kAll);
+    Result<HandEyeSolution> s = solve_poses(method_named(m), L.P, L.Q, PairMode::kAll);
     ASSERT_FALSE(s.ok()) << m;
     EXPECT_EQ(s.error().code, ErrorCode::kDegenerateMotion) << m;
     EXPECT_NE(s.error().message.find("parallel"), std::string::npos) << s.error().message;
   }
-  Result<HandEyeSolution> one = solve_poses("park-martin", {L.P[0]}, {L.Q[0]}, PairMode::kAll);
+  Result<HandEyeSolution> one =
+      solve_poses(Method::kParkMartin, {L.P[0]}, {L.Q[0]}, PairMode::kAll);
   ASSERT_FALSE(one.ok());
   EXPECT_EQ(one.error().code, ErrorCode::kTooFewSamples);
-  EXPECT_THROW((void)solve_poses("park-martin", L.P, {L.Q[0]}, PairMode::kAll), InvalidArgument);
+  EXPECT_THROW((void)solve_poses(Method::kParkMartin, L.P, {L.Q[0]}, PairMode::kAll),
+               InvalidArgument);
 }
 
 }  // namespace

@@ -45,7 +45,7 @@ RC_GTEST_PROP(SolverProperty, EveryMethodRecoversRandomX, ()) {
   const Case c = draw_case(0);
   for (const MethodInfo& m : methods()) {
     if (m.name == "gradient") continue;  // ~30 ms per solve: covered by gradient_test.cc
-    Result<HandEyeSolution> s = solve(m.name, c.A, c.B);
+    Result<HandEyeSolution> s = solve(m.method, c.A, c.B);
     RC_ASSERT(s.ok());
     RC_LOG() << " " << m.name << " rot " << testing::rotation_error(c.X, s->X) << " tran "
              << testing::translation_error(c.X, s->X);
@@ -72,7 +72,7 @@ RC_GTEST_PROP(SolverProperty, EveryMethodIgnoresPairOrder, ()) {
   }
   for (const MethodInfo& m : methods()) {
     if (m.name == "gradient") continue;  // ~30 ms per solve: covered by gradient_test.cc
-    Result<HandEyeSolution> s1 = solve(m.name, c.A, c.B), s2 = solve(m.name, A2, B2);
+    Result<HandEyeSolution> s1 = solve(m.method, c.A, c.B), s2 = solve(m.method, A2, B2);
     RC_ASSERT(s1.ok() == s2.ok());
     if (!s1.ok()) continue;
     RC_LOG() << m.name << " ";

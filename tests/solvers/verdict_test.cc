@@ -56,7 +56,7 @@ TEST(ResidualCovariance, MotionModelCovers) {
       // (mean d2 per dof 3.08), which docs/math.md 15 states.
       const bool unequal = method == "ml";
       const auto B = testing::eye_motions(A, X, rng, unequal ? 2e-3 : 1e-3, unequal ? 5e-4 : 1e-3);
-      const Result<HandEyeSolution> s = solve(method, A, B);
+      const Result<HandEyeSolution> s = solve(method_named(method), A, B);
       ASSERT_TRUE(s.ok()) << s.error().message;
       ASSERT_TRUE(s->covariance.has_value());
       EXPECT_EQ(s->diagnostics.at("covariance_model"), 0.0);
@@ -101,7 +101,7 @@ TEST(ResidualCovariance, PoseModelCoversAllPairs) {
     for (int seed = 0; seed < seeds; ++seed) {
       std::mt19937 rng(1000 + seed);
       const PoseLogs d = pose_logs(rng, 15, Motion::kGeneral, 1e-3);
-      const Result<HandEyeSolution> s = solve_poses(method, d.P, d.Q, PairMode::kAll);
+      const Result<HandEyeSolution> s = solve_poses(method_named(method), d.P, d.Q, PairMode::kAll);
       ASSERT_TRUE(s.ok()) << s.error().message;
       ASSERT_TRUE(s->covariance.has_value());
       EXPECT_EQ(s->diagnostics.at("covariance_model"), 1.0);
@@ -121,12 +121,12 @@ std::vector<Se3d> usda(const std::string& name) {
 // default gave 6.05), and the default methods pass their verdict.
 TEST(SolveVerdict, UsdaWhitenedRmsNearOneAndDefaultMethodsPass) {
   const std::vector<Se3d> P = usda("hand"), Q = usda("eye");
-  const Result<HandEyeSolution> ml = solve_poses("ml", P, Q, PairMode::kAll);
+  const Result<HandEyeSolution> ml = solve_poses(Method::kMl, P, Q, PairMode::kAll);
   ASSERT_TRUE(ml.ok()) << ml.error().message;
   EXPECT_NEAR(ml->diagnostics.at("whitened_rms"), 1.0, 0.05);
   EXPECT_GT(ml->diagnostics.at("estimated_sigma_rotation"), 0);
   for (const std::string method : {"park-martin", "andreff", "daniilidis", "ml"}) {
-    const Result<HandEyeSolution> s = solve_poses(method, P, Q, PairMode::kAll);
+    const Result<HandEyeSolution> s = solve_poses(method_named(method), P, Q, PairMode::kAll);
     ASSERT_TRUE(s.ok()) << method << ": " << s.error().message;
     EXPECT_TRUE(s->verdict.ok()) << method << ": " << s->verdict.failures();
     EXPECT_GE(s->verdict.checks.size(), 8u);
@@ -141,7 +141,7 @@ TEST(SolveVerdict, ExactMinimalPasses) {
                                Se3d(So3d::exp(Eigen::Vector3d(0, 0.7, 0.1)), {-0.2, 0.1, 0.4})};
   const auto B = testing::eye_motions(A, X, rng);
   for (const std::string method : {"park-martin", "andreff", "daniilidis", "ml"}) {
-    const Result<HandEyeSolution> s = solve(method, A, B);
+    const Result<HandEyeSolution> s = solve(method_named(method), A, B);
     ASSERT_TRUE(s.ok()) << method << ": " << s.error().message;
     EXPECT_TRUE(s->verdict.ok()) << s->verdict.failures();
   }
@@ -167,22 +167,22 @@ TEST(SolveVerdict, DegenerateCorpusRefused) {
     const std::string at = " at noise " + std::to_string(noise);
     std::mt19937 rng(11);
     PoseLogs d = pose_logs(rng, 30, Motion::kStill, noise);
-    expect_refused(solve_poses("park-martin", d.P, d.Q, PairMode::kAll),
+    expect_refused(solve_poses(Method::kParkMartin, d.P, d.Q, PairMode::kAll),
                    {"excitation", "pure translations", "too little rotation"}, "still" + at);
     d = pose_logs(rng, 30, Motion::kSingleAxis, noise);
-    expect_refused(solve_poses("park-martin", d.P, d.Q, PairMode::kAll),
+    expect_refused(solve_poses(Method::kParkMartin, d.P, d.Q, PairMode::kAll),
                    {"rotation_axes", "parallel"}, "single axis" + at);
     d = pose_logs(rng, 30, Motion::kGeneral, noise);
     PoseLogs mm = d;
     for (Se3d& p : mm.P) p = Se3d(p.so3(), 1000 * p.translation());
-    const Result<HandEyeSolution> s = solve_poses("park-martin", mm.P, mm.Q, PairMode::kAll);
+    const Result<HandEyeSolution> s = solve_poses(Method::kParkMartin, mm.P, mm.Q, PairMode::kAll);
     expect_refused(s, {"units: "}, "hand in mm" + at);
     if (!s.ok()) {
       EXPECT_TRUE(has(s.error().message, "hand in mm, eye in m")) << s.error().message;
     }
     PoseLogs inv = d;
     for (Se3d& q : inv.Q) q = q.inverse();
-    expect_refused(solve_poses("park-martin", inv.P, inv.Q, PairMode::kAll),
+    expect_refused(solve_poses(Method::kParkMartin, inv.P, inv.Q, PairMode::kAll),
                    {"conventions: ", "fit_rotation"}, "eye inverted" + at);
   }
 }
@@ -191,13 +191,13 @@ TEST(SolveVerdict, UsdaEyeInvertedRefusedAndForceAnswers) {
   const std::vector<Se3d> P = usda("hand");
   std::vector<Se3d> Q = usda("eye");
   for (Se3d& q : Q) q = q.inverse();
-  const Result<HandEyeSolution> s = solve_poses("park-martin", P, Q, PairMode::kAll);
+  const Result<HandEyeSolution> s = solve_poses(Method::kParkMartin, P, Q, PairMode::kAll);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().code, ErrorCode::kNotDetermined);
   EXPECT_TRUE(has(s.error().message, "conventions: ")) << s.error().message;
   SolveOptions force;
   force.force = true;
-  const Result<HandEyeSolution> f = solve_poses("park-martin", P, Q, PairMode::kAll, force);
+  const Result<HandEyeSolution> f = solve_poses(Method::kParkMartin, P, Q, PairMode::kAll, force);
   ASSERT_TRUE(f.ok());
   EXPECT_FALSE(f->verdict.ok());
 }

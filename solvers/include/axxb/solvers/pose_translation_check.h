@@ -56,7 +56,7 @@ inline TranslationConventionCheck check_pose_translation_conventions(
     SolveOptions unjudged;
     unjudged.run_verdict = false;
     unjudged.compute_covariance = false;
-    const Result<HandEyeSolution> s = solve_poses("park-martin", Ph, Qh, mode, unjudged);
+    const Result<HandEyeSolution> s = solve_poses(Method::kParkMartin, Ph, Qh, mode, unjudged);
     if (s.ok()) *out = pose_noise(Ph, Qh, s->X);
     return s.ok();
   };

@@ -8,8 +8,8 @@
 // perturbations X exp(xi). Angles in radians, translations in the units of the input.
 //
 // Error channels: InvalidArgument (thrown) for caller bugs (A and B of different lengths, an
-// unknown method name, bad options); Result<HandEyeSolution> holding an Error for data that
-// cannot be answered:
+// unknown method name given to method_named, bad options); Result<HandEyeSolution> holding an Error
+// for data that cannot be answered:
 //  * kTooFewSamples: fewer than 2 motion pairs (X has 6 degrees of freedom, one pair fixes 4);
 //  * kDegenerateMotion: the motions leave part of X unobservable. The shared check
 //    (check_motions) looks at the rotation vectors alpha_i = log^v(R_A_i) through the
@@ -20,21 +20,25 @@
 //  * kNotConverged / kSolverFailure from the iterative methods (Ceres, CVODE, CSDP);
 //    kAmbiguous from heller-global when several rotations minimize its cost equally well.
 //
-// Methods (see methods() for the list a CLI prints): shiu-ahmad, park-martin, chou-kamel,
-// horaud-dornaika, tsai-lenz, daniilidis, andreff, horaud-nonlinear, heller-global,
-// zhao-linf, ml, gradient. The global methods of Ma and Chirikjian's review, Sections 3.6.2-3.6.3
-// are reached through solve() only: heller-global (Heller, Henrion and Pajdla 2014: the global
-// minimizer of Eq. 35, no initial guess, from a Shor SDP relaxation solved by CSDP, with its
-// certificate in the diagnostics: "rank_ratio", "sdp_relative_gap", "optimality_gap_bound",
-// "relaxation_tight"; refused when the relaxation is not tight) and zhao-linf (Zhao 2011: the
-// L-infinity optimum of Eq. 40 as a second-order cone program, CSDP; "delta", "duality_gap").
-// Both measure translations in units of the RMS motion translation ("length_scale"), print
-// nothing, and are serialized across threads (CSDP is not re-entrant).
+// Methods (enum Method; methods() is the list a CLI prints): shiu-ahmad, park-martin,
+// chou-kamel, horaud-dornaika, tsai-lenz, daniilidis, andreff, horaud-nonlinear, heller-global,
+// zhao-linf, ml, gradient. Each is reached as solve(Method::k..., A, B) or through its own
+// function below (park_martin(A, B), ...); a name from a user is parsed once, at the boundary
+// (parse_method / method_named), so that the library never compares strings to dispatch.
+// The global methods of Ma and Chirikjian's review, Sections 3.6.2-3.6.3: heller-global (Heller,
+// Henrion and Pajdla 2014: the global minimizer of Eq. 35, no initial guess, from a Shor SDP
+// relaxation solved by CSDP, with its certificate in the diagnostics: "rank_ratio",
+// "sdp_relative_gap", "optimality_gap_bound", "relaxation_tight"; refused when the relaxation is
+// not tight) and zhao-linf (Zhao 2011: the L-infinity optimum of Eq. 40 as a second-order cone
+// program, CSDP; "delta", "duality_gap"). Both measure translations in units of the RMS motion
+// translation ("length_scale"), print nothing, and are serialized across threads (CSDP is not
+// re-entrant).
 #pragma once
 
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "axxb/lie/core.h"
@@ -45,10 +49,40 @@
 
 namespace axxb::solvers {
 
+/// The hand-eye methods with known correspondence, in the order of Ma and Chirikjian's review
+/// (docs/math.md 13 (a)-(l)); the per-method functions below document each one's equations.
+enum class Method {
+  kShiuAhmad,        ///< "shiu-ahmad": Section 3.1, Eqs. 5-9
+  kParkMartin,       ///< "park-martin": Section 3.2, Eqs. 10-12
+  kChouKamel,        ///< "chou-kamel": Section 3.3.1, Eqs. 13-17
+  kHoraudDornaika,   ///< "horaud-dornaika": Section 3.3.2, Eqs. 18-20
+  kTsaiLenz,         ///< "tsai-lenz": ref. [1] of the review
+  kDaniilidis,       ///< "daniilidis": Section 3.4, Eqs. 21-28
+  kAndreff,          ///< "andreff": Section 3.5, Eqs. 29-33
+  kHoraudNonlinear,  ///< "horaud-nonlinear": Section 3.6.1, Eq. 34 (Ceres)
+  kHellerGlobal,     ///< "heller-global": Section 3.6.2, Eqs. 35-36 (CSDP)
+  kZhaoLinf,         ///< "zhao-linf": Section 3.6.3, Eqs. 39-40 (CSDP)
+  kMl,               ///< "ml": maximum likelihood on SE(3), cf. Eq. 4 (Ceres)
+  kGradient,         ///< "gradient": Section 3.7, Eqs. 42-46 (CVODE)
+};
+
+/// The method's name as the CLI, the Python bindings, HandEyeSolution::method and methods()
+/// spell it (e.g. "park-martin"); the names parse_method accepts.
+const char* to_string(Method method);
+
+/// The method named exactly (lower case, as to_string gives it); nullopt for any other name, so
+/// that each caller can word its own error (as axxb::parse_robust_loss).
+std::optional<Method> parse_method(std::string_view name);
+
+/// parse_method for a name a user gave: throws InvalidArgument "unknown hand-eye method
+/// '<name>'; known methods: <the names of methods()>" for an unknown name (the message of
+/// `axxb solve --method` and axxb.solve).
+Method method_named(std::string_view name);
+
 /// The answer of a solver: X = T_hand_eye, with what the method measured on the way.
 struct HandEyeSolution {
   lie::Se3d X;         ///< T_hand_eye: A_i X = X B_i
-  std::string method;  ///< the method name, as in methods()
+  std::string method;  ///< the method's name, to_string(Method)
   /// Named numbers: e.g. "rotation_residual_rms" (rad), "translation_residual_rms" (input
   /// units), singular values, eigen-gaps, iteration counts, observability ranks. Stable keys,
   /// documented by each method.
@@ -83,8 +117,9 @@ struct SolveOptions {
 
   // --- Ceres methods (horaud-nonlinear, ml) ---
   int max_iterations = 100;
-  /// Initial estimate: the method whose answer seeds the refinement.
-  std::string seed_method = "park-martin";
+  /// Initial estimate: the method whose answer seeds the refinement; a closed-form method
+  /// (neither kMl nor kHoraudNonlinear: InvalidArgument).
+  Method seed_method = Method::kParkMartin;
   /// ml noise model: B_i = X^-1 A_i X exp(eta_i), eta_i ~ N(0, diag(sigma_r^2 I3, sigma_t^2 I3))
   /// (all noise referred to the eye side). The residual log^v(B_i^-1 X^-1 A_i X) is whitened
   /// by these; the returned covariance is in the same units. 0 (the default): not given, so
@@ -143,25 +178,25 @@ struct SolveOptions {
 
 /// One row of `axxb methods`.
 struct MethodInfo {
-  std::string name;         ///< e.g. "park-martin"
+  Method method;            ///< the method itself
+  std::string name;         ///< to_string(method), e.g. "park-martin"
   std::string description;  ///< one line
   std::string paper;        ///< the original paper
   std::string
       section;  ///< section and equations of Ma and Chirikjian's review, e.g. "3.2, Eqs. 10-12"
 };
 
-/// The methods solve() accepts, in the order of the review. Each is implemented and tested.
+/// Every Method, in the order of the review. Each is implemented and tested.
 const std::vector<MethodInfo>& methods();
 
-/// Runs the named method (a name from methods()), then (unless options.run_verdict is false)
+/// Runs the method, then (unless options.run_verdict is false)
 /// gives the answer the residual-noise covariance (motion model: the motions are taken as
 /// independent, which motions formed from overlapping poses are not: use solve_poses for pose
 /// logs) and the verdict of solve_verdict() (axxb/solvers/verdict.h). Returns the method's own
 /// errors, or Error{kNotDetermined, "X is not determined by the data: <failed checks with
-/// advice>"} when a check fails and options.force is false. Throws InvalidArgument for an
-/// unknown name or A.size() != B.size().
-[[nodiscard]] Result<HandEyeSolution> solve(const std::string& method,
-                                            const std::vector<lie::Se3d>& A,
+/// advice>"} when a check fails and options.force is false. Throws InvalidArgument for
+/// A.size() != B.size() or bad options.
+[[nodiscard]] Result<HandEyeSolution> solve(Method method, const std::vector<lie::Se3d>& A,
                                             const std::vector<lie::Se3d>& B,
                                             const SolveOptions& options = {});
 
@@ -182,14 +217,15 @@ MotionPairs relative_motions(const std::vector<lie::Se3d>& P, const std::vector<
 
 /// Solves from absolute poses P_i = T_base_hand and Q_i = T_world_eye taken at the same
 /// instants: the motions of mode (relative_motions) go to solve(method, ...), except
-///  * "park-martin" with PairMode::kAll, computed without forming the n(n-1)/2 motions (the
+///  * Method::kParkMartin with PairMode::kAll, computed without forming the n(n-1)/2 motions (the
 ///    rotation sums in O(n^2) from per-pose quaternions, the translation normal equations of
 ///    Eq. 12 in O(n) by prefix sums); equal to the motion path to rounding;
-///  * "ml", which maximizes the likelihood of the poses themselves: Q_i = W P_i X exp(eta_i),
+///  * Method::kMl, which maximizes the likelihood of the poses themselves: Q_i = W P_i X
+///  exp(eta_i),
 ///    eta_i ~ N(0, diag(sigma_rotation^2 I3, sigma_translation^2 I3)), over X and the nuisance
 ///    W = T_world_base (Ceres), seeded by seed_method on the motions of mode; the covariance
 ///    is that of X with W marginalized. This is the exact model of pose noise, which the
-///    motion model of solve("ml") (independent noise per motion) only approximates.
+///    motion model of solve(Method::kMl) (independent noise per motion) only approximates.
 /// Diagnostics "rotation_residual_rms" / "translation_residual_rms" are over the pairs of mode;
 /// ml adds "pose_rotation_residual_rms" (rad) and "pose_translation_residual_rms".
 /// The covariance is always that of the pose model (W estimated at X and marginalized;
@@ -197,8 +233,7 @@ MotionPairs relative_motions(const std::vector<lie::Se3d>& P, const std::vector<
 /// share pose noise, so a motion-model covariance would pretend they are independent. The
 /// verdict is solve_poses_verdict() (the motion checks plus the conventions check).
 /// Throws and returns as solve().
-[[nodiscard]] Result<HandEyeSolution> solve_poses(const std::string& method,
-                                                  const std::vector<lie::Se3d>& P,
+[[nodiscard]] Result<HandEyeSolution> solve_poses(Method method, const std::vector<lie::Se3d>& P,
                                                   const std::vector<lie::Se3d>& Q,
                                                   PairMode mode = PairMode::kConsecutive,
                                                   const SolveOptions& options = {});
@@ -352,6 +387,39 @@ Observability observability(const std::vector<lie::Se3d>& A, const std::vector<l
 [[nodiscard]] Result<HandEyeSolution> horaud_nonlinear(const std::vector<lie::Se3d>& A,
                                                        const std::vector<lie::Se3d>& B,
                                                        const SolveOptions& options = {});
+
+// --- The global methods (Ma and Chirikjian's review, Sections 3.6.2-3.6.3): no initial guess.
+// Both measure translations in units of the RMS motion translation L (diagnostic
+// "length_scale") and solve with CSDP, serialized across threads (CSDP is not re-entrant). ---
+
+/// Heller, Henrion and Pajdla 2014 (docs/math.md 13 (i); Ma and Chirikjian's review, Section 3.6.2,
+/// Eqs. 35-36): the global minimizer of (1/n) sum_i |R_A R_X - R_X R_B|_F^2 + |R_A t_X + t_A - R_X
+/// t_B - t_X|^2 / L^2 over SE(3) (Eq. 35's |A X - X B|_F^2 with translations in units of L),
+/// without initial guess: t_X eliminated in closed form, then the order-1 (Shor) SDP relaxation in
+/// Y ~ (vec R, 1)(vec R, 1)^T with R^T R = I, R R^T = I and right-handedness, solved by CSDP; R_X
+/// from Y's leading eigenvector (SO(3) projection, then Newton on the same cost), t_X from Eq. 12.
+/// Diagnostics: "cost", "sdp_primal_objective", "sdp_dual_objective" (a lower bound on the global
+/// minimum), "sdp_relative_gap", "eigenvalue_1", "eigenvalue_2", "rank_ratio" (lambda_2 /
+/// lambda_1), "relaxation_tight" (rank_ratio <= 1e-5; always 1 in a returned solution),
+/// "optimality_gap_bound" (cost - lower bound), "length_scale", "newton_iterations",
+/// "newton_rotation_change" (rad). Relaxation not tight: refused, kAmbiguous when the rounded X
+/// attains the lower bound (several global minimizers), kSolverFailure otherwise.
+[[nodiscard]] Result<HandEyeSolution> heller_global(const std::vector<lie::Se3d>& A,
+                                                    const std::vector<lie::Se3d>& B,
+                                                    const SolveOptions& options = {});
+
+/// Zhao 2011 (docs/math.md 13 (j); Ma and Chirikjian's review, Section 3.6.3, Eq. 40): min delta
+/// s.t. |C_i x - d_i| <= delta, x = (vec R_X, t_X), with C_i, d_i of Eq. 29 (lie::kronecker_system,
+/// translations / L), as an SOCP (one 13x13 arrow LMI per pair) solved by CSDP; R_X = SO(3)
+/// projection of vec R (Eq. 32), then t_X re-solved by the same L-infinity criterion for that R_X.
+/// The scale of vec R is fixed only by the translation rows: refused (kDegenerateMotion) when the
+/// SOCP shrinks |vec R| / sqrt(3) below 0.5. Diagnostics: "delta" (optimum of Eq. 40, a lower bound
+/// on the max residual of any X), "delta_final" (max residual at the returned X), "duality_gap",
+/// "translation_duality_gap", "primal_objective", "dual_objective", "rotation_scale",
+/// "length_scale".
+[[nodiscard]] Result<HandEyeSolution> zhao_linf(const std::vector<lie::Se3d>& A,
+                                                const std::vector<lie::Se3d>& B,
+                                                const SolveOptions& options = {});
 
 /// Maximum-likelihood X on SE(3) with Ceres: minimizes sum_i rho(|W r_i|^2) with
 /// r_i = log^v(B_i^-1 X^-1 A_i X) (in (omega, v)), W = diag(1/sigma_r I3, 1/sigma_t I3), over

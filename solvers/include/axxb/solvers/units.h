@@ -72,7 +72,7 @@ inline bool data_noise(const std::vector<lie::Se3d>& P, const std::vector<lie::S
   SolveOptions unjudged = options;  // a first fit for the noise level, judged by the real one
   unjudged.run_verdict = false;
   unjudged.compute_covariance = false;
-  const Result<HandEyeSolution> seed = solve_poses("park-martin", P, Q, mode, unjudged);
+  const Result<HandEyeSolution> seed = solve_poses(Method::kParkMartin, P, Q, mode, unjudged);
   if (!seed.ok()) return false;
   *out = pose_noise(P, Q, seed->X);
   double scale = 0;
@@ -88,13 +88,13 @@ inline bool data_noise(const std::vector<lie::Se3d>& P, const std::vector<lie::S
 /// "length_scale", "noise_rotation", "noise_translation" and a note when it changed anything.
 /// Throws and returns as solve_poses.
 [[nodiscard]] inline Result<HandEyeSolution> solve_poses_in_data_units(
-    const std::string& method, const std::vector<lie::Se3d>& P, const std::vector<lie::Se3d>& Q,
-    PairMode mode, SolveOptions options, bool sigmas_given, DataUnits* units = nullptr) {
+    Method method, const std::vector<lie::Se3d>& P, const std::vector<lie::Se3d>& Q, PairMode mode,
+    SolveOptions options, bool sigmas_given, DataUnits* units = nullptr) {
   DataUnits u;
   // ml estimates its sigmas from its own residuals (SolveOptions::sigma_rotation = 0 means
   // "not given"), so only daniilidis needs the first fit here; sigmas_given is kept for callers.
   (void)sigmas_given;
-  if (method == "daniilidis" && P.size() == Q.size() && !P.empty() &&
+  if (method == Method::kDaniilidis && P.size() == Q.size() && !P.empty() &&
       data_noise(P, Q, mode, options, &u.noise)) {
     u.length_scale = u.noise.translation / u.noise.rotation;
   }
