@@ -149,20 +149,17 @@ Observability observability(const std::vector<Se3d>& A, const std::vector<Se3d>&
   return analyse(accumulate(A, B), A.size(), options);
 }
 
-Result<HandEyeSolution> andreff(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                const SolveOptions& options) {
-  detail::require_same_size(A, B, "andreff");
-  if (A.size() < 2) {
-    Result<MotionCheck> c = check_motions(A, B, options);
-    return with_context(c.error(), "andreff");
-  }
+Error detail::andreff_refusal(const Error& check, const std::vector<Se3d>& A,
+                              const std::vector<Se3d>& B, const SolveOptions& options) {
+  if (A.size() < 2) return with_context(check, "andreff");  // no motion pair to analyse
+  return Error{check.code, "andreff: " + check.message +
+                               ". Observability: " + joined(observability(A, B, options).summary)};
+}
+
+Result<HandEyeSolution> detail::andreff_body(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
+                                             const SolveOptions& options) {
   const Normal N = accumulate(A, B);
   const Observability o = analyse(N, A.size(), options);
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) {
-    return Error{check.error().code,
-                 "andreff: " + check.error().message + ". Observability: " + joined(o.summary)};
-  }
   if (o.rotation_free_dof > 0 || o.translation_rank < 3) {
     return Error{ErrorCode::kDegenerateMotion, "andreff: " + joined(o.summary)};
   }

@@ -28,11 +28,9 @@ namespace axxb::solvers {
 using lie::Se3d;
 using lie::So3d;
 
-Result<HandEyeSolution> chou_kamel(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                   const SolveOptions& options) {
-  detail::require_same_size(A, B, "chou-kamel");
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "chou-kamel");
+Result<HandEyeSolution> detail::chou_kamel_body(const std::vector<Se3d>& A,
+                                                const std::vector<Se3d>& B,
+                                                const SolveOptions& options) {
   Eigen::Matrix4d K = Eigen::Matrix4d::Zero();
   int skipped = 0;
   for (std::size_t i = 0; i < A.size(); ++i) {

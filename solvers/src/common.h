@@ -92,6 +92,56 @@ std::optional<Error> weighted_solve(
     const std::function<std::optional<Error>(double, double, HandEyeSolution*)>& solve,
     const std::function<lie::Se3d()>& current, double* sr, double* st, HandEyeSolution* out);
 
+// --- The methods' own math. run_method (registry.cc) runs the shared preamble first: A and B
+// paired one to one (InvalidArgument), the method's option checks (InvalidArgument), then
+// check_motions (the refusals of solvers.h, prefixed with the method's name), so that each
+// body starts at its own equations. ---
+
+using MethodBody = Result<HandEyeSolution> (*)(const std::vector<lie::Se3d>&,
+                                               const std::vector<lie::Se3d>&, const SolveOptions&);
+Result<HandEyeSolution> shiu_ahmad_body(const std::vector<lie::Se3d>& A,
+                                        const std::vector<lie::Se3d>& B, const SolveOptions& o);
+/// Fuses the degeneracy check into its own accumulation (check_statistics): park-martin is
+/// the O(n) method of large logs, where a second pass over the motions would cost 2x.
+Result<HandEyeSolution> park_martin_body(const std::vector<lie::Se3d>& A,
+                                         const std::vector<lie::Se3d>& B, const SolveOptions& o);
+Result<HandEyeSolution> chou_kamel_body(const std::vector<lie::Se3d>& A,
+                                        const std::vector<lie::Se3d>& B, const SolveOptions& o);
+Result<HandEyeSolution> horaud_dornaika_body(const std::vector<lie::Se3d>& A,
+                                             const std::vector<lie::Se3d>& B,
+                                             const SolveOptions& o);
+Result<HandEyeSolution> tsai_lenz_body(const std::vector<lie::Se3d>& A,
+                                       const std::vector<lie::Se3d>& B, const SolveOptions& o);
+Result<HandEyeSolution> daniilidis_body(const std::vector<lie::Se3d>& A,
+                                        const std::vector<lie::Se3d>& B, const SolveOptions& o);
+Result<HandEyeSolution> andreff_body(const std::vector<lie::Se3d>& A,
+                                     const std::vector<lie::Se3d>& B, const SolveOptions& o);
+Result<HandEyeSolution> horaud_nonlinear_body(const std::vector<lie::Se3d>& A,
+                                              const std::vector<lie::Se3d>& B,
+                                              const SolveOptions& o);
+Result<HandEyeSolution> heller_global_body(const std::vector<lie::Se3d>& A,
+                                           const std::vector<lie::Se3d>& B, const SolveOptions& o);
+Result<HandEyeSolution> zhao_linf_body(const std::vector<lie::Se3d>& A,
+                                       const std::vector<lie::Se3d>& B, const SolveOptions& o);
+Result<HandEyeSolution> ml_body(const std::vector<lie::Se3d>& A, const std::vector<lie::Se3d>& B,
+                                const SolveOptions& o);
+Result<HandEyeSolution> gradient_body(const std::vector<lie::Se3d>& A,
+                                      const std::vector<lie::Se3d>& B, const SolveOptions& o);
+
+/// andreff's refusal of check_motions' error: "andreff: <error>. Observability: <summary>"
+/// (the analysis says which parts of X the motions leave free); with_context for n < 2.
+Error andreff_refusal(const Error& check, const std::vector<lie::Se3d>& A,
+                      const std::vector<lie::Se3d>& B, const SolveOptions& options);
+
+/// horaud-nonlinear's lambdas >= 0 and not both 0. Throws InvalidArgument.
+void check_horaud_nonlinear_options(const SolveOptions& options);
+
+/// The method with the shared preamble (above), then its body: what solve() and the
+/// per-method functions of solvers.h run.
+[[nodiscard]] Result<HandEyeSolution> run_method(Method method, const std::vector<lie::Se3d>& A,
+                                                 const std::vector<lie::Se3d>& B,
+                                                 const SolveOptions& options);
+
 /// The method alone: no residual covariance, no verdict (what solve() adds). For the
 /// seeds of the iterative methods and solve_poses, which judge the answer themselves.
 [[nodiscard]] Result<HandEyeSolution> solve_method(Method method, const std::vector<lie::Se3d>& A,

@@ -67,11 +67,9 @@ int quadratic_roots(double a, double b, double c, Eigen::Vector2d roots[2]) {
 
 }  // namespace
 
-Result<HandEyeSolution> daniilidis(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                   const SolveOptions& options) {
-  detail::require_same_size(A, B, "daniilidis");
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "daniilidis");
+Result<HandEyeSolution> detail::daniilidis_body(
+    const std::vector<Se3d>& A, const std::vector<Se3d>& B,
+    const SolveOptions& /*options: only the preamble reads them*/) {
   const std::size_t n = A.size();
   Eigen::MatrixXd T(6 * n, 8);
   int realigned = 0;

@@ -206,11 +206,9 @@ Result<double> OnlineCalibrator::integrate(double duration) {
   return moved;
 }
 
-Result<HandEyeSolution> gradient(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                 const SolveOptions& options) {
-  detail::require_same_size(A, B, "gradient");
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "gradient");
+Result<HandEyeSolution> detail::gradient_body(const std::vector<Se3d>& A,
+                                              const std::vector<Se3d>& B,
+                                              const SolveOptions& options) {
   OnlineCalibrator cal(options);
   for (std::size_t i = 0; i < A.size(); ++i) {
     Result<Se3d> x = cal.add(A[i], B[i]);

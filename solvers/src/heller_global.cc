@@ -249,11 +249,9 @@ So3d newton_polish(const Matrix10d& M, const So3d& R0, int* iterations) {
 
 }  // namespace
 
-Result<HandEyeSolution> heller_global(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                      const SolveOptions& options) {
-  detail::require_same_size(A, B, "heller-global");
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "heller-global");
+Result<HandEyeSolution> detail::heller_global_body(const std::vector<Se3d>& A,
+                                                   const std::vector<Se3d>& B,
+                                                   const SolveOptions& options) {
   const double L = detail::global_length_scale(A, B);
   Result<Reduced> reduced = reduced_cost(A, B, L, options);
   if (!reduced) return reduced.error();

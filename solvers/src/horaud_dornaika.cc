@@ -19,11 +19,9 @@ namespace axxb::solvers {
 using lie::Se3d;
 using lie::So3d;
 
-Result<HandEyeSolution> horaud_dornaika(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                        const SolveOptions& options) {
-  detail::require_same_size(A, B, "horaud-dornaika");
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "horaud-dornaika");
+Result<HandEyeSolution> detail::horaud_dornaika_body(const std::vector<Se3d>& A,
+                                                     const std::vector<Se3d>& B,
+                                                     const SolveOptions& options) {
   Eigen::Matrix4d K = Eigen::Matrix4d::Zero();
   int skipped = 0;
   for (std::size_t i = 0; i < A.size(); ++i) {

@@ -50,15 +50,16 @@ struct Eq34Residual {
 
 }  // namespace
 
-Result<HandEyeSolution> horaud_nonlinear(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                         const SolveOptions& options) {
-  detail::require_same_size(A, B, "horaud-nonlinear");
+void detail::check_horaud_nonlinear_options(const SolveOptions& options) {
   if (!(options.lambda_translation >= 0) || !(options.lambda_rotation >= 0) ||
       !(options.lambda_translation + options.lambda_rotation > 0)) {
     throw InvalidArgument("horaud-nonlinear: the lambdas must be >= 0 and not both 0");
   }
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "horaud-nonlinear");
+}
+
+Result<HandEyeSolution> detail::horaud_nonlinear_body(const std::vector<Se3d>& A,
+                                                      const std::vector<Se3d>& B,
+                                                      const SolveOptions& options) {
   Result<HandEyeSolution> seed = detail::seed_solution("horaud-nonlinear", A, B, options);
   if (!seed) return seed.error();
 

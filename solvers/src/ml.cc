@@ -117,12 +117,8 @@ std::optional<Error> weighted_solve(
 
 }  // namespace detail
 
-Result<HandEyeSolution> ml(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                           const SolveOptions& options) {
-  detail::require_same_size(A, B, "ml");
-  detail::check_ml_options(options);
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "ml");
+Result<HandEyeSolution> detail::ml_body(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
+                                        const SolveOptions& options) {
   Result<HandEyeSolution> seed = detail::seed_solution("ml", A, B, options);
   if (!seed) return seed.error();
 

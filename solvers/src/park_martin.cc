@@ -43,9 +43,9 @@ Result<std::pair<So3d, double>> park_martin_rotation(const Eigen::Matrix3d& S,
 
 }  // namespace detail
 
-Result<HandEyeSolution> park_martin(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                    const SolveOptions& options) {
-  detail::require_same_size(A, B, "park-martin");
+Result<HandEyeSolution> detail::park_martin_body(const std::vector<Se3d>& A,
+                                                 const std::vector<Se3d>& B,
+                                                 const SolveOptions& options) {
   Eigen::Matrix3d S = Eigen::Matrix3d::Zero(), M = Eigen::Matrix3d::Zero();
   double max_angle = 0;
   int rotating = 0;

@@ -8,12 +8,19 @@ namespace axxb::solvers {
 
 namespace {
 
-using Solver = Result<HandEyeSolution> (*)(const std::vector<lie::Se3d>&,
-                                           const std::vector<lie::Se3d>&, const SolveOptions&);
+/// How a method's refusal of check_motions' error reads (default: "<name>: <error>").
+using Refusal = Error (*)(const Error&, const std::vector<lie::Se3d>&,
+                          const std::vector<lie::Se3d>&, const SolveOptions&);
 
+/// A method: its row of `axxb methods`, its body, and what run_method does before it.
 struct Entry {
   MethodInfo info;
-  Solver fn;
+  detail::MethodBody body;
+  /// The method's own option checks (throw InvalidArgument), run before the degeneracy check.
+  void (*check_options)(const SolveOptions&) = nullptr;
+  Refusal refusal = nullptr;
+  /// The body runs the degeneracy check itself, fused into its own loop (park-martin).
+  bool checks_motions_itself = false;
 };
 
 const std::vector<Entry>& entries() {
@@ -21,51 +28,58 @@ const std::vector<Entry>& entries() {
       {{Method::kShiuAhmad, "shiu-ahmad",
         "two-motion closed form via the one-parameter rotation families",
         "Shiu and Ahmad 1989, IEEE Trans. Robotics and Automation 5(1)", "3.1, Eqs. 5-9"},
-       &shiu_ahmad},
+       &detail::shiu_ahmad_body},
       {{Method::kParkMartin, "park-martin",
         "rotation from the polar factor of sum beta alpha^T, then least squares t",
         "Park and Martin 1994, IEEE Trans. Robotics and Automation 10(5)", "3.2, Eqs. 10-12"},
-       &park_martin},
+       &detail::park_martin_body,
+       nullptr,
+       nullptr,
+       true},
       {{Method::kChouKamel, "chou-kamel",
         "quaternion null spaces (SVD per pair), t from the lines of Eq. 17",
         "Chou and Kamel 1991, Int. J. Robotics Research 10(3)", "3.3.1, Eqs. 13-17"},
-       &chou_kamel},
+       &detail::chou_kamel_body},
       {{Method::kHoraudDornaika, "horaud-dornaika",
         "unit quaternion as the smallest eigenvector of sum Q_i^T Q_i",
         "Horaud and Dornaika 1995, Int. J. Robotics Research 14(3)", "3.3.2, Eqs. 18-20"},
-       &horaud_dornaika},
+       &detail::horaud_dornaika_body},
       {{Method::kTsaiLenz, "tsai-lenz",
         "modified Rodrigues parameters, linear least squares (OpenCV's default)",
         "Tsai and Lenz 1989, IEEE Trans. Robotics and Automation 5(3)", "ref. [1]"},
-       &tsai_lenz},
+       &detail::tsai_lenz_body},
       {{Method::kDaniilidis, "daniilidis",
         "dual quaternions: 2-d null space of the stacked S_i, sign-aligned pairs",
         "Daniilidis 1999, Int. J. Robotics Research 18(3)", "3.4, Eqs. 21-28"},
-       &daniilidis},
+       &detail::daniilidis_body},
       {{Method::kAndreff, "andreff",
         "Kronecker null space of I9 - R_B (x) R_A, with observability analysis",
         "Andreff, Horaud and Espiau 2001, Int. J. Robotics Research 20(3)", "3.5, Eqs. 29-33"},
-       &andreff},
+       &detail::andreff_body,
+       nullptr,
+       &detail::andreff_refusal},
       {{Method::kHoraudNonlinear, "horaud-nonlinear",
         "simultaneous rotation and translation least squares (Ceres)",
         "Horaud and Dornaika 1995, Int. J. Robotics Research 14(3)", "3.6.1, Eq. 34"},
-       &horaud_nonlinear},
+       &detail::horaud_nonlinear_body,
+       &detail::check_horaud_nonlinear_options},
       {{Method::kHellerGlobal, "heller-global",
         "global L2 optimum, no initial guess: Shor SDP relaxation (CSDP) with certificate",
         "Heller, Henrion and Pajdla 2014, ICRA (hand-eye by global polynomial optimization)",
         "3.6.2, Eqs. 35-36"},
-       &heller_global},
+       &detail::heller_global_body},
       {{Method::kZhaoLinf, "zhao-linf",
         "L-infinity (minimax) Kronecker system as a second-order cone program (CSDP)",
         "Zhao 2011, ICRA (hand-eye calibration using convex optimization)", "3.6.3, Eqs. 39-40"},
-       &zhao_linf},
+       &detail::zhao_linf_body},
       {{Method::kMl, "ml", "maximum likelihood on SE(3) with robust loss and covariance (Ceres)",
         "axxb (residual log(B^-1 X^-1 A X), right perturbations); cf. review Eq. 4", "3.6, Eq. 4"},
-       &ml},
+       &detail::ml_body,
+       &detail::check_ml_options},
       {{Method::kGradient, "gradient",
         "online gradient flow on SE(3), integrated with CVODE, pair by pair",
         "Ackerman, Cheng, Boctor and Chirikjian 2014, ICRA, pp. 4900-4905", "3.7, Eqs. 42-46"},
-       &gradient},
+       &detail::gradient_body},
   };
   return table;
 }
@@ -113,13 +127,48 @@ Method method_named(std::string_view name) {
 
 namespace detail {
 
+Result<HandEyeSolution> run_method(Method method, const std::vector<lie::Se3d>& A,
+                                   const std::vector<lie::Se3d>& B, const SolveOptions& options) {
+  const Entry& e = entry(method);
+  require_same_size(A, B, e.info.name.c_str());
+  if (e.check_options != nullptr) e.check_options(options);
+  if (!e.checks_motions_itself) {
+    Result<MotionCheck> check = check_motions(A, B, options);
+    if (!check) {
+      return e.refusal != nullptr ? e.refusal(check.error(), A, B, options)
+                                  : with_context(check.error(), e.info.name);
+    }
+  }
+  return e.body(A, B, options);
+}
+
 Result<HandEyeSolution> solve_method(Method method, const std::vector<lie::Se3d>& A,
                                      const std::vector<lie::Se3d>& B, const SolveOptions& options) {
   require_same_size(A, B, "solve");
-  return entry(method).fn(A, B, options);
+  return run_method(method, A, B, options);
 }
 
 }  // namespace detail
+
+// The per-method functions of solvers.h: the same preamble as solve(), no covariance, no verdict.
+#define AXXB_METHOD_FUNCTION(fn, method)                                                       \
+  Result<HandEyeSolution> fn(const std::vector<lie::Se3d>& A, const std::vector<lie::Se3d>& B, \
+                             const SolveOptions& options) {                                    \
+    return detail::run_method(method, A, B, options);                                          \
+  }
+AXXB_METHOD_FUNCTION(shiu_ahmad, Method::kShiuAhmad)
+AXXB_METHOD_FUNCTION(park_martin, Method::kParkMartin)
+AXXB_METHOD_FUNCTION(chou_kamel, Method::kChouKamel)
+AXXB_METHOD_FUNCTION(horaud_dornaika, Method::kHoraudDornaika)
+AXXB_METHOD_FUNCTION(tsai_lenz, Method::kTsaiLenz)
+AXXB_METHOD_FUNCTION(daniilidis, Method::kDaniilidis)
+AXXB_METHOD_FUNCTION(andreff, Method::kAndreff)
+AXXB_METHOD_FUNCTION(horaud_nonlinear, Method::kHoraudNonlinear)
+AXXB_METHOD_FUNCTION(heller_global, Method::kHellerGlobal)
+AXXB_METHOD_FUNCTION(zhao_linf, Method::kZhaoLinf)
+AXXB_METHOD_FUNCTION(ml, Method::kMl)
+AXXB_METHOD_FUNCTION(gradient, Method::kGradient)
+#undef AXXB_METHOD_FUNCTION
 
 Result<HandEyeSolution> solve(Method method, const std::vector<lie::Se3d>& A,
                               const std::vector<lie::Se3d>& B, const SolveOptions& options) {

@@ -72,11 +72,9 @@ Eigen::Matrix<double, 9, 2> columns(const Family& f) {
 
 }  // namespace
 
-Result<HandEyeSolution> shiu_ahmad(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                   const SolveOptions& options) {
-  detail::require_same_size(A, B, "shiu-ahmad");
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "shiu-ahmad");
+Result<HandEyeSolution> detail::shiu_ahmad_body(const std::vector<Se3d>& A,
+                                                const std::vector<Se3d>& B,
+                                                const SolveOptions& options) {
   using Vec9 = Eigen::Matrix<double, 9, 1>;
   using Mat9 = Eigen::Matrix<double, 9, 9>;
   Mat9 N = Mat9::Zero();

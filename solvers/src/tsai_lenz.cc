@@ -30,11 +30,9 @@ namespace axxb::solvers {
 using lie::Se3d;
 using lie::So3d;
 
-Result<HandEyeSolution> tsai_lenz(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                  const SolveOptions& options) {
-  detail::require_same_size(A, B, "tsai-lenz");
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "tsai-lenz");
+Result<HandEyeSolution> detail::tsai_lenz_body(const std::vector<Se3d>& A,
+                                               const std::vector<Se3d>& B,
+                                               const SolveOptions& options) {
   std::vector<Eigen::Vector3d> Pa, Pb;  // modified Rodrigues vectors of the rotating motions
   Pa.reserve(A.size());
   Pb.reserve(A.size());

@@ -113,11 +113,9 @@ Result<LinfSolution> solve_linf(const std::vector<Cone>& cones, int p) {
 
 }  // namespace
 
-Result<HandEyeSolution> zhao_linf(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                  const SolveOptions& options) {
-  detail::require_same_size(A, B, "zhao-linf");
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "zhao-linf");
+Result<HandEyeSolution> detail::zhao_linf_body(
+    const std::vector<Se3d>& A, const std::vector<Se3d>& B,
+    const SolveOptions& /*options: only the preamble reads them*/) {
   const double L = detail::global_length_scale(A, B);
   const std::size_t n = A.size();
 

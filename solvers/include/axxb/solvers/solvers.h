@@ -268,7 +268,8 @@ struct MotionCheck {
                                                                 const Eigen::Matrix3d& R_X,
                                                                 const SolveOptions& options = {});
 
-// --- One function per method. Each runs check_motions first and fills diagnostics
+// --- One function per method. Each runs the preamble solve() runs (the same refusals): A and
+// B paired one to one, the method's own option checks, then check_motions; and fills diagnostics
 // "rotation_residual_rms" = sqrt(mean |log^v(R_A R_X R_B^T R_X^T)|^2) (rad) and
 // "translation_residual_rms" = sqrt(mean |R_A t_X + t_A - R_X t_B - t_X|^2). ---
 
