@@ -259,8 +259,8 @@ struct MethodCell {
 axxb::solvers::SolveOptions options_for(double s_r, double s_t) {
   axxb::solvers::SolveOptions o;
   if (s_r > 0) {
-    o.sigma_rotation = s_r;
-    o.sigma_translation = s_t;
+    o.ml.sigma_rotation = s_r;
+    o.ml.sigma_translation = s_t;
   }
   o.compute_covariance = false;  // accuracy and speed of the estimate only
   return o;

@@ -394,14 +394,14 @@ Json solve_paired(const SolveCliOptions& o, const SolveInputs& in, const std::st
                   Progress* progress) {
   solvers::SolveOptions so;
   if (!o.sigma.empty()) {
-    so.sigma_rotation = o.sigma[0];
-    so.sigma_translation = o.sigma[1];
+    so.ml.sigma_rotation = o.sigma[0];
+    so.ml.sigma_translation = o.sigma[1];
   }
   so.force = o.force;
   // --conventions off: the caller vouches for the conventions; otherwise the library checks
   // them again on the logs as solved (after --conventions auto's inversion, if any).
   so.verdict.check_conventions = o.conventions != "off";
-  so.loss = *parse_robust_loss(o.loss);  // one of the --loss choices (setup_solve checks)
+  so.ml.loss = *parse_robust_loss(o.loss);  // one of the --loss choices (setup_solve checks)
   const solvers::PairMode mode =
       in.pairs == "all" ? solvers::PairMode::kAll : solvers::PairMode::kConsecutive;
   // The name parsed here, after the inputs were read (an unknown name: exit 2, the message of

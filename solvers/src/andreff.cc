@@ -72,7 +72,7 @@ Observability analyse(const Normal& N, std::size_t n, const SolveOptions& option
   Observability o;
   const double dn = static_cast<double>(n);
   const double threshold =
-      std::max(2 * options.observability_tolerance, 3 * options.rotation_noise);
+      std::max(2 * options.andreff.observability_tolerance, 3 * options.degeneracy.rotation_noise);
   Eigen::SelfAdjointEigenSolver<Matrix9d> er(N.rotation);
   o.rotation_singular_values = (er.eigenvalues().cwiseMax(0.0) / dn).cwiseSqrt();
   o.rotation_nullity = 0;

@@ -36,7 +36,7 @@ Result<HandEyeSolution> detail::chou_kamel_body(const std::vector<Se3d>& A,
   for (std::size_t i = 0; i < A.size(); ++i) {
     const detail::AxisAngle a = detail::axis_angle(A[i].so3());
     const detail::AxisAngle b = detail::axis_angle(B[i].so3());
-    if (a.angle < options.min_rotation_angle) {
+    if (a.angle < options.degeneracy.min_rotation_angle) {
       ++skipped;
       continue;
     }
@@ -63,7 +63,7 @@ Result<HandEyeSolution> detail::chou_kamel_body(const std::vector<Se3d>& A,
   Eigen::Vector3d r = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < A.size(); ++i) {
     const detail::AxisAngle a = detail::axis_angle(A[i].so3());
-    if (a.angle < options.min_rotation_angle) continue;
+    if (a.angle < options.degeneracy.min_rotation_angle) continue;
     const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - a.axis * a.axis.transpose();
     const double cot_half = std::cos(0.5 * a.angle) / std::sin(0.5 * a.angle);
     const Eigen::Vector3d d = A[i].translation() - R_X * B[i].translation();
@@ -72,7 +72,7 @@ Result<HandEyeSolution> detail::chou_kamel_body(const std::vector<Se3d>& A,
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> et(N);
   const Eigen::Vector3d evt = et.eigenvalues();
-  if (!(evt(0) > options.translation_rank_tolerance * evt(2))) {
+  if (!(evt(0) > options.degeneracy.translation_rank_tolerance * evt(2))) {
     const Eigen::Vector3d dir = et.eigenvectors().col(0);
     std::ostringstream msg;
     msg << "chou-kamel: the solution lines of Eq. 17 are parallel: t_X along (" << dir(0) << ", "
@@ -85,7 +85,7 @@ Result<HandEyeSolution> detail::chou_kamel_body(const std::vector<Se3d>& A,
   detail::add_residual_diagnostics(A, B, &out);
   out.diagnostics["k_eigenvalue_0"] = ev(0);
   out.diagnostics["k_eigenvalue_1"] = ev(1);
-  detail::note_skipped(skipped, A.size(), options.min_rotation_angle, &out);
+  detail::note_skipped(skipped, A.size(), options.degeneracy.min_rotation_angle, &out);
   return out;
 }
 

@@ -13,6 +13,60 @@ namespace axxb::solvers {
 using lie::Se3d;
 using lie::So3d;
 
+std::optional<std::string> DegeneracyOptions::validate() const {
+  if (!(min_rotation_angle >= 0) || !(rotation_noise >= 0)) {
+    return "min_rotation_angle and rotation_noise must be >= 0";
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> IterativeOptions::validate() const {
+  // A Ceres method as the seed would recurse into itself.
+  if (seed_method == Method::kMl || seed_method == Method::kHoraudNonlinear) {
+    return "seed_method must be a closed-form method, not '" + std::string(to_string(seed_method)) +
+           "'";
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> MlOptions::validate() const {
+  if (!(sigma_rotation >= 0) || !(sigma_translation >= 0) || !std::isfinite(sigma_rotation) ||
+      !std::isfinite(sigma_translation)) {
+    return "sigma_rotation and sigma_translation must be finite and >= 0 (0: estimate)";
+  }
+  if (loss != RobustLoss::kNone && !(loss_scale > 0)) return "loss_scale must be positive";
+  return std::nullopt;
+}
+
+std::optional<std::string> HoraudNonlinearOptions::validate() const {
+  if (!(lambda_translation >= 0) || !(lambda_rotation >= 0) ||
+      !(lambda_translation + lambda_rotation > 0)) {
+    return "the lambdas must be >= 0 and not both 0";
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> GradientOptions::validate() const {
+  if (!(rate > 0) || !(horizon > 0) || !(max_time > 0) || !(tolerance > 0)) {
+    return "gradient.rate, gradient.horizon, gradient.max_time and gradient.tolerance must be "
+           "positive";
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> SolveOptions::validate() const {
+  const std::pair<const char*, std::optional<std::string>> families[] = {
+      {"degeneracy", degeneracy.validate()},
+      {"iterative", iterative.validate()},
+      {"ml", ml.validate()},
+      {"horaud_nonlinear", horaud_nonlinear.validate()},
+      {"gradient", gradient.validate()}};
+  for (const auto& [family, bad] : families) {
+    if (bad) return std::string(family) + ": " + *bad;
+  }
+  return std::nullopt;
+}
+
 namespace detail {
 
 void require_same_size(const std::vector<Se3d>& A, const std::vector<Se3d>& B, const char* method) {
@@ -63,12 +117,11 @@ Result<HandEyeSolution> finish_with_translation(const std::string& method, const
 
 Result<HandEyeSolution> seed_solution(const char* method, const std::vector<Se3d>& A,
                                       const std::vector<Se3d>& B, const SolveOptions& options) {
-  const std::string seed_name = to_string(options.seed_method);
-  if (options.seed_method == Method::kMl || options.seed_method == Method::kHoraudNonlinear) {
-    throw InvalidArgument(std::string(method) +
-                          ": seed_method must be a closed-form method, not '" + seed_name + "'");
+  const std::string seed_name = to_string(options.iterative.seed_method);
+  if (const std::optional<std::string> bad = options.iterative.validate()) {
+    throw InvalidArgument(std::string(method) + ": " + *bad);
   }
-  Result<HandEyeSolution> seed = solve_method(options.seed_method, A, B, options);
+  Result<HandEyeSolution> seed = solve_method(options.iterative.seed_method, A, B, options);
   if (!seed) {
     return with_context(seed.error(), std::string(method) + ": seed " + seed_name + " failed");
   }
@@ -100,11 +153,12 @@ Result<MotionCheck> check_statistics(const Eigen::Matrix3d& sum_alpha_alpha, dou
   const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(0.0);  // ascending
   c.rms_angle_along = Eigen::Vector3d(std::sqrt(ev(2)), std::sqrt(ev(1)), std::sqrt(ev(0)));
   c.dominant_axis = es.eigenvectors().col(2);
-  const double threshold = std::max(options.min_rotation_angle, 3 * options.rotation_noise);
+  const double threshold =
+      std::max(options.degeneracy.min_rotation_angle, 3 * options.degeneracy.rotation_noise);
   std::ostringstream msg;
-  if (c.max_angle < options.min_rotation_angle) {
+  if (c.max_angle < options.degeneracy.min_rotation_angle) {
     msg << "all " << n << " motions are pure translations (largest rotation angle " << c.max_angle
-        << " rad < min_rotation_angle " << options.min_rotation_angle
+        << " rad < min_rotation_angle " << options.degeneracy.min_rotation_angle
         << "): R_X is determined only by the translations (t_A = R_X t_B) and t_X is not "
            "determined at all; add rotations about two non-parallel axes";
     return Error{ErrorCode::kDegenerateMotion, msg.str()};
@@ -133,7 +187,7 @@ Result<Eigen::Vector3d> solve_translation_normal_equations(const Eigen::Matrix3d
                                                            const SolveOptions& options) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(N);
   const Eigen::Vector3d ev = es.eigenvalues();
-  if (!(ev(2) > 0) || !(ev(0) > options.translation_rank_tolerance * ev(2))) {
+  if (!(ev(2) > 0) || !(ev(0) > options.degeneracy.translation_rank_tolerance * ev(2))) {
     const Eigen::Vector3d d = es.eigenvectors().col(0);
     std::ostringstream msg;
     msg << "translation equations (I - R_A) t_X = t_A - R_X t_B are rank deficient "
@@ -176,8 +230,8 @@ MotionPairs relative_motions(const std::vector<Se3d>& P, const std::vector<Se3d>
 Result<MotionCheck> check_motions(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
                                   const SolveOptions& options) {
   detail::require_same_size(A, B, "check_motions");
-  if (!(options.min_rotation_angle >= 0) || !(options.rotation_noise >= 0)) {
-    throw InvalidArgument("check_motions: min_rotation_angle and rotation_noise must be >= 0");
+  if (const std::optional<std::string> bad = options.degeneracy.validate()) {
+    throw InvalidArgument("check_motions: " + *bad);
   }
   const std::size_t n = A.size();
   Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
@@ -187,7 +241,7 @@ Result<MotionCheck> check_motions(const std::vector<Se3d>& A, const std::vector<
     const Eigen::Vector3d w = a.so3().log();
     const double th = w.norm();
     max_angle = std::max(max_angle, th);
-    if (th >= options.min_rotation_angle) ++rotating;
+    if (th >= options.degeneracy.min_rotation_angle) ++rotating;
     S.noalias() += w * w.transpose();
   }
   return detail::check_statistics(S, max_angle, rotating, n, options);

@@ -59,7 +59,7 @@ void add_residual_diagnostics(const std::vector<lie::Se3d>& A, const std::vector
                                                               const std::vector<lie::Se3d>& B,
                                                               const SolveOptions& options);
 
-/// The closed-form estimate that seeds the Ceres methods (options.seed_method). Throws
+/// The closed-form estimate that seeds the Ceres methods (options.iterative.seed_method). Throws
 /// InvalidArgument when seed_method is a Ceres method (kMl, kHoraudNonlinear).
 [[nodiscard]] Result<HandEyeSolution> seed_solution(const char* method,
                                                     const std::vector<lie::Se3d>& A,
@@ -72,7 +72,7 @@ void check_ml_options(const SolveOptions& options);
 
 /// Whether ml estimates its sigmas (either one not given).
 inline bool estimates_sigmas(const SolveOptions& o) {
-  return !(o.sigma_rotation > 0) || !(o.sigma_translation > 0);
+  return !(o.ml.sigma_rotation > 0) || !(o.ml.sigma_translation > 0);
 }
 
 /// Whether the noise at the answer changed sigma_t / sigma_r by more than kSigmaRatioResolve

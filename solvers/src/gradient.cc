@@ -113,12 +113,11 @@ Error cvode_error(const char* call, int flag, const FlowData& data) {
 }  // namespace
 
 OnlineCalibrator::OnlineCalibrator(const SolveOptions& options)
-    : options_(options), X_(options.initial_guess.value_or(Se3d())), Q_(Matrix16d::Zero()) {
-  if (!(options.gradient_rate > 0) || !(options.gradient_horizon > 0) ||
-      !(options.gradient_max_time > 0) || !(options.gradient_tolerance > 0)) {
-    throw InvalidArgument(
-        "OnlineCalibrator: gradient_rate, gradient_horizon, gradient_max_time and "
-        "gradient_tolerance must be positive");
+    : options_(options),
+      X_(options.gradient.initial_guess.value_or(Se3d())),
+      Q_(Matrix16d::Zero()) {
+  if (const std::optional<std::string> bad = options.gradient.validate()) {
+    throw InvalidArgument("OnlineCalibrator: " + *bad);
   }
 }
 
@@ -135,7 +134,7 @@ double OnlineCalibrator::cost() const {
 Result<lie::Se3d> OnlineCalibrator::add(const Se3d& A, const Se3d& B) {
   Q_ += pair_quadratic_form(A, B);
   ++n_;
-  Result<double> moved = integrate(options_.gradient_horizon);
+  Result<double> moved = integrate(options_.gradient.horizon);
   if (!moved) return moved.error();
   return X_;
 }
@@ -144,13 +143,13 @@ Result<lie::Se3d> OnlineCalibrator::converge() {
   if (n_ == 0) {
     return Error{ErrorCode::kTooFewSamples, "gradient: no motion pairs to converge on"};
   }
-  double h = options_.gradient_horizon;
+  double h = options_.gradient.horizon;
   double last_move = 0;
-  while (time_ < options_.gradient_max_time) {
+  while (time_ < options_.gradient.max_time) {
     Result<double> moved = integrate(h);
     if (!moved) return moved.error();
     last_move = *moved;
-    if (last_move < options_.gradient_tolerance && gradient_norm() < options_.gradient_tolerance) {
+    if (last_move < options_.gradient.tolerance && gradient_norm() < options_.gradient.tolerance) {
       return X_;
     }
     h *= 2;
@@ -164,7 +163,7 @@ Result<lie::Se3d> OnlineCalibrator::converge() {
 
 Result<double> OnlineCalibrator::integrate(double duration) {
   SunContext sun;
-  FlowData data{&Q_, n_, X_, options_.gradient_rate, {}};
+  FlowData data{&Q_, n_, X_, options_.gradient.rate, {}};
   if (!sun.ctx) return Error{ErrorCode::kSolverFailure, "gradient: SUNContext_Create failed"};
   NVectorPtr y(N_VNew_Serial(6, sun.ctx));
   if (!y) return Error{ErrorCode::kSolverFailure, "gradient: N_VNew_Serial failed"};
@@ -223,8 +222,8 @@ Result<HandEyeSolution> detail::gradient_body(const std::vector<Se3d>& A,
   out.diagnostics["pseudo_time"] = cal.time();
   out.diagnostics["gradient_norm"] = cal.gradient_norm();
   out.diagnostics["cost"] = cal.cost();
-  out.notes.push_back(options.initial_guess ? "started from the given initial guess"
-                                            : "started from the identity");
+  out.notes.push_back(options.gradient.initial_guess ? "started from the given initial guess"
+                                                     : "started from the identity");
   return out;
 }
 

@@ -118,7 +118,7 @@ Result<Reduced> reduced_cost(const std::vector<Se3d>& A, const std::vector<Se3d>
   const Eigen::Matrix3d Qtt = Q.block<3, 3>(9, 9);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> et(Qtt);
   const Eigen::Vector3d ev = et.eigenvalues();
-  if (!(ev(2) > 0) || !(ev(0) > options.translation_rank_tolerance * ev(2))) {
+  if (!(ev(2) > 0) || !(ev(0) > options.degeneracy.translation_rank_tolerance * ev(2))) {
     const Eigen::Vector3d d = et.eigenvectors().col(0);
     std::ostringstream msg;
     msg << "heller-global: translation equations rank deficient (eigenvalues of "

@@ -27,7 +27,7 @@ Result<HandEyeSolution> detail::horaud_dornaika_body(const std::vector<Se3d>& A,
   for (std::size_t i = 0; i < A.size(); ++i) {
     const detail::AxisAngle a = detail::axis_angle(A[i].so3());
     const detail::AxisAngle b = detail::axis_angle(B[i].so3());
-    if (a.angle < options.min_rotation_angle) {
+    if (a.angle < options.degeneracy.min_rotation_angle) {
       ++skipped;
       continue;
     }
@@ -51,7 +51,7 @@ Result<HandEyeSolution> detail::horaud_dornaika_body(const std::vector<Se3d>& A,
   if (out) {
     out->diagnostics["k_eigenvalue_0"] = ev(0);
     out->diagnostics["k_eigenvalue_1"] = ev(1);
-    detail::note_skipped(skipped, A.size(), options.min_rotation_angle, &*out);
+    detail::note_skipped(skipped, A.size(), options.degeneracy.min_rotation_angle, &*out);
   }
   return out;
 }

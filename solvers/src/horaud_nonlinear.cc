@@ -8,7 +8,7 @@
 // lambda_3 -> infinity limit), so the third term vanishes. lambda_1 is applied as
 // lambda_translation / L^2 with L^2 = mean |t_A|^2, which makes the two terms unit-free and
 // comparable (the paper leaves the weights to the user). Axis terms of motions with angle <
-// min_rotation_angle are dropped (no axis). Seeded by options.seed_method.
+// min_rotation_angle are dropped (no axis). Seeded by options.iterative.seed_method.
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/manifold.h>
 #include <ceres/problem.h>
@@ -51,9 +51,8 @@ struct Eq34Residual {
 }  // namespace
 
 void detail::check_horaud_nonlinear_options(const SolveOptions& options) {
-  if (!(options.lambda_translation >= 0) || !(options.lambda_rotation >= 0) ||
-      !(options.lambda_translation + options.lambda_rotation > 0)) {
-    throw InvalidArgument("horaud-nonlinear: the lambdas must be >= 0 and not both 0");
+  if (const std::optional<std::string> bad = options.horaud_nonlinear.validate()) {
+    throw InvalidArgument("horaud-nonlinear: " + *bad);
   }
 }
 
@@ -67,8 +66,8 @@ Result<HandEyeSolution> detail::horaud_nonlinear_body(const std::vector<Se3d>& A
   for (const Se3d& a : A) L2 += a.translation().squaredNorm();
   L2 /= static_cast<double>(A.size());
   if (!(L2 > 0)) L2 = 1;  // no translation at all: the translation term is 0 anyway
-  const double wt = std::sqrt(options.lambda_translation / L2);
-  const double wr = std::sqrt(options.lambda_rotation);
+  const double wt = std::sqrt(options.horaud_nonlinear.lambda_translation / L2);
+  const double wr = std::sqrt(options.horaud_nonlinear.lambda_rotation);
 
   const Eigen::Quaterniond q0 = seed->X.so3().quaternion();
   double q[4] = {q0.x(), q0.y(), q0.z(), q0.w()};
@@ -77,7 +76,7 @@ Result<HandEyeSolution> detail::horaud_nonlinear_body(const std::vector<Se3d>& A
   for (std::size_t i = 0; i < A.size(); ++i) {
     const detail::AxisAngle a = detail::axis_angle(A[i].so3());
     const detail::AxisAngle b = detail::axis_angle(B[i].so3());
-    const bool has_axis = a.angle >= options.min_rotation_angle;
+    const bool has_axis = a.angle >= options.degeneracy.min_rotation_angle;
     auto* f = new Eq34Residual{A[i].rotation(),
                                A[i].translation(),
                                B[i].translation(),
@@ -90,7 +89,7 @@ Result<HandEyeSolution> detail::horaud_nonlinear_body(const std::vector<Se3d>& A
   }
   problem.SetManifold(q, new ceres::EigenQuaternionManifold);
   ceres::Solver::Summary summary;
-  ceres::Solve(ceres_support::solver_options(options.max_iterations), &problem, &summary);
+  ceres::Solve(ceres_support::solver_options(options.iterative.max_iterations), &problem, &summary);
   Result<bool> ok = ceres_support::check_summary(summary, "horaud-nonlinear");
   if (!ok) return ok.error();
 
@@ -102,7 +101,7 @@ Result<HandEyeSolution> detail::horaud_nonlinear_body(const std::vector<Se3d>& A
   out.diagnostics["initial_cost"] = summary.initial_cost;
   out.diagnostics["final_cost"] = summary.final_cost;
   out.diagnostics["iterations"] = static_cast<double>(summary.iterations.size());
-  out.notes.push_back("seeded by " + std::string(to_string(options.seed_method)));
+  out.notes.push_back("seeded by " + std::string(to_string(options.iterative.seed_method)));
   return out;
 }
 

@@ -55,16 +55,16 @@ Result<ceres::Solver::Summary> solve_motion_model(const std::vector<Se3d>& A,
   for (std::size_t i = 0; i < A.size(); ++i) {
     auto* f = new GeodesicResidual{A[i], B[i].inverse(), 1 / sr, 1 / st};
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GeodesicResidual, 6, 7>(f),
-                             ceres_support::ceres_loss(options.loss, options.loss_scale), x);
+                             ceres_support::ceres_loss(options.ml.loss, options.ml.loss_scale), x);
   }
   problem.SetManifold(x, new ceres_support::Se3RightManifold);
   ceres::Solver::Summary summary;
-  ceres::Solve(ceres_support::solver_options(options.max_iterations), &problem, &summary);
+  ceres::Solve(ceres_support::solver_options(options.iterative.max_iterations), &problem, &summary);
   Result<bool> ok = ceres_support::check_summary(summary, "ml");
   if (!ok) return ok.error();
   if (cov != nullptr) {
     cov->covariance =
-        ceres_support::tangent_covariance(&problem, x, options.loss != RobustLoss::kNone,
+        ceres_support::tangent_covariance(&problem, x, options.ml.loss != RobustLoss::kNone,
                                           "the information matrix J^T J", &cov->notes);
   }
   return summary;
@@ -75,17 +75,9 @@ Result<ceres::Solver::Summary> solve_motion_model(const std::vector<Se3d>& A,
 namespace detail {
 
 void check_ml_options(const SolveOptions& options) {
-  if (!(options.sigma_rotation >= 0) || !(options.sigma_translation >= 0) ||
-      !std::isfinite(options.sigma_rotation) || !std::isfinite(options.sigma_translation)) {
-    throw InvalidArgument(
-        "ml: sigma_rotation and sigma_translation must be finite and >= 0 (0: estimate)");
-  }
-  if (options.loss != RobustLoss::kNone && !(options.loss_scale > 0)) {
-    throw InvalidArgument("ml: loss_scale must be positive");
-  }
-  if (options.seed_method == Method::kMl || options.seed_method == Method::kHoraudNonlinear) {
-    throw InvalidArgument("ml: seed_method must be a closed-form method, not '" +
-                          std::string(to_string(options.seed_method)) + "'");
+  for (const std::optional<std::string>& bad :
+       {options.ml.validate(), options.iterative.validate()}) {
+    if (bad) throw InvalidArgument("ml: " + *bad);
   }
 }
 
@@ -101,8 +93,8 @@ std::optional<Error> weighted_solve(
     const std::function<Se3d()>& current, double* sr, double* st, HandEyeSolution* out) {
   const bool estimate = estimates_sigmas(options);
   const ResidualCovariance first = estimate ? noise_at(seed) : ResidualCovariance{};
-  *sr = estimate ? first.sigma_rotation : options.sigma_rotation;
-  *st = estimate ? first.sigma_translation : options.sigma_translation;
+  *sr = estimate ? first.sigma_rotation : options.ml.sigma_rotation;
+  *st = estimate ? first.sigma_translation : options.ml.sigma_translation;
   if (auto e = solve(*sr, *st, options.compute_covariance && !estimate ? out : nullptr)) return e;
   if (!estimate) return std::nullopt;
   const ResidualCovariance now = noise_at(current());
@@ -133,8 +125,8 @@ Result<HandEyeSolution> detail::ml_body(const std::vector<Se3d>& A, const std::v
   const std::optional<Error> failed = detail::weighted_solve(
       options, seed->X,
       [&](const Se3d& X) {
-        return motion_residual_covariance(A, B, X, options.sigma_rotation,
-                                          options.sigma_translation);
+        return motion_residual_covariance(A, B, X, options.ml.sigma_rotation,
+                                          options.ml.sigma_translation);
       },
       [&](double r, double t, HandEyeSolution* cov) -> std::optional<Error> {
         Result<ceres::Solver::Summary> s = solve_motion_model(A, B, options, r, t, x, cov);
@@ -160,7 +152,7 @@ Result<HandEyeSolution> detail::ml_body(const std::vector<Se3d>& A, const std::v
   out.diagnostics["whitened_rms"] = std::sqrt(wss / (6.0 * static_cast<double>(A.size())));
   out.diagnostics["sigma_rotation"] = sr;
   out.diagnostics["sigma_translation"] = st;
-  out.notes.push_back("seeded by " + std::string(to_string(options.seed_method)) +
+  out.notes.push_back("seeded by " + std::string(to_string(options.iterative.seed_method)) +
                       (estimate ? "; sigmas estimated from the residuals" : ""));
   return out;
 }

@@ -54,7 +54,7 @@ Result<HandEyeSolution> detail::park_martin_body(const std::vector<Se3d>& A,
     const Eigen::Vector3d beta = B[i].so3().log();
     const double th = alpha.norm();
     max_angle = std::max(max_angle, th);
-    if (th >= options.min_rotation_angle) ++rotating;
+    if (th >= options.degeneracy.min_rotation_angle) ++rotating;
     S.noalias() += alpha * alpha.transpose();
     M.noalias() += beta * alpha.transpose();
   }

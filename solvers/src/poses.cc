@@ -121,7 +121,7 @@ Result<HandEyeSolution> park_martin_all_pairs(const std::vector<Se3d>& P,
       const Eigen::Vector3d beta = log_unit(pi * qQ[j]);
       const double th = alpha.norm();
       max_angle = std::max(max_angle, th);
-      if (th >= options.min_rotation_angle) ++rotating;
+      if (th >= options.degeneracy.min_rotation_angle) ++rotating;
       Si.noalias() += alpha * alpha.transpose();
       Mi.noalias() += beta * alpha.transpose();
     }
@@ -213,17 +213,18 @@ Result<ceres::Solver::Summary> solve_pose_model(const std::vector<Se3d>& P,
   for (std::size_t i = 0; i < P.size(); ++i) {
     auto* f = new PoseResidual{P[i], Q[i].inverse(), 1 / sr, 1 / st};
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PoseResidual, 6, 7, 7>(f),
-                             ceres_support::ceres_loss(options.loss, options.loss_scale), x, w);
+                             ceres_support::ceres_loss(options.ml.loss, options.ml.loss_scale), x,
+                             w);
   }
   problem.SetManifold(x, new ceres_support::Se3RightManifold);
   problem.SetManifold(w, new ceres_support::Se3RightManifold);
   ceres::Solver::Summary summary;
-  ceres::Solve(ceres_support::solver_options(options.max_iterations), &problem, &summary);
+  ceres::Solve(ceres_support::solver_options(options.iterative.max_iterations), &problem, &summary);
   Result<bool> ok = ceres_support::check_summary(summary, "ml");
   if (!ok) return ok.error();
   if (cov != nullptr) {
     cov->covariance =
-        ceres_support::tangent_covariance(&problem, x, options.loss != RobustLoss::kNone,
+        ceres_support::tangent_covariance(&problem, x, options.ml.loss != RobustLoss::kNone,
                                           "the information matrix of (X, W)", &cov->notes);
   }
   return summary;
@@ -234,10 +235,11 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   detail::check_ml_options(options);
   // The seed runs the degeneracy check on the motions of the mode.
   Result<HandEyeSolution> seed =
-      detail::solve_poses_method(options.seed_method, P, Q, mode, options);
+      detail::solve_poses_method(options.iterative.seed_method, P, Q, mode, options);
   if (!seed) {
-    return with_context(seed.error(),
-                        "ml: seed " + std::string(to_string(options.seed_method)) + " failed");
+    return with_context(
+        seed.error(),
+        "ml: seed " + std::string(to_string(options.iterative.seed_method)) + " failed");
   }
   // W0: chordal mean of Q_i X^-1 P_i^-1 (rotation: SVD projection of the summed matrices).
   const Se3d Xi = seed->X.inverse();
@@ -262,7 +264,8 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   const std::optional<Error> failed = detail::weighted_solve(
       options, seed->X,
       [&](const Se3d& X) {
-        return pose_residual_covariance(P, Q, X, options.sigma_rotation, options.sigma_translation);
+        return pose_residual_covariance(P, Q, X, options.ml.sigma_rotation,
+                                        options.ml.sigma_translation);
       },
       [&](double r, double t, HandEyeSolution* cov) -> std::optional<Error> {
         Result<ceres::Solver::Summary> s = solve_pose_model(P, Q, options, r, t, x, w, cov);
@@ -295,7 +298,7 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   out.diagnostics["sigma_translation"] = st;
   out.notes.push_back(
       "pose model Q_i = W P_i X exp(eta_i) (W estimated and marginalized), seeded by " +
-      std::string(to_string(options.seed_method)) +
+      std::string(to_string(options.iterative.seed_method)) +
       (estimate ? "; sigmas estimated from the residuals" : ""));
   return out;
 }

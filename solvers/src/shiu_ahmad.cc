@@ -84,7 +84,7 @@ Result<HandEyeSolution> detail::shiu_ahmad_body(const std::vector<Se3d>& A,
   for (std::size_t i = 0; i < A.size(); ++i) {
     const detail::AxisAngle a = detail::axis_angle(A[i].so3());
     const detail::AxisAngle b = detail::axis_angle(B[i].so3());
-    if (a.angle < options.min_rotation_angle) {
+    if (a.angle < options.degeneracy.min_rotation_angle) {
       ++skipped;
       continue;
     }
@@ -120,7 +120,7 @@ Result<HandEyeSolution> detail::shiu_ahmad_body(const std::vector<Se3d>& A,
                                      "C Y = D (Eq. 8)"
                                    : "n > 2 motions: joint least squares of Eq. 8 with a common "
                                      "R_X (no reference motion), weights 2 (1 - cos theta)");
-    detail::note_skipped(skipped, A.size(), options.min_rotation_angle, &*out);
+    detail::note_skipped(skipped, A.size(), options.degeneracy.min_rotation_angle, &*out);
   }
   return out;
 }

@@ -40,7 +40,7 @@ Result<HandEyeSolution> detail::tsai_lenz_body(const std::vector<Se3d>& A,
   for (std::size_t i = 0; i < A.size(); ++i) {
     const Eigen::Quaterniond qa = A[i].so3().quaternion(), qb = B[i].so3().quaternion();
     const double theta = 2 * std::atan2(qa.vec().norm(), qa.w());
-    if (theta < options.min_rotation_angle) {
+    if (theta < options.degeneracy.min_rotation_angle) {
       ++skipped;
       continue;
     }
@@ -131,7 +131,7 @@ Result<HandEyeSolution> detail::tsai_lenz_body(const std::vector<Se3d>& A,
   if (out) {
     out->diagnostics["rodrigues_condition"] = best_condition;
     out->diagnostics["frame_conditioned"] = conditioned ? 1 : 0;
-    detail::note_skipped(skipped, A.size(), options.min_rotation_angle, &*out);
+    detail::note_skipped(skipped, A.size(), options.degeneracy.min_rotation_angle, &*out);
   }
   return out;
 }

@@ -71,7 +71,8 @@ Check excitation(const RotationSpread& s, double noise, const SolveOptions& o) {
   Check c;
   c.name = "excitation";
   c.value = s.rms_along(0) * kRadToDeg;
-  c.limit = std::max(o.min_rotation_angle, o.verdict.min_excitation_to_noise * noise) * kRadToDeg;
+  c.limit = std::max(o.degeneracy.min_rotation_angle, o.verdict.min_excitation_to_noise * noise) *
+            kRadToDeg;
   c.ok = c.value >= c.limit;
   c.message = "the hand motions rotate by " + fmt(c.value) + " deg RMS (at least " + fmt(c.limit) +
               " deg needed: " + fmt(o.verdict.min_excitation_to_noise) + " x the rotation noise " +
@@ -86,7 +87,8 @@ Check rotation_axes(const RotationSpread& s, double noise, const SolveOptions& o
   Check c;
   c.name = "rotation_axes";
   c.value = s.rms_along(1) * kRadToDeg;
-  c.limit = std::max(o.min_rotation_angle, o.verdict.min_second_axis_to_noise * noise) * kRadToDeg;
+  c.limit = std::max(o.degeneracy.min_rotation_angle, o.verdict.min_second_axis_to_noise * noise) *
+            kRadToDeg;
   c.ok = c.value >= c.limit;
   c.message = "the hand motions rotate by " + fmt(c.value) +
               " deg RMS about their second axis (at least " + fmt(c.limit) +

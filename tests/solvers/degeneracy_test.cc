@@ -70,7 +70,7 @@ TEST_P(EveryMethodRefuses, TooLittleRotationForTheNoise) {
   std::mt19937 rng(4);
   const std::vector<Se3d> A = testing::motions_with_angles({1e-3, 2e-3, 1.5e-3, 1e-3}, rng);
   SolveOptions o;
-  o.rotation_noise = 1e-2;
+  o.degeneracy.rotation_noise = 1e-2;
   Result<HandEyeSolution> s =
       solve(method_named(GetParam()), A, eye_motions(A, random_x(rng), rng), o);
   ASSERT_FALSE(s.ok());
@@ -79,7 +79,7 @@ TEST_P(EveryMethodRefuses, TooLittleRotationForTheNoise) {
   // The same motions are fine when the noise is below them. Not for the gradient flow, whose
   // rotational curvature scales as theta^2 ~ 1e-6: it would need pseudo-time ~1e8.
   if (GetParam() == "gradient") return;
-  o.rotation_noise = 1e-6;
+  o.degeneracy.rotation_noise = 1e-6;
   EXPECT_TRUE(solve(method_named(GetParam()), A, eye_motions(A, random_x(rng), rng), o).ok())
       << GetParam();
 }

@@ -33,7 +33,7 @@ SolveOptions options_for(const std::string& method, const Se3d& X) {
   if (method == "gradient") {
     Vector6d d;
     d << 0.2, -0.2, 0.1, 0.05, 0.0, -0.02;
-    o.initial_guess = X * Se3d::exp(d);
+    o.gradient.initial_guess = X * Se3d::exp(d);
   }
   return o;
 }
@@ -146,11 +146,11 @@ TEST(Solvers, CallerErrorsThrow) {
   EXPECT_THROW((void)solve(Method::kParkMartin, A, B), InvalidArgument);
   EXPECT_THROW((void)relative_motions(A, B), InvalidArgument);
   SolveOptions o;
-  o.seed_method = Method::kMl;
+  o.iterative.seed_method = Method::kMl;
   B = eye_motions(A, random_x(rng), rng);
   EXPECT_THROW((void)ml(A, B, o), InvalidArgument);
   o = SolveOptions{};
-  o.sigma_rotation = -1;  // 0 means "estimate from the residuals" (solvers.h)
+  o.ml.sigma_rotation = -1;  // 0 means "estimate from the residuals" (solvers.h)
   EXPECT_THROW((void)ml(A, B, o), InvalidArgument);
 }
 

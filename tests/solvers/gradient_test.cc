@@ -32,7 +32,7 @@ TEST(Gradient, OnlineUpdatesApproachXAsPairsArrive) {
       testing::motions_with_angles(testing::spread_angles(20, 0.2, 2.5), rng);
   const std::vector<Se3d> B = testing::eye_motions(A, X, rng);
   SolveOptions o;
-  o.gradient_horizon = 2.0;
+  o.gradient.horizon = 2.0;
   OnlineCalibrator cal(o);
   EXPECT_EQ(cal.gradient_norm(), 0);
   const double start = testing::rotation_error(X, cal.X());
@@ -70,15 +70,15 @@ TEST(Gradient, RefusalsAndBadOptions) {
   ASSERT_FALSE(none.ok());
   EXPECT_EQ(none.error().code, ErrorCode::kTooFewSamples);
   SolveOptions o;
-  o.gradient_rate = 0;
+  o.gradient.rate = 0;
   EXPECT_THROW(OnlineCalibrator{o}, InvalidArgument);
   // A budget too small to converge is reported, not returned as an answer.
   std::mt19937 rng(9);
   const Se3d X = testing::random_x(rng);
   const std::vector<Se3d> A = testing::motions_with_angles({0.5, 1.0, 2.0}, rng);
   o = SolveOptions{};
-  o.gradient_max_time = 1e-3;
-  o.gradient_horizon = 1e-4;
+  o.gradient.max_time = 1e-3;
+  o.gradient.horizon = 1e-4;
   Result<HandEyeSolution> s = gradient(A, testing::eye_motions(A, X, rng), o);
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.error().code, ErrorCode::kNotConverged);
@@ -89,7 +89,7 @@ TEST(Gradient, StartsFromTheGivenGuess) {
   const Se3d X = testing::random_x(rng);
   const std::vector<Se3d> A = testing::motions_with_angles({0.5, 1.0, 2.0, 2.5}, rng);
   SolveOptions o;
-  o.initial_guess = X;
+  o.gradient.initial_guess = X;
   OnlineCalibrator cal(o);
   EXPECT_LE(testing::rotation_error(X, cal.X()), 1e-15);
   Result<HandEyeSolution> s = gradient(A, testing::eye_motions(A, X, rng), o);

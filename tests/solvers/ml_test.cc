@@ -51,13 +51,13 @@ TEST(Ml, CovarianceMatchesMonteCarloSpread) {
   const std::vector<Se3d> A =
       testing::motions_with_angles(testing::spread_angles(12, 0.3, 2.8), rng);
   SolveOptions o;
-  o.sigma_rotation = 2e-3;
-  o.sigma_translation = 2e-3;
+  o.ml.sigma_rotation = 2e-3;
+  o.ml.sigma_translation = 2e-3;
   Matrix6d mc = Matrix6d::Zero(), predicted = Matrix6d::Zero();
   constexpr int kTrials = 400;
   for (int k = 0; k < kTrials; ++k) {
     const std::vector<Se3d> B =
-        testing::eye_motions(A, X, rng, o.sigma_rotation, o.sigma_translation);
+        testing::eye_motions(A, X, rng, o.ml.sigma_rotation, o.ml.sigma_translation);
     Result<HandEyeSolution> s = ml(A, B, o);
     ASSERT_TRUE(s.ok()) << s.error().message;
     ASSERT_TRUE(s->covariance.has_value());
@@ -97,9 +97,9 @@ TEST(Ml, RobustLossRejectsOutliers) {
   for (int i = 0; i < 40; i += 8)
     B[i] = B[i] * Se3d::exp((Vector6d() << 0.2, 0, 0, 0.1, 0, 0).finished());
   SolveOptions o;
-  o.seed_method = Method::kAndreff;
+  o.iterative.seed_method = Method::kAndreff;
   Result<HandEyeSolution> plain = ml(A, B, o);
-  o.loss = RobustLoss::kCauchy;
+  o.ml.loss = RobustLoss::kCauchy;
   Result<HandEyeSolution> robust = ml(A, B, o);
   ASSERT_TRUE(plain.ok() && robust.ok());
   EXPECT_LT(testing::rotation_error(X, robust->X), 2e-3);

@@ -83,8 +83,8 @@ TEST(SolvePoses, PoseModelMlIsEfficientAndItsCovarianceCalibrated) {
   std::mt19937 rng(33);
   const double s = 0.01;
   SolveOptions o;
-  o.sigma_rotation = s;
-  o.sigma_translation = s;
+  o.ml.sigma_rotation = s;
+  o.ml.sigma_translation = s;
   double nees = 0, ml_rot = 0, park_rot = 0;
   const int trials = 60;
   for (int k = 0; k < trials; ++k) {

@@ -101,8 +101,9 @@ struct HandEyeSolution {
   Verdict verdict;
 };
 
-/// Options shared by every method. Defaults suit exact and mildly noisy data in metres.
-struct SolveOptions {
+/// Degeneracy thresholds: the shared check every method runs first (check_motions) and the
+/// translation least squares of Eq. 12 (docs/math.md 13).
+struct DegeneracyOptions {
   /// Rotations below this angle (rad) carry no usable rotation axis: axis-based methods skip
   /// them for the rotation estimate (they still enter the translation equations), and when
   /// every motion is below it the data are refused as pure translations.
@@ -115,12 +116,25 @@ struct SolveOptions {
   /// sum (I - R_A)^T (I - R_A) is below this fraction of the largest.
   double translation_rank_tolerance = 1e-10;
 
-  // --- Ceres methods (horaud-nonlinear, ml) ---
+  /// The first bad field ("min_rotation_angle and rotation_noise must be >= 0"), or nullopt.
+  [[nodiscard]] std::optional<std::string> validate() const;
+};
+
+/// The iterative methods refined from a closed-form seed (horaud-nonlinear, ml: Ceres).
+struct IterativeOptions {
+  /// Ceres' iteration limit (ceres::Solver::Options::max_num_iterations).
   int max_iterations = 100;
   /// Initial estimate: the method whose answer seeds the refinement; a closed-form method
   /// (neither kMl nor kHoraudNonlinear: InvalidArgument).
   Method seed_method = Method::kParkMartin;
-  /// ml noise model: B_i = X^-1 A_i X exp(eta_i), eta_i ~ N(0, diag(sigma_r^2 I3, sigma_t^2 I3))
+
+  /// The first bad field ("seed_method must be a closed-form method, not 'ml'"), or nullopt.
+  [[nodiscard]] std::optional<std::string> validate() const;
+};
+
+/// ml's noise model and loss (docs/math.md 13 (k)).
+struct MlOptions {
+  /// Noise model: B_i = X^-1 A_i X exp(eta_i), eta_i ~ N(0, diag(sigma_r^2 I3, sigma_t^2 I3))
   /// (all noise referred to the eye side). The residual log^v(B_i^-1 X^-1 A_i X) is whitened
   /// by these; the returned covariance is in the same units. 0 (the default): not given, so
   /// estimated from the residuals (RMS per component with the degrees-of-freedom correction
@@ -131,49 +145,82 @@ struct SolveOptions {
   /// of 6.05 on data/usda_ds1, a covariance 36 x too small).
   double sigma_rotation = 0;     ///< rad; 0 = estimate
   double sigma_translation = 0;  ///< input units; 0 = estimate
-  /// ml's robust loss on the squared whitened residual norm (axxb/lie/robust_loss.h).
+  /// Robust loss on the squared whitened residual norm (axxb/lie/robust_loss.h).
   RobustLoss loss = RobustLoss::kNone;
   /// Scale of the robust loss in whitened units (residual norm at which it departs from L2).
   double loss_scale = 3.0;
+
+  /// The first bad field ("sigma_rotation and sigma_translation must be finite and >= 0 (0:
+  /// estimate)", "loss_scale must be positive"), or nullopt.
+  [[nodiscard]] std::optional<std::string> validate() const;
+};
+
+/// horaud-nonlinear (Eq. 34): weights of the translation and rotation-axis terms. The
+/// translation term is divided by the mean |t_A|^2 so that the default 1:1 is unit-free.
+struct HoraudNonlinearOptions {
+  double lambda_translation = 1.0;
+  double lambda_rotation = 1.0;
+
+  /// The first bad field ("the lambdas must be >= 0 and not both 0"), or nullopt.
+  [[nodiscard]] std::optional<std::string> validate() const;
+};
+
+/// gradient (docs/math.md 13 (l); Ma and Chirikjian's review, Section 3.7).
+struct GradientOptions {
+  /// alpha of the flow dX/dt = -X hat(alpha grad C(X)) (1 / pseudo-time).
+  double rate = 1.0;
+  /// Pseudo-time integrated after each arriving pair (OnlineCalibrator::add).
+  double horizon = 1.0;
+  /// converge() stops when, over one integration segment, X moved less than this (rad and
+  /// input units) and |grad C| is below it.
+  double tolerance = 1e-12;
+  /// converge() gives up (kNotConverged) after this much pseudo-time.
+  double max_time = 1e7;
+  /// Start of the flow; identity when empty. The flow converges to the X nearest in its basin:
+  /// give a rough guess when X's rotation is large.
+  std::optional<lie::Se3d> initial_guess;
+
+  /// The first bad field (rate, horizon and max_time must be positive), or nullopt.
+  [[nodiscard]] std::optional<std::string> validate() const;
+};
+
+/// andreff's observability analysis (docs/math.md 13 (g)).
+struct AndreffOptions {
+  /// Threshold, relative to their largest possible value 2, on the singular values of the
+  /// stacked systems (Eqs. 30-31, divided by sqrt(n)) below which a direction counts as
+  /// unobservable. Not below ~1e-7: the singular values come from 9x9 normal equations, whose
+  /// rounding floor is sqrt(machine epsilon) ~ 1.5e-8.
+  double observability_tolerance = 1e-6;
+};
+
+/// Options of solve() and the per-method functions, one nested struct per family of methods
+/// (as ceres::Solver::Options). Defaults suit exact and mildly noisy data in metres.
+struct SolveOptions {
+  DegeneracyOptions degeneracy;             ///< every method
+  IterativeOptions iterative;               ///< horaud-nonlinear, ml
+  MlOptions ml;                             ///< ml
+  HoraudNonlinearOptions horaud_nonlinear;  ///< horaud-nonlinear
+  GradientOptions gradient;                 ///< gradient
+  AndreffOptions andreff;                   ///< andreff (and observability())
+
+  // --- What solve() / solve_poses() add to the method's answer ---
   /// Estimate the covariance of X (ml: ceres::Covariance with given sigmas; every method: the
   /// residual-noise covariance, which the identifiability checks of the verdict need).
   bool compute_covariance = true;
-
-  // --- The verdict of solve() / solve_poses() (axxb/solvers/verdict.h, docs/trust.md) ---
   /// Return the answer although a check failed (verdict.ok() false) instead of
-  /// Error{kNotDetermined, ...}.
+  /// Error{kNotDetermined, ...} (axxb/solvers/verdict.h, docs/trust.md).
   bool force = false;
   /// false: no verdict at all (HandEyeSolution::verdict empty, nothing refused). Only for
   /// callers that judge the answer themselves and never hand it to a user as is: seeds of the
   /// iterative methods, the fits of the convention hypotheses (one of which is wrong by
   /// design), calibrate's initial estimate (calibrate has its own verdict).
   bool run_verdict = true;
-  SolveVerdictOptions verdict;
-  /// horaud-nonlinear (Eq. 34): weights of the translation and rotation-axis terms. The
-  /// translation term is divided by the mean |t_A|^2 so that the default 1:1 is unit-free.
-  double lambda_translation = 1.0;
-  double lambda_rotation = 1.0;
+  SolveVerdictOptions verdict;  ///< the limits of the verdict's checks
 
-  // --- gradient (docs/math.md 13 (l); Ma and Chirikjian's review, Section 3.7) ---
-  /// alpha of the flow dX/dt = -X hat(alpha grad C(X)) (1 / pseudo-time).
-  double gradient_rate = 1.0;
-  /// Pseudo-time integrated after each arriving pair (OnlineCalibrator::add).
-  double gradient_horizon = 1.0;
-  /// converge() stops when, over one integration segment, X moved less than this (rad and
-  /// input units) and |grad C| is below it.
-  double gradient_tolerance = 1e-12;
-  /// converge() gives up (kNotConverged) after this much pseudo-time.
-  double gradient_max_time = 1e7;
-  /// Start of the flow; identity when empty. The flow converges to the X nearest in its basin:
-  /// give a rough guess when X's rotation is large.
-  std::optional<lie::Se3d> initial_guess;
-
-  // --- andreff ---
-  /// Threshold, relative to their largest possible value 2, on the singular values of the
-  /// stacked systems (Eqs. 30-31, divided by sqrt(n)) below which a direction counts as
-  /// unobservable. Not below ~1e-7: the singular values come from 9x9 normal equations, whose
-  /// rounding floor is sqrt(machine epsilon) ~ 1.5e-8.
-  double observability_tolerance = 1e-6;
+  /// The first bad field of any family, prefixed with the family ("ml.sigma_rotation and
+  /// sigma_translation must be ..."), or nullopt. The methods check the families they read
+  /// (InvalidArgument), each in its own words; this is the whole set for a caller's own use.
+  [[nodiscard]] std::optional<std::string> validate() const;
 };
 
 /// One row of `axxb methods`.

@@ -84,7 +84,7 @@ inline bool data_noise(const std::vector<lie::Se3d>& P, const std::vector<lie::S
 
 /// solve_poses(method, P, Q, mode, options) with the weighting of the data's noise for ml and
 /// daniilidis (see the file comment); other methods run unchanged. sigmas_given: the caller set
-/// options.sigma_rotation / sigma_translation itself (ml keeps them). Adds the diagnostics
+/// options.ml.sigma_rotation / sigma_translation itself (ml keeps them). Adds the diagnostics
 /// "length_scale", "noise_rotation", "noise_translation" and a note when it changed anything.
 /// Throws and returns as solve_poses.
 [[nodiscard]] inline Result<HandEyeSolution> solve_poses_in_data_units(
