@@ -73,21 +73,6 @@ constexpr double kMinEigenvalueRatio = 1e-28;
 using Matrix13 = Eigen::Matrix<double, 13, 13>;
 using Vector13 = Eigen::Matrix<double, 13, 1>;
 
-// The Ceres loss rho(s) of the squared norm s and its derivative rho'(s) (Ceres applies it as
-// sqrt(rho') scaling for both losses, whose rho'' <= 0, i.e. iteratively reweighted Gauss-Newton).
-std::pair<double, double> loss_of(RobustLoss loss, double a, double s) {
-  if (loss == RobustLoss::kHuber) {
-    if (s <= a * a) return {s, 1.0};
-    const double r = std::sqrt(s);
-    return {2 * a * r - a * a, a / r};
-  }
-  if (loss == RobustLoss::kCauchy) {
-    const double c = 1 / (a * a);
-    return {a * a * std::log1p(s * c), 1 / (1 + s * c)};
-  }
-  return {s, 1.0};
-}
-
 // cost = 1/2 sum rho(|r_k|^2), g = sum rho' J_k^T r_k, H = sum rho' J_k^T J_k at p.
 struct Normal {
   double cost = 0;
@@ -123,7 +108,9 @@ struct Stage {
         const std::size_t k = idx[i];
         const Vector6d r =
             eye_residual(hand, eye.pose[k].inverse(), eye.t[k], noise, vel[i], X, W, p.tau[0], &J);
-        const auto [rho, d_rho] = loss_of(loss, loss_scale, r.squaredNorm());
+        // rho' scales both g and H (iteratively reweighted Gauss-Newton: both losses have
+        // rho'' <= 0, which Ceres drops the same way).
+        const auto [rho, d_rho] = evaluate_loss(loss, loss_scale, r.squaredNorm());
         n.cost += 0.5 * rho;
         n.g.noalias() += d_rho * (J.transpose() * r);
         n.H.noalias() += d_rho * (J.transpose() * J);

@@ -11,3 +11,6 @@ axxb_add_test(lie_sweep_test SOURCES sweep_test.cc LIBS axxb::lie)
 # ceres::Jet instantiation (Ceres 2.1 header <ceres/jet.h>); Ceres::ceres only for this test.
 find_package(Ceres REQUIRED)
 axxb_add_test(lie_jet_test SOURCES jet_test.cc LIBS axxb::lie Ceres::ceres)
+
+# evaluate_loss against ceres::HuberLoss / CauchyLoss (the losses internal/ceres_support builds).
+axxb_add_test(lie_robust_loss_test SOURCES robust_loss_test.cc LIBS axxb::lie Ceres::ceres)

@@ -18,6 +18,7 @@
 // a is the residual norm at which the loss departs from least squares.
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string_view>
 
@@ -45,6 +46,35 @@ inline std::optional<RobustLoss> parse_robust_loss(std::string_view name) {
   if (name == "huber") return RobustLoss::kHuber;
   if (name == "cauchy") return RobustLoss::kCauchy;
   return std::nullopt;
+}
+
+/// rho(s) and its derivative rho'(s) = d rho / d s (docs/math.md 9 (f)).
+struct LossValue {
+  double rho;    ///< rho(s)
+  double d_rho;  ///< rho'(s): the weight of the residual block in a reweighted Gauss-Newton step
+};
+
+/// The loss of the file comment at the squared norm s >= 0 of a whitened residual block, with
+/// scale a > 0 (b = a^2):
+///   kNone    rho = s,                  rho' = 1
+///   kHuber   rho = s,                  rho' = 1            for s <= b
+///            rho = 2 sqrt(b s) - b,    rho' = sqrt(b / s)  beyond
+///   kCauchy  rho = b log(1 + s / b),   rho' = 1 / (1 + s / b)
+/// The same family and scale convention as Ceres' HuberLoss(a) / CauchyLoss(a), whose Evaluate
+/// gives these rho[0], rho[1] to rounding (tests/lie/robust_loss_test.cc): what axxb's own
+/// Levenberg-Marquardt (calibrate's least squares) minimizes is what the Ceres solvers do.
+/// Precondition: s >= 0 and, for a robust loss, a > 0 (not checked: this runs per residual).
+inline LossValue evaluate_loss(RobustLoss loss, double a, double s) {
+  if (loss == RobustLoss::kHuber) {
+    if (s <= a * a) return {s, 1.0};
+    const double r = std::sqrt(s);
+    return {2 * a * r - a * a, a / r};
+  }
+  if (loss == RobustLoss::kCauchy) {
+    const double c = 1 / (a * a);
+    return {a * a * std::log1p(s * c), 1 / (1 + s * c)};  // log1p: exact for s << b
+  }
+  return {s, 1.0};
 }
 
 }  // namespace axxb
