@@ -118,7 +118,7 @@ Result<Reduced> reduced_cost(const std::vector<Se3d>& A, const std::vector<Se3d>
   const Eigen::Matrix3d Qtt = Q.block<3, 3>(9, 9);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> et(Qtt);
   const Eigen::Vector3d ev = et.eigenvalues();
-  if (!(ev(2) > 0) || !(ev(0) > options.translation_rank_tolerance * ev(2))) {
+  if (!(ev(2) > 0) || !(ev(0) > options.degeneracy.translation_rank_tolerance * ev(2))) {
     const Eigen::Vector3d d = et.eigenvectors().col(0);
     std::ostringstream msg;
     msg << "heller-global: translation equations rank deficient (eigenvalues of "
@@ -249,11 +249,9 @@ So3d newton_polish(const Matrix10d& M, const So3d& R0, int* iterations) {
 
 }  // namespace
 
-Result<HandEyeSolution> heller_global(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                      const SolveOptions& options) {
-  detail::require_same_size(A, B, "heller-global");
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "heller-global");
+Result<HandEyeSolution> detail::heller_global_body(const std::vector<Se3d>& A,
+                                                   const std::vector<Se3d>& B,
+                                                   const SolveOptions& options) {
   const double L = detail::global_length_scale(A, B);
   Result<Reduced> reduced = reduced_cost(A, B, L, options);
   if (!reduced) return reduced.error();

@@ -19,17 +19,15 @@ namespace axxb::solvers {
 using lie::Se3d;
 using lie::So3d;
 
-Result<HandEyeSolution> horaud_dornaika(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                        const SolveOptions& options) {
-  detail::require_same_size(A, B, "horaud-dornaika");
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "horaud-dornaika");
+Result<HandEyeSolution> detail::horaud_dornaika_body(const std::vector<Se3d>& A,
+                                                     const std::vector<Se3d>& B,
+                                                     const SolveOptions& options) {
   Eigen::Matrix4d K = Eigen::Matrix4d::Zero();
   int skipped = 0;
   for (std::size_t i = 0; i < A.size(); ++i) {
     const detail::AxisAngle a = detail::axis_angle(A[i].so3());
     const detail::AxisAngle b = detail::axis_angle(B[i].so3());
-    if (a.angle < options.min_rotation_angle) {
+    if (a.angle < options.degeneracy.min_rotation_angle) {
       ++skipped;
       continue;
     }
@@ -53,7 +51,7 @@ Result<HandEyeSolution> horaud_dornaika(const std::vector<Se3d>& A, const std::v
   if (out) {
     out->diagnostics["k_eigenvalue_0"] = ev(0);
     out->diagnostics["k_eigenvalue_1"] = ev(1);
-    detail::note_skipped(skipped, A.size(), options.min_rotation_angle, &*out);
+    detail::note_skipped(skipped, A.size(), options.degeneracy.min_rotation_angle, &*out);
   }
   return out;
 }

@@ -30,11 +30,9 @@ namespace axxb::solvers {
 using lie::Se3d;
 using lie::So3d;
 
-Result<HandEyeSolution> tsai_lenz(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
-                                  const SolveOptions& options) {
-  detail::require_same_size(A, B, "tsai-lenz");
-  Result<MotionCheck> check = check_motions(A, B, options);
-  if (!check) return with_context(check.error(), "tsai-lenz");
+Result<HandEyeSolution> detail::tsai_lenz_body(const std::vector<Se3d>& A,
+                                               const std::vector<Se3d>& B,
+                                               const SolveOptions& options) {
   std::vector<Eigen::Vector3d> Pa, Pb;  // modified Rodrigues vectors of the rotating motions
   Pa.reserve(A.size());
   Pb.reserve(A.size());
@@ -42,7 +40,7 @@ Result<HandEyeSolution> tsai_lenz(const std::vector<Se3d>& A, const std::vector<
   for (std::size_t i = 0; i < A.size(); ++i) {
     const Eigen::Quaterniond qa = A[i].so3().quaternion(), qb = B[i].so3().quaternion();
     const double theta = 2 * std::atan2(qa.vec().norm(), qa.w());
-    if (theta < options.min_rotation_angle) {
+    if (theta < options.degeneracy.min_rotation_angle) {
       ++skipped;
       continue;
     }
@@ -133,7 +131,7 @@ Result<HandEyeSolution> tsai_lenz(const std::vector<Se3d>& A, const std::vector<
   if (out) {
     out->diagnostics["rodrigues_condition"] = best_condition;
     out->diagnostics["frame_conditioned"] = conditioned ? 1 : 0;
-    detail::note_skipped(skipped, A.size(), options.min_rotation_angle, &*out);
+    detail::note_skipped(skipped, A.size(), options.degeneracy.min_rotation_angle, &*out);
   }
   return out;
 }
