@@ -256,7 +256,7 @@ Result<HandEyeSolution> ml_poses(const std::vector<Se3d>& P, const std::vector<S
   ceres_support::to_parameters(seed->X, x);
   ceres_support::to_parameters(W0, w);
   // Sigmas not given: the seed's residual noise, then the answer's (re-solving once when the
-  // weighting moved; SolveOptions::sigma_rotation).
+  // weighting moved; SolveOptions::ml.sigma_rotation).
   const bool estimate = detail::estimates_sigmas(options);
   HandEyeSolution out;
   ceres::Solver::Summary summary;

@@ -270,8 +270,8 @@ MotionPairs relative_motions(const std::vector<lie::Se3d>& P, const std::vector<
 ///  * Method::kMl, which maximizes the likelihood of the poses themselves: Q_i = W P_i X
 ///  exp(eta_i),
 ///    eta_i ~ N(0, diag(sigma_rotation^2 I3, sigma_translation^2 I3)), over X and the nuisance
-///    W = T_world_base (Ceres), seeded by seed_method on the motions of mode; the covariance
-///    is that of X with W marginalized. This is the exact model of pose noise, which the
+///    W = T_world_base (Ceres), seeded by iterative.seed_method on the motions of mode; the
+///    covariance is that of X with W marginalized. This is the exact model of pose noise, which the
 ///    motion model of solve(Method::kMl) (independent noise per motion) only approximates.
 /// Diagnostics "rotation_residual_rms" / "translation_residual_rms" are over the pairs of mode;
 /// ml adds "pose_rotation_residual_rms" (rad) and "pose_translation_residual_rms".
@@ -296,11 +296,12 @@ struct MotionCheck {
 
 /// The one degeneracy check every method runs first (see the file comment):
 ///  * n < 2: kTooFewSamples;
-///  * max angle < min_rotation_angle: kDegenerateMotion, pure translations;
+///  * max angle < degeneracy.min_rotation_angle: kDegenerateMotion, pure translations;
 ///  * sqrt(lambda_1) below the threshold: kDegenerateMotion, too little rotation;
 ///  * sqrt(lambda_2) below max(threshold, 1e-6 sqrt(lambda_1)): kDegenerateMotion, parallel
 ///    axes (R_X about the common axis and t_X along it unobservable);
-/// threshold = max(min_rotation_angle, 3 rotation_noise). Throws InvalidArgument when
+/// threshold = max(degeneracy.min_rotation_angle, 3 degeneracy.rotation_noise). Throws
+/// InvalidArgument when
 /// A.size() != B.size().
 [[nodiscard]] Result<MotionCheck> check_motions(const std::vector<lie::Se3d>& A,
                                                 const std::vector<lie::Se3d>& B,
@@ -409,9 +410,9 @@ struct Observability {
 
 /// Observability analysis of Andreff et al. (docs/math.md 13 (g); Ma and Chirikjian's review,
 /// Section 3.5 and 4.1): never fails (works on degenerate data, which is its purpose). A direction
-/// counts as determined when its singular value exceeds observability_tolerance times the largest
-/// possible (2 for Eq. 30, 2 for Eq. 31) and sqrt of the noise floor 3 rotation_noise. Throws
-/// InvalidArgument on an empty set or A.size() != B.size().
+/// counts as determined when its singular value exceeds andreff.observability_tolerance times the
+/// largest possible (2 for Eq. 30, 2 for Eq. 31) and sqrt of the noise floor 3
+/// degeneracy.rotation_noise. Throws InvalidArgument on an empty set or A.size() != B.size().
 Observability observability(const std::vector<lie::Se3d>& A, const std::vector<lie::Se3d>& B,
                             const SolveOptions& options = {});
 
@@ -429,7 +430,7 @@ Observability observability(const std::vector<lie::Se3d>& A, const std::vector<l
 /// Horaud and Dornaika 1995, simultaneous form (docs/math.md 13 (h); Ma and Chirikjian's review,
 /// Section 3.6.1, Eq. 34), with Ceres: minimizes lambda_t / L^2 sum |R_X t_B - (R_A - I) t_X -
 /// t_A|^2 + lambda_r sum |n_A - R_X n_B|^2 (L^2 = mean |t_A|^2) over (q_X, t_X), starting from
-/// seed_method. The unit-norm penalty lambda_3 (1 - q^T q)^2 of Eq. 34 is replaced by
+/// iterative.seed_method. The unit-norm penalty lambda_3 (1 - q^T q)^2 of Eq. 34 is replaced by
 /// ceres::EigenQuaternionManifold, its lambda_3 -> infinity limit (|q| = 1 exactly). Returns
 /// kNotConverged / kSolverFailure.
 [[nodiscard]] Result<HandEyeSolution> horaud_nonlinear(const std::vector<lie::Se3d>& A,
@@ -471,8 +472,8 @@ Observability observability(const std::vector<lie::Se3d>& A, const std::vector<l
 
 /// Maximum-likelihood X on SE(3) with Ceres: minimizes sum_i rho(|W r_i|^2) with
 /// r_i = log^v(B_i^-1 X^-1 A_i X) (in (omega, v)), W = diag(1/sigma_r I3, 1/sigma_t I3), over
-/// X with the right-perturbation manifold X exp(xi), seeded by seed_method. Covariance of xi
-/// from ceres::Covariance (valid when the sigmas are the true noise and loss is kNone).
+/// X with the right-perturbation manifold X exp(xi), seeded by iterative.seed_method. Covariance of
+/// xi from ceres::Covariance (valid when the sigmas are the true noise and loss is kNone).
 /// Diagnostics "initial_cost", "final_cost", "iterations", "whitened_rms" (~1 when the sigmas
 /// fit). Returns kNotConverged / kSolverFailure.
 [[nodiscard]] Result<HandEyeSolution> ml(const std::vector<lie::Se3d>& A,
@@ -489,7 +490,7 @@ Observability observability(const std::vector<lie::Se3d>& A, const std::vector<l
 /// chart X = X_0 exp(xi), dxi/dt = J_r^-1(xi) (-alpha grad C), with X_0 re-anchored after every
 /// segment. C is a quadratic form in vec(X), so the pairs are kept as one 16x16 matrix and each
 /// add() costs O(1) memory and time. Pairs are used one at a time in order: after pair k arrives
-/// the flow runs for gradient_horizon over pairs 1..k (the online behaviour). Not convex: the
+/// the flow runs for gradient.horizon over pairs 1..k (the online behaviour). Not convex: the
 /// result is the minimum in the basin of the start. Measured from the identity: exact (<= 1e-15)
 /// for 30 of 30 random X (angles up to 2.95 rad) with 12 motions spanning 0.01-3 rad; wrong minima
 /// for minimal 2-motion sets and for sets whose every rotation exceeds 120 deg, so give
@@ -498,15 +499,15 @@ Observability observability(const std::vector<lie::Se3d>& A, const std::vector<l
 class OnlineCalibrator {
  public:
   /// Starts at options.initial_guess (identity when empty). Throws InvalidArgument for a
-  /// non-positive gradient_rate, gradient_horizon or gradient_max_time.
+  /// non-positive gradient.rate, gradient.horizon or gradient.max_time.
   explicit OnlineCalibrator(const SolveOptions& options = {});
 
-  /// Appends the pair (A, B), then integrates the flow for gradient_horizon with the cost of
+  /// Appends the pair (A, B), then integrates the flow for gradient.horizon with the cost of
   /// all pairs so far. Returns the new X, or kSolverFailure when CVODE fails.
   [[nodiscard]] Result<lie::Se3d> add(const lie::Se3d& A, const lie::Se3d& B);
 
   /// Integrates with the current pairs in segments of doubling length until the convergence
-  /// test of SolveOptions::gradient_tolerance holds. kNotConverged after gradient_max_time,
+  /// test of SolveOptions::gradient.tolerance holds. kNotConverged after gradient.max_time,
   /// kTooFewSamples with no pairs, kSolverFailure when CVODE fails.
   [[nodiscard]] Result<lie::Se3d> converge();
 

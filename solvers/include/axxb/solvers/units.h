@@ -91,7 +91,7 @@ inline bool data_noise(const std::vector<lie::Se3d>& P, const std::vector<lie::S
     Method method, const std::vector<lie::Se3d>& P, const std::vector<lie::Se3d>& Q, PairMode mode,
     SolveOptions options, bool sigmas_given, DataUnits* units = nullptr) {
   DataUnits u;
-  // ml estimates its sigmas from its own residuals (SolveOptions::sigma_rotation = 0 means
+  // ml estimates its sigmas from its own residuals (SolveOptions::ml.sigma_rotation = 0 means
   // "not given"), so only daniilidis needs the first fit here; sigmas_given is kept for callers.
   (void)sigmas_given;
   if (method == Method::kDaniilidis && P.size() == Q.size() && !P.empty() &&
