@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "axxb/io/file.h"
+#include "derived_rows.h"
 
 namespace axxb::io {
 namespace {
@@ -640,11 +641,7 @@ PoseLog to_log(const std::vector<Row>& rows, const std::string& path, const std:
                const ReadOptions& options) {
   std::string tum;
   for (const Row& r : rows) tum += row_text(r);
-  ReadOptions opt = options;
-  opt.format = PoseFormat::kTum8;
-  opt.time_unit = TimeUnit::kSeconds;
-  opt.quaternion_order = QuaternionOrder::kXyzw;
-  opt.jpl = false;
+  const ReadOptions opt = detail::derived_tum_options(options);
   try {
     return parse_pose_text(tum, path, opt);
   } catch (const ParseError& e) {

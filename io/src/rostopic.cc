@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "axxb/io/file.h"
+#include "derived_rows.h"
 
 namespace axxb::io {
 namespace {
@@ -145,11 +146,7 @@ PoseLog read_rostopic_tf_csv(const std::string& path, const std::string& parent,
                      "no transform " + parent + ":" + child + " (the file holds " +
                          (seen.empty() ? std::string("none") : seen) + ")");
   }
-  ReadOptions opt = options;
-  opt.format = PoseFormat::kTum8;
-  opt.time_unit = TimeUnit::kSeconds;
-  opt.quaternion_order = QuaternionOrder::kXyzw;
-  opt.jpl = false;
+  const ReadOptions opt = detail::derived_tum_options(options);
   try {
     PoseLog log = parse_pose_text(tum, path, opt);
     for (int& l : log.lines) l = source_line[static_cast<std::size_t>(l - 1)];
