@@ -221,9 +221,8 @@ ConventionCheck check_stream_conventions(const invariants::PoseStream& hand,
         "check_stream_conventions: window and step must be positive and finite, tau finite, "
         "max_gap >= 0, gap_factor > 0");
   }
-  const double gap_hand =
-      o.max_gap > 0 ? o.max_gap : o.gap_factor * invariants::median_period(hand);
-  const double gap_eye = o.max_gap > 0 ? o.max_gap : o.gap_factor * invariants::median_period(eye);
+  const double gap_hand = invariants::gap_threshold(hand, o.max_gap, o.gap_factor);
+  const double gap_eye = invariants::gap_threshold(eye, o.max_gap, o.gap_factor);
   // True when [a, b] (own clock) crosses a stamp interval longer than the gap limit.
   auto touches_gap = [](const invariants::PoseStream& st, double a, double b, double gap) {
     for (std::size_t k = invariants::segment_index(st, a); k + 1 < st.size() && st.t[k] <= b; ++k) {

@@ -22,14 +22,6 @@ void require(bool ok, const std::string& what, double value) {
   }
 }
 
-double gap_threshold(double period, double max_gap, double gap_factor) {
-  return max_gap > 0 ? max_gap : gap_factor * period;
-}
-
-double gap_threshold(const PoseStream& s, double max_gap, double gap_factor) {
-  return gap_threshold(invariants::median_period(s), max_gap, gap_factor);
-}
-
 // An eye sample interpolated next to an outlier hand pose gets a pose close to the good
 // neighbour (a small residual that passes the inlier gate) but the spike's segment velocity as
 // its tau derivative, which then dominates tau's information (measured with 2 % outliers: the

@@ -60,10 +60,8 @@ class StageClock {
 /// do not.
 Error too_few_correspondences(const Correspondences& c, double tau, std::size_t need);
 
-/// The stamp interval (s) above which a stream has a gap: max_gap when positive, else
-/// gap_factor times the stream's median period (given as `period` when the caller has it).
-double gap_threshold(double period, double max_gap, double gap_factor);
-double gap_threshold(const PoseStream& s, double max_gap, double gap_factor);
+/// The gap rule (axxb/invariants/stream.h), with calibrate's max_gap and gap_factor.
+using invariants::gap_threshold;
 
 // --- noise_model.cc (HandLog) --------------------------------------------------------------
 

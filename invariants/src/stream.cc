@@ -126,7 +126,7 @@ std::vector<std::size_t> outlier_pose_indices(const PoseStream& stream, double t
   bool copied = false;
   std::vector<std::size_t> index(stream.size());
   for (std::size_t k = 0; k < index.size(); ++k) index[k] = k;
-  const double gap = max_gap > 0 ? max_gap : max_gap_factor * median_period(stream);
+  const double gap = gap_threshold(stream, max_gap, max_gap_factor);
   for (int pass = 0; pass < 3; ++pass) {
     const PoseStream& s = copied ? kept : stream;
     const std::size_t n = s.size();

@@ -106,7 +106,7 @@ class InvariantSampler {
   InvariantSampler(const PoseStream& stream, InvariantSignal signal, double window, double max_gap,
                    double max_gap_factor)
       : stream_(stream), signal_(signal), window_(window), begin_(stream), end_(stream) {
-    const double gap = max_gap > 0 ? max_gap : max_gap_factor * median_period(stream);
+    const double gap = gap_threshold(stream, max_gap, max_gap_factor);
     const std::size_t n = stream.size();
     // gaps_before_[k] = number of gap segments among 0..k-1, so the segments k0..k1 contain a
     // gap iff gaps_before_[k1 + 1] > gaps_before_[k0].

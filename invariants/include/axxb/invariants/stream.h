@@ -52,6 +52,18 @@ bool contains(const PoseStream& stream, double s);
 /// count): the nominal sample period. Precondition: size() >= 2.
 double median_period(const PoseStream& stream);
 
+/// The gap rule every stage applies (alignment, outlier rejection, correspondence, conventions,
+/// hand noise): a stamp interval longer than this is a gap, not interpolated across. max_gap (s)
+/// when positive, else max_gap_factor times the stream's median period (passed as `period` when
+/// the caller has it). Options carry the two numbers under the names max_gap / max_gap_factor
+/// (invariants) and max_gap / gap_factor (calibrate); their checks are the callers'.
+inline double gap_threshold(double period, double max_gap, double max_gap_factor) {
+  return max_gap > 0 ? max_gap : max_gap_factor * period;
+}
+inline double gap_threshold(const PoseStream& stream, double max_gap, double max_gap_factor) {
+  return max_gap > 0 ? max_gap : max_gap_factor * median_period(stream);
+}
+
 /// The result of reject_outlier_poses.
 struct OutlierRejection {
   PoseStream kept;                   ///< the stream without the rejected samples
