@@ -28,6 +28,18 @@ constexpr double kMinSecondAxisToNoise = 10.0;
 // Percentile of the angles of the hand orientations to their mean that defines the rotation
 // range (a high percentile, not the maximum, so one outlier pose does not make a range).
 constexpr double kRangePercentile = 0.9;
+// Paired poses (one pose per robot stop, both logs stamped alike, e.g. by the stop's index) tell
+// themselves from continuous streams on one clock by either of: a sample period of at least
+// kPairedMinPeriod (s; pose sensors stream at 10 Hz or more, a calibration routine stops every
+// second or slower: data/usda_ds1 is stamped 0, 1, 2, ...), or a median hand rotation above
+// kPairedStepDeg between consecutive poses (a stream at 10 Hz or more turns well under a degree
+// per sample; stops are tens of degrees apart). calibrate interpolates between samples, which
+// such logs do not support.
+constexpr double kPairedMinPeriod = 0.5;
+constexpr double kPairedStepDeg = 5.0;
+// Stamps within this (s, relative to max(1, |t|)) of each other are the same stamp: a log
+// written twice from one list of stamps, not two clocks.
+constexpr double kSameStampTolerance = 1e-9;
 
 std::string fmt(double v, int digits = 3) {
   std::ostringstream s;
@@ -112,6 +124,40 @@ void paired_motions(const FittedSamples& f, std::vector<Se3d>* A, std::vector<Se
     A->push_back(f.hand[i].inverse() * f.hand[j]);
     B->push_back(f.eye[i].inverse() * f.eye[j]);
   }
+}
+
+// Both logs hold the same stamps, sparse in time or far apart in rotation: paired poses, for
+// solve. value: the median stamp interval (s).
+Check paired_poses(const PoseStream& hand, const PoseStream& eye) {
+  Check c;
+  c.name = "paired_poses";
+  c.limit = kPairedMinPeriod;
+  bool same = hand.size() == eye.size();
+  for (std::size_t k = 0; same && k < hand.size(); ++k) {
+    same =
+        std::abs(hand.t[k] - eye.t[k]) <= kSameStampTolerance * std::max(1.0, std::abs(hand.t[k]));
+  }
+  if (!same) {
+    c.message = "the two logs' stamps differ: continuous streams, not paired poses";
+    return c;
+  }
+  std::vector<double> steps, periods;
+  for (std::size_t k = 0; k + 1 < hand.size(); ++k) {
+    steps.push_back((hand.pose[k].so3().inverse() * hand.pose[k + 1].so3()).angle() * kRadToDeg);
+    periods.push_back(hand.t[k + 1] - hand.t[k]);
+  }
+  const double step = percentile(steps, 0.5);
+  c.value = percentile(periods, 0.5);
+  c.ok = c.value < kPairedMinPeriod && step <= kPairedStepDeg;
+  c.message = "the two logs hold " + std::to_string(hand.size()) +
+              " poses at the same stamps, a median " + fmt(c.value) + " s and " + fmt(step) +
+              " deg of hand rotation apart (a continuous stream: under " + fmt(kPairedMinPeriod) +
+              " s and " + fmt(kPairedStepDeg) + " deg)";
+  c.advice =
+      "these are paired poses (one per robot stop), not continuous streams, and calibrate "
+      "interpolates between samples: solve them with `axxb solve --hand HAND --eye EYE` "
+      "(Python: axxb.solve_poses)";
+  return c;
 }
 
 Check excitation(const Spread& hand, const Calibration& cal, const VerdictOptions& v) {
@@ -347,6 +393,7 @@ Verdict calibration_verdict(const PoseStream& hand, const PoseStream& eye, const
   const double lever = std::max(cal.X.translation().norm(), hs.rms_distance());
 
   Verdict out;
+  out.add(paired_poses(hand, eye));
   out.add(excitation(hs, cal, v));
   out.add(rotation_axes(A, cal));
   identifiability(cal, lever, v, &out);

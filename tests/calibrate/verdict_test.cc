@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,31 @@ sim::SimulationResult simulated(double noise, std::uint64_t seed = 3,
 PoseStream mapped(PoseStream s, const std::function<Se3d(const Se3d&)>& f) {
   for (Se3d& p : s.pose) p = f(p);
   return s;
+}
+
+// 88 paired poses, one per robot stop, both logs stamped 0, dt, 2 dt, ... (data/usda_ds1: dt = 1
+// s, the stop's index): the hand turns by tens of degrees between stops.
+std::pair<PoseStream, PoseStream> paired_poses(double noise, double dt) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0, 1);
+  Vector6d x, w;
+  x << 0.3, -0.2, 0.5, 0.05, 0.02, 0.1;
+  w << -0.1, 0.4, 0.2, 0.5, -0.3, 0.8;
+  const Se3d X = Se3d::exp(x), W = Se3d::exp(w);
+  PoseStream hand, eye;
+  for (int k = 0; k < 88; ++k) {
+    Vector6d xi, e;
+    for (int i = 0; i < 6; ++i) {
+      xi(i) = (i < 3 ? 0.6 : 0.3) * g(rng);
+      e(i) = noise * g(rng);
+    }
+    const Se3d P = Se3d::exp(xi);
+    hand.t.push_back(dt * k);
+    eye.t.push_back(dt * k);
+    hand.pose.push_back(P);
+    eye.pose.push_back(W * P * X * Se3d::exp(e));
+  }
+  return {hand, eye};
 }
 
 struct Case {
@@ -97,6 +123,9 @@ std::vector<Case> corpus() {
          });
          return std::make_pair(hand, to_stream(s.eye));
        }},
+      {"paired_poses", {"paired_poses"}, [](double n) { return paired_poses(n, 1.0); }},
+      // Stamped as a 10 Hz stream: the steps between stops still give them away.
+      {"paired_poses_at_10_hz", {"paired_poses"}, [](double n) { return paired_poses(n, 0.1); }},
       {"eye_inverted",
        {"--invert-eye"},
        [](double n) {
@@ -142,6 +171,20 @@ TEST(Verdict, GoodLogsPassWithEveryCheckOk) {
     }
     EXPECT_LT((s.X.so3().inverse() * r->X.so3()).angle(), 1e-2);
   }
+}
+
+// The paired-poses check looks at stamps and steps, not at a shared clock: continuous streams
+// sampled at the same stamps (one tracker logging both bodies) are not paired poses.
+TEST(Verdict, ContinuousStreamsOnOneClockAreNotPairedPoses) {
+  const sim::SimulationResult s = simulated(1e-3);
+  const PoseStream hand = to_stream(s.hand);
+  const PoseStream eye = mapped(hand, [&](const Se3d& p) { return s.W * p * s.X; });
+  const Result<Calibration> r = calibrate(hand, eye);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  for (const Check& k : r->verdict.checks) {
+    if (k.name == "paired_poses") EXPECT_TRUE(k.ok) << k.message;
+  }
+  EXPECT_LT((s.X.so3().inverse() * r->X.so3()).angle(), 1e-2);
 }
 
 // force returns the refused answer with the failed checks; without it the same data are an error
