@@ -1,13 +1,13 @@
 // evaluate_loss (axxb/lie/robust_loss.h): rho' is the derivative of rho (central differences),
 // and rho, rho' equal Ceres' HuberLoss(a) / CauchyLoss(a), which internal/ceres_support's
 // ceres_loss(loss, a) builds for the Ceres solvers: one loss family, one scale convention.
+#include "axxb/lie/robust_loss.h"
+
 #include <ceres/loss_function.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <memory>
-
-#include "axxb/lie/robust_loss.h"
 
 namespace axxb {
 namespace {
