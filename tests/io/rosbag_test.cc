@@ -330,13 +330,19 @@ TEST(Rosbag, RefusesAWrongMd5sumAndABadStamp) {
   EXPECT_THAT(error_of(nsecs), HasSubstr("header.stamp.nsecs 1000000000 is not below 1e9"));
 }
 
-// Every byte flipped in turn: the reader reads or throws ParseError, nothing else (a crash, a
-// sanitizer report, another exception type or a huge allocation fails the test).
-TEST(Rosbag, NoSingleDamagedByteEscapesAsAnythingButParseError) {
+// Bytes flipped in turn: the reader reads or throws ParseError, nothing else (a crash, a
+// sanitizer report, another exception type or a huge allocation fails the test). Every byte of
+// the bag header and of the first kDenseBytes of the first chunk (its record header, the
+// connection records, the first messages), then every kStride-th: each flip parses the whole
+// bag twice, and all 47 000 flips took 345 s under the sanitizers (the fuzz target
+// fuzz_rosbag covers the rest).
+TEST(Rosbag, DamagedBytesEscapeOnlyAsParseError) {
+  constexpr std::size_t kDenseBytes = 512;
+  constexpr std::size_t kStride = 31;
   for (const char* name : {"tiny_none.bag", "tiny_bz2.bag", "tiny_lz4.bag"}) {
     std::string bytes = bag_bytes(name);
     int refused = 0;
-    for (std::size_t i = 0; i < bytes.size(); ++i) {
+    for (std::size_t i = 0; i < bytes.size(); i += i < kFirstChunk + kDenseBytes ? 1 : kStride) {
       // The bag header record's padding (spaces up to the first chunk) is never read.
       if (i == kPaddingStart) i = kFirstChunk;
       bytes[i] = static_cast<char>(~bytes[i]);
