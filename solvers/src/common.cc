@@ -115,16 +115,14 @@ Result<HandEyeSolution> finish_with_translation(const std::string& method, const
   return out;
 }
 
-Result<HandEyeSolution> seed_solution(const char* method, const std::vector<Se3d>& A,
+Result<HandEyeSolution> seed_solution(Method method, const std::vector<Se3d>& A,
                                       const std::vector<Se3d>& B, const SolveOptions& options) {
-  const std::string seed_name = to_string(options.iterative.seed_method);
+  const std::string name = to_string(method), seed_name = to_string(options.iterative.seed_method);
   if (const std::optional<std::string> bad = options.iterative.validate()) {
-    throw InvalidArgument(std::string(method) + ": " + *bad);
+    throw InvalidArgument(name + ": " + *bad);
   }
   Result<HandEyeSolution> seed = solve_method(options.iterative.seed_method, A, B, options);
-  if (!seed) {
-    return with_context(seed.error(), std::string(method) + ": seed " + seed_name + " failed");
-  }
+  if (!seed) return with_context(seed.error(), name + ": seed " + seed_name + " failed");
   return seed;
 }
 

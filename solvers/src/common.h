@@ -59,10 +59,10 @@ void add_residual_diagnostics(const std::vector<lie::Se3d>& A, const std::vector
                                                               const std::vector<lie::Se3d>& B,
                                                               const SolveOptions& options);
 
-/// The closed-form estimate that seeds the Ceres methods (options.iterative.seed_method). Throws
-/// InvalidArgument when seed_method is a Ceres method (kMl, kHoraudNonlinear).
-[[nodiscard]] Result<HandEyeSolution> seed_solution(const char* method,
-                                                    const std::vector<lie::Se3d>& A,
+/// The closed-form estimate that seeds the Ceres method `method` (options.iterative.seed_method;
+/// messages are prefixed with to_string(method)). Throws InvalidArgument when seed_method is a
+/// Ceres method (kMl, kHoraudNonlinear).
+[[nodiscard]] Result<HandEyeSolution> seed_solution(Method method, const std::vector<lie::Se3d>& A,
                                                     const std::vector<lie::Se3d>& B,
                                                     const SolveOptions& options);
 

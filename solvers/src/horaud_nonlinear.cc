@@ -59,7 +59,7 @@ void detail::check_horaud_nonlinear_options(const SolveOptions& options) {
 Result<HandEyeSolution> detail::horaud_nonlinear_body(const std::vector<Se3d>& A,
                                                       const std::vector<Se3d>& B,
                                                       const SolveOptions& options) {
-  Result<HandEyeSolution> seed = detail::seed_solution("horaud-nonlinear", A, B, options);
+  Result<HandEyeSolution> seed = detail::seed_solution(Method::kHoraudNonlinear, A, B, options);
   if (!seed) return seed.error();
 
   double L2 = 0;

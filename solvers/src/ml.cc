@@ -111,7 +111,7 @@ std::optional<Error> weighted_solve(
 
 Result<HandEyeSolution> detail::ml_body(const std::vector<Se3d>& A, const std::vector<Se3d>& B,
                                         const SolveOptions& options) {
-  Result<HandEyeSolution> seed = detail::seed_solution("ml", A, B, options);
+  Result<HandEyeSolution> seed = detail::seed_solution(Method::kMl, A, B, options);
   if (!seed) return seed.error();
 
   double x[7];
