@@ -146,8 +146,8 @@ Check paired_poses(const PoseStream& hand, const PoseStream& eye) {
     steps.push_back((hand.pose[k].so3().inverse() * hand.pose[k + 1].so3()).angle() * kRadToDeg);
     periods.push_back(hand.t[k + 1] - hand.t[k]);
   }
-  const double step = percentile(steps, 0.5);
-  c.value = percentile(periods, 0.5);
+  const double step = stats::median(std::move(steps));
+  c.value = stats::median(std::move(periods));
   c.ok = c.value < kPairedMinPeriod && step <= kPairedStepDeg;
   c.message = "the two logs hold " + std::to_string(hand.size()) +
               " poses at the same stamps, a median " + fmt(c.value) + " s and " + fmt(step) +
