@@ -751,7 +751,7 @@ bool constant(const Edge& e) {
 std::string edge_name(const Edge& e) { return e.parent + ":" + e.child; }
 
 // The path parent -> child as (edge, inverted) steps: the first a breadth-first search finds,
-// neighbours in the edges' order. Empty optional when the frames are not connected.
+// neighbours in the edges' order. false (and *path untouched) when the frames are not connected.
 using Path = std::vector<std::pair<std::size_t, bool>>;
 bool find_chain(const std::vector<Edge>& edges, const std::string& parent, const std::string& child,
                 Path* path) {
